@@ -1,0 +1,321 @@
+//! Whole fixture sequences: a model in motion, voxelised frame by frame, corrupted, with its
+//! ground truth and manifest.
+
+use crate::contact::visible_protrusions;
+use crate::corrupt::{self, Corruptions};
+use crate::grid::Grid;
+use crate::model::{Model, Pose};
+use crate::motion::{FRAME_RATE, Motion};
+use crate::rng::Rng;
+use crate::{Error, hand, human, quadruped};
+use nalgebra::Vector3;
+use protseg_voxel::fixture::{LabelledFrame, Manifest};
+use serde_json::json;
+use std::collections::BTreeMap;
+
+/// Which grid axis points up in the output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Up {
+    /// `z` up (the models' own frame).
+    #[default]
+    Z,
+    /// `y` up, as in most mesh formats: `(x, y, z) -> (x, z, -y)`.
+    Y,
+}
+
+impl Up {
+    fn map(self, c: [i32; 3]) -> [i32; 3] {
+        match self {
+            Up::Z => c,
+            Up::Y => [c[0], c[2], -c[1]],
+        }
+    }
+
+    fn map_f(self, c: Vector3<f64>) -> [f64; 3] {
+        match self {
+            Up::Z => [c.x, c.y, c.z],
+            Up::Y => [c.x, c.z, -c.y],
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Up::Z => "z",
+            Up::Y => "y",
+        }
+    }
+}
+
+/// What to generate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spec {
+    /// A name from [`FIXTURES`].
+    pub fixture: String,
+    /// Voxels along the model's largest rest dimension (the standing height of the human).
+    pub height: u32,
+    /// Number of frames; `None` for the motion's own length.
+    pub frames: Option<usize>,
+    /// Keep only a one-voxel shell instead of the solid.
+    pub surface: bool,
+    /// The up axis of the output.
+    pub up: Up,
+    /// Seed of every random choice (corruptions); the uncorrupted body is deterministic.
+    pub seed: u64,
+    /// Corruptions to apply.
+    pub corruptions: Corruptions,
+}
+
+impl Spec {
+    /// The default sequence of `fixture`: 200 voxels of height, solid, z up, seed 0.
+    pub fn new(fixture: &str) -> Self {
+        Spec {
+            fixture: fixture.to_string(),
+            height: 200,
+            frames: None,
+            surface: false,
+            up: Up::Z,
+            seed: 0,
+            corruptions: Corruptions::default(),
+        }
+    }
+}
+
+/// The fixture names and the (model, motion) each stands for.
+pub const FIXTURES: [(&str, &str, &str); 9] = [
+    ("walk", "human", "walk"),
+    ("wave", "human", "wave"),
+    ("clap", "human", "clap"),
+    ("wake-up", "human", "wake-up"),
+    ("jumping-jack", "human", "jumping-jack"),
+    ("surf", "human", "surf"),
+    ("arm-to-torso", "human", "arm-to-torso"),
+    ("hand", "hand", "open-close"),
+    ("quadruped", "quadruped", "walk"),
+];
+
+/// The model and motion of a fixture name.
+pub fn model_and_motion(fixture: &str) -> Result<(Model, Motion), Error> {
+    let (_, model_name, motion_name) = FIXTURES
+        .iter()
+        .find(|f| f.0 == fixture)
+        .ok_or_else(|| Error::UnknownFixture(fixture.to_string()))?;
+    let (model, motions) = match *model_name {
+        "human" => {
+            let m = human::model();
+            let ms = human::motions(&m);
+            (m, ms)
+        }
+        "hand" => {
+            let m = hand::model();
+            let ms = hand::motions(&m);
+            (m, ms)
+        }
+        _ => {
+            let m = quadruped::model();
+            let ms = quadruped::motions(&m);
+            (m, ms)
+        }
+    };
+    let motion = motions
+        .into_iter()
+        .find(|m| m.name == *motion_name)
+        .ok_or_else(|| Error::UnknownFixture(fixture.to_string()))?;
+    Ok((model, motion))
+}
+
+/// A generated sequence: its manifest and its frames (voxels with link ids).
+#[derive(Debug, Clone)]
+pub struct Sequence {
+    /// What `manifest.json` holds.
+    pub manifest: Manifest,
+    /// One frame per manifest stem.
+    pub frames: Vec<LabelledFrame>,
+}
+
+/// The pose of `motion` at `frame`, moved forward by its velocity and, for grounded motions,
+/// dropped so that its lowest point touches the floor.
+pub fn placed_pose(model: &Model, motion: &Motion, frame: usize) -> Pose {
+    let mut pose = motion.pose_at(frame);
+    let lift = pose.root_shift.z;
+    pose.root_shift += motion.velocity * frame as f64;
+    if motion.grounded {
+        pose.root_shift.z = 0.0;
+        let (lo, _) = model.bounds(&pose);
+        pose.root_shift.z = lift - lo.z;
+    }
+    pose
+}
+
+/// Generates a whole sequence.
+pub fn generate(spec: &Spec) -> Result<Sequence, Error> {
+    if spec.height < 8 {
+        return Err(Error::Spec(format!(
+            "height {} is too small: at least 8 voxels are needed to draw a body",
+            spec.height
+        )));
+    }
+    if spec.height > 2000 {
+        return Err(Error::Spec(format!(
+            "height {} is too large (at most 2000 voxels)",
+            spec.height
+        )));
+    }
+    let (model, motion) = model_and_motion(&spec.fixture)?;
+    let frames = spec.frames.unwrap_or(motion.frames);
+    if frames == 0 {
+        return Err(Error::Spec("a sequence needs at least one frame".into()));
+    }
+    let voxel_size = model.extent() / spec.height as f64;
+    let c = &spec.corruptions;
+    let seed_of = |c: &corrupt::Corruption| c.seed.unwrap_or(spec.seed);
+    let missing_run = c.missing.map(|m| {
+        let len = ((m.strength.clamp(0.0, 1.0) * frames as f64).round() as usize).min(frames);
+        let start = Rng::keyed(seed_of(&m), &[4]).below((frames - len + 1) as u64) as usize;
+        start..start + len
+    });
+    let margin = if c.clutter.is_some() {
+        (spec.height / 8) as i32
+    } else {
+        2
+    };
+
+    let mut out = Vec::with_capacity(frames);
+    let mut visible = Vec::with_capacity(frames);
+    let mut joints = Vec::with_capacity(frames);
+    for f in 0..frames {
+        let pose = placed_pose(&model, &motion, f);
+        let world = model.forward(&pose);
+        let prims = model.posed_primitives(&world);
+        let (lo, hi) = model.bounds(&pose);
+        let mut grid = Grid::covering(lo, hi, voxel_size, margin);
+        for (link, shape) in &prims {
+            grid.rasterise(*link, shape);
+        }
+        let frame_key = f as u64;
+        if let (Some(fu), Some(chains)) = (c.fuse, &model.sites.fuse) {
+            corrupt::fuse(&mut grid, &model, &world, chains, fu.strength);
+        }
+        if spec.surface {
+            grid.keep_surface();
+        }
+        if let Some(h) = c.holes {
+            let mut rng = Rng::keyed(seed_of(&h), &[3, frame_key]);
+            for &(link, u) in &model.sites.holes {
+                let jitter = 0.1 * (rng.uniform() - 0.5);
+                corrupt::cut_hole(&mut grid, &model, &world, link, u + jitter, h.strength);
+            }
+        }
+        if missing_run.as_ref().is_some_and(|r| r.contains(&f)) {
+            corrupt::remove_links(&mut grid, &model.sites.missing);
+        }
+        if let Some(d) = c.dropout {
+            corrupt::dropout(
+                &mut grid,
+                d.strength,
+                &mut Rng::keyed(seed_of(&d), &[1, frame_key]),
+            );
+        }
+        if let Some(n) = c.noise {
+            corrupt::surface_noise(
+                &mut grid,
+                n.strength,
+                &mut Rng::keyed(seed_of(&n), &[2, frame_key]),
+            );
+        }
+        if let Some(cl) = c.clutter {
+            corrupt::clutter(
+                &mut grid,
+                cl.strength,
+                &mut Rng::keyed(seed_of(&cl), &[5, frame_key]),
+            );
+        }
+        visible.push(visible_protrusions(&grid, &model, &world));
+        let mut frame = grid.to_frame();
+        if frame.points.is_empty() {
+            return Err(Error::Spec(format!(
+                "frame {f} has no voxels left after the corruptions"
+            )));
+        }
+        for p in &mut frame.points {
+            *p = spec.up.map(*p);
+        }
+        joints.push(
+            world
+                .iter()
+                .map(|t| spec.up.map_f(t.translation / voxel_size).map(round3))
+                .collect(),
+        );
+        out.push(frame);
+    }
+
+    let manifest = Manifest {
+        voxel_size,
+        frames: (0..frames).map(|f| format!("{f:04}")).collect(),
+        links: model.links.iter().map(|l| l.name.clone()).collect(),
+        apriori: model
+            .apriori
+            .iter()
+            .map(|(name, map)| {
+                let map: BTreeMap<String, String> = map
+                    .iter()
+                    .map(|(l, s)| (l.to_string(), s.to_string()))
+                    .collect();
+                (name.to_string(), map)
+            })
+            .collect(),
+        visible_protrusions: visible,
+        generator: Some(generator_json(spec, &model, &motion, frames)),
+        up: Some(spec.up.name().to_string()),
+        frame_rate: Some(FRAME_RATE),
+        parents: model.links.iter().map(|l| l.parent).collect(),
+        protrusions: model
+            .protrusions
+            .iter()
+            .map(|p| {
+                let names = p
+                    .links
+                    .iter()
+                    .map(|&l| model.links[l].name.clone())
+                    .collect();
+                (p.name.clone(), names)
+            })
+            .collect(),
+        joints: model.links.iter().map(|l| l.name.clone()).collect(),
+        joint_positions: joints,
+    };
+    Ok(Sequence {
+        manifest,
+        frames: out,
+    })
+}
+
+fn round3(v: f64) -> f64 {
+    (v * 1000.0).round() / 1000.0
+}
+
+fn generator_json(spec: &Spec, model: &Model, motion: &Motion, frames: usize) -> serde_json::Value {
+    let corruptions: serde_json::Map<String, serde_json::Value> = spec
+        .corruptions
+        .describe()
+        .into_iter()
+        .map(|(name, c)| {
+            let seed = c.seed.unwrap_or(spec.seed);
+            (
+                name.to_string(),
+                json!({"strength": c.strength, "seed": seed}),
+            )
+        })
+        .collect();
+    json!({
+        "fixture": spec.fixture,
+        "model": model.name,
+        "motion": motion.name,
+        "height": spec.height,
+        "frames": frames,
+        "seed": spec.seed,
+        "surface": spec.surface,
+        "up": spec.up.name(),
+        "corruptions": corruptions,
+        "version": env!("CARGO_PKG_VERSION"),
+    })
+}

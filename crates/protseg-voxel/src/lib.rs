@@ -1,0 +1,100 @@
+//! Voxel and point-set I/O for protseg.
+//!
+//! This crate is the door between files and the numerical crates: it reads and writes the
+//! frames, labels and fixture sequences described in the project's file contracts, and owns
+//! the label palette so that every writer colours a cluster id the same way.
+//!
+//! What it holds today:
+//!
+//! - [`npy`]: NumPy `.npy` arrays of `int32` (voxel coordinates `(N, 3)` and labels `(N,)`).
+//! - [`fixture`]: synthetic fixture sequences (`manifest.json`, `frames/`, `truth/`).
+//! - [`palette`]: the fixed label colours.
+//! - [`write_atomic`]: every file is written under a temporary name and renamed, so an
+//!   interrupted run never leaves a file that looks complete.
+//!
+//! ```
+//! use protseg_voxel::npy;
+//! let points = vec![[0, 0, 0], [1, 2, 3]];
+//! let bytes = npy::encode_i32(&[points.len(), 3], points.as_flattened());
+//! let array = npy::decode_i32(&bytes).unwrap();
+//! assert_eq!(array.shape, vec![2, 3]);
+//! assert_eq!(array.data, vec![0, 0, 0, 1, 2, 3]);
+//! ```
+
+pub mod fixture;
+pub mod npy;
+pub mod palette;
+
+use std::path::{Path, PathBuf};
+
+/// An integer voxel coordinate: the index of a cell of a regular grid.
+pub type GridPoint = [i32; 3];
+
+/// Everything that can go wrong while reading or writing voxel data.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The operating system refused a read or a write.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file concerned.
+        path: PathBuf,
+        /// What the operating system said.
+        source: std::io::Error,
+    },
+    /// The bytes of a file do not follow its format.
+    #[error("{}: byte {offset}: {message}", path.display())]
+    Format {
+        /// The file concerned.
+        path: PathBuf,
+        /// Where in the file the problem was found.
+        offset: u64,
+        /// What is wrong.
+        message: String,
+    },
+    /// The file is well formed but its content is not what was asked for.
+    #[error("{}: {message}", path.display())]
+    Content {
+        /// The file concerned.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+impl Error {
+    pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+
+    pub(crate) fn content(path: &Path, message: impl Into<String>) -> Self {
+        Error::Content {
+            path: path.to_path_buf(),
+            message: message.into(),
+        }
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same directory and a rename,
+/// so that readers never see a half-written file under the final name.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    let file_name = path
+        .file_name()
+        .ok_or_else(|| Error::content(path, "not a file path"))?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(file_name);
+    tmp_name.push(format!(".{}.tmp", std::process::id()));
+    let tmp = path.with_file_name(tmp_name);
+    std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        Error::io(path, e)
+    })
+}
+
+/// Reads a whole file, naming it in the error.
+pub fn read_file(path: &Path) -> Result<Vec<u8>, Error> {
+    std::fs::read(path).map_err(|e| Error::io(path, e))
+}

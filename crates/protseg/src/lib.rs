@@ -1,0 +1,30 @@
+//! protseg: model-free, temporally coherent protrusion segmentation of moving 3-D articulated
+//! bodies, after Cuzzolin, Mateus and Horaud, *Robust Temporally Coherent Laplacian Protrusion
+//! Segmentation of 3D Articulated Bodies*.
+//!
+//! This crate composes the stages, each a crate of its own that is useful alone:
+//!
+//! | stage | crate |
+//! | --- | --- |
+//! | voxel and fixture I/O | [`voxel`] |
+//! | neighbourhood graphs | [`graph`] |
+//! | locally linear embedding | [`lle`] |
+//! | branch terminations, k-wise clustering | [`kwise`] |
+//! | propagation, merge and split | [`track`] |
+//! | scores | [`eval`] |
+//! | synthetic bodies with ground truth | [`body`] |
+//! | pictures | [`render`] |
+//!
+//! The `protseg` binary is the command line over them; see `protseg --help`.
+
+pub use protseg_body as body;
+pub use protseg_eval as eval;
+pub use protseg_graph as graph;
+pub use protseg_kwise as kwise;
+pub use protseg_lle as lle;
+pub use protseg_render as render;
+pub use protseg_track as track;
+pub use protseg_voxel as voxel;
+
+/// The version of the tool, written into every summary.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -1,0 +1,54 @@
+//! The project's tasks, run as `cargo xtask <task>` (an alias in `.cargo/config.toml`).
+#![allow(clippy::print_stdout, clippy::print_stderr)]
+
+mod fixtures;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Debug, Parser)]
+#[command(name = "cargo xtask", about = "protseg's build tasks")]
+struct Cli {
+    #[command(subcommand)]
+    task: Task,
+}
+
+#[derive(Debug, Subcommand)]
+enum Task {
+    /// Generate synthetic articulated-body sequences with ground truth.
+    ///
+    /// With no option, regenerates the committed set in `fixtures/`. With `--out`, writes the
+    /// sequences asked for there. `--check` verifies that `fixtures/` is exactly what the
+    /// generator produces now; `--preview` draws a few frames of each sequence as a PNG.
+    Fixtures(Box<fixtures::Args>),
+    /// Benchmarks of every stage against references.
+    Bench,
+}
+
+/// The workspace root (the parent of this crate's directory).
+pub fn workspace_root() -> PathBuf {
+    let manifest_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    manifest_dir
+        .parent()
+        .map(PathBuf::from)
+        .unwrap_or(manifest_dir)
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.task {
+        Task::Fixtures(args) => fixtures::run(*args),
+        Task::Bench => {
+            eprintln!("cargo xtask bench: not implemented yet (no stage to measure)");
+            return ExitCode::from(1);
+        }
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
