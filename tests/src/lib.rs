@@ -13,3 +13,54 @@ pub fn workspace_root() -> PathBuf {
 pub fn fixtures_dir() -> PathBuf {
     workspace_root().join("fixtures")
 }
+
+/// The real data directory `../shared/data`, or `None` (with a notice on stderr) when it is
+/// absent, as in a user's fresh clone; CI always has it.
+pub fn shared_data() -> Option<PathBuf> {
+    let dir = workspace_root().join("..").join("shared").join("data");
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        #[allow(clippy::print_stderr)]
+        {
+            eprintln!(
+                "NOTICE: {} is absent: real-data test skipped",
+                dir.display()
+            );
+        }
+        None
+    }
+}
+
+/// The 26-connected component id of every point of a set of grid cells, and the number of
+/// components.
+pub fn components(cells: &[[i32; 3]]) -> (Vec<usize>, usize) {
+    let index: std::collections::HashMap<[i32; 3], usize> =
+        cells.iter().enumerate().map(|(i, p)| (*p, i)).collect();
+    let mut id = vec![usize::MAX; cells.len()];
+    let mut next = 0;
+    for start in 0..cells.len() {
+        if id[start] != usize::MAX {
+            continue;
+        }
+        id[start] = next;
+        let mut stack = vec![start];
+        while let Some(i) = stack.pop() {
+            let c = cells[i];
+            for dx in -1..=1 {
+                for dy in -1..=1 {
+                    for dz in -1..=1 {
+                        if let Some(&j) = index.get(&[c[0] + dx, c[1] + dy, c[2] + dz])
+                            && id[j] == usize::MAX
+                        {
+                            id[j] = next;
+                            stack.push(j);
+                        }
+                    }
+                }
+            }
+        }
+        next += 1;
+    }
+    (id, next)
+}

@@ -21,9 +21,18 @@
 //! assert_eq!(array.data, vec![0, 0, 0, 1, 2, 3]);
 //! ```
 
+pub mod binvox;
 pub mod fixture;
+pub mod frame;
+pub mod mesh;
 pub mod npy;
+pub mod obj;
+pub mod off;
 pub mod palette;
+pub mod ply;
+pub mod sequence;
+pub mod text;
+pub mod write;
 
 use std::path::{Path, PathBuf};
 
@@ -51,6 +60,16 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// A line of a text file does not follow its format.
+    #[error("{}: line {line}: {message}", path.display())]
+    Line {
+        /// The file concerned.
+        path: PathBuf,
+        /// The line number, from 1.
+        line: u64,
+        /// What is wrong.
+        message: String,
+    },
     /// The file is well formed but its content is not what was asked for.
     #[error("{}: {message}", path.display())]
     Content {
@@ -74,6 +93,76 @@ impl Error {
             path: path.to_path_buf(),
             message: message.into(),
         }
+    }
+}
+
+/// Where in a file a parse error was found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Location {
+    /// A byte offset from the start of the file.
+    Byte(u64),
+    /// A line number, from 1.
+    Line(u64),
+}
+
+/// A parse error of file contents, before the file's name is known.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ParseError {
+    /// Where.
+    pub at: Location,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl ParseError {
+    /// An error at a byte offset.
+    pub fn byte(offset: usize, message: impl Into<String>) -> Self {
+        ParseError {
+            at: Location::Byte(offset as u64),
+            message: message.into(),
+        }
+    }
+
+    /// An error on a line (counted from 1).
+    pub fn line(line: usize, message: impl Into<String>) -> Self {
+        ParseError {
+            at: Location::Line(line as u64),
+            message: message.into(),
+        }
+    }
+
+    /// The error, naming the file it was found in.
+    pub fn in_file(self, path: &Path) -> Error {
+        match self.at {
+            Location::Byte(offset) => Error::Format {
+                path: path.to_path_buf(),
+                offset,
+                message: self.message,
+            },
+            Location::Line(line) => Error::Line {
+                path: path.to_path_buf(),
+                line,
+                message: self.message,
+            },
+        }
+    }
+}
+
+impl From<npy::DecodeError> for ParseError {
+    fn from(e: npy::DecodeError) -> Self {
+        ParseError {
+            at: Location::Byte(e.offset),
+            message: e.message,
+        }
+    }
+}
+
+/// Parses a number, refusing NaN and infinities.
+pub(crate) fn finite(token: &str, what: &str) -> Result<f64, String> {
+    match token.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err(format!("{what} '{token}' is not a finite number")),
+        Err(_) => Err(format!("{what} '{token}' is not a number")),
     }
 }
 

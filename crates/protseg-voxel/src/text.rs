@@ -1,0 +1,71 @@
+//! Points as text (`.xyz`, `.txt`, `.csv`): one point per line, numbers separated by spaces,
+//! tabs, commas or semicolons. `#` starts a comment; blank lines are skipped; the first
+//! non-comment line may be a header (it is skipped when it is not numeric). A line may carry
+//! more than three numbers (normals, colours): the first three are the point.
+
+use crate::{ParseError, finite};
+
+/// Parses text points.
+pub fn parse_points(bytes: &[u8]) -> Result<Vec<[f64; 3]>, ParseError> {
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let line = bytes[..e.valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            + 1;
+        ParseError::line(line, "not UTF-8 text")
+    })?;
+    let mut points = Vec::new();
+    let mut seen_data = false;
+    for (i, raw) in text.lines().enumerate() {
+        let line = raw.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let tokens: Vec<&str> = line
+            .split(|c: char| c.is_whitespace() || c == ',' || c == ';')
+            .filter(|t| !t.is_empty())
+            .collect();
+        let numeric = tokens.first().is_some_and(|t| t.parse::<f64>().is_ok());
+        if !seen_data && !numeric {
+            seen_data = true; // the one header line
+            continue;
+        }
+        seen_data = true;
+        if tokens.len() < 3 {
+            return Err(ParseError::line(
+                i + 1,
+                format!("expected three coordinates, found {}", tokens.len()),
+            ));
+        }
+        let mut p = [0.0; 3];
+        for (k, t) in tokens[..3].iter().enumerate() {
+            p[k] = finite(t, "coordinate").map_err(|m| ParseError::line(i + 1, m))?;
+        }
+        points.push(p);
+    }
+    Ok(points)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn separators_comments_and_header() {
+        let text = b"x,y,z\n# a comment\n1,2,3\n4\t5\t6 # trailing\n\n7 8 9 0.5 0.5 0.5\n";
+        let p = parse_points(text).unwrap();
+        assert_eq!(p, vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [7.0, 8.0, 9.0]]);
+    }
+
+    #[test]
+    fn bad_lines_are_named() {
+        let e = parse_points(b"1 2 3\n4 5\n").unwrap_err();
+        assert_eq!(e.at, crate::Location::Line(2));
+        let e = parse_points(b"1 2 3\n4 nan 6\n").unwrap_err();
+        assert!(e.message.contains("not a finite number"), "{e:?}");
+        let e = parse_points(b"1 2 3\nx y z\n").unwrap_err();
+        assert_eq!(e.at, crate::Location::Line(2), "a header only at the top");
+        assert!(parse_points(b"\xff\xfe").is_err());
+    }
+}
