@@ -2,6 +2,7 @@
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 mod fixtures;
+mod samples;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -22,6 +23,11 @@ enum Task {
     /// sequences asked for there. `--check` verifies that `fixtures/` is exactly what the
     /// generator produces now; `--preview` draws a few frames of each sequence as a PNG.
     Fixtures(Box<fixtures::Args>),
+    /// Write a sample of every file protseg writes, for other tools to read back.
+    IoSamples {
+        /// Where the samples go.
+        dir: PathBuf,
+    },
     /// Benchmarks of every stage against references.
     Bench,
 }
@@ -39,6 +45,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.task {
         Task::Fixtures(args) => fixtures::run(*args),
+        Task::IoSamples { dir } => samples::run(&dir).map(|()| ExitCode::SUCCESS),
         Task::Bench => {
             eprintln!("cargo xtask bench: not implemented yet (no stage to measure)");
             return ExitCode::from(1);

@@ -127,11 +127,32 @@ pub fn read_mesh(path: &Path) -> Result<Mesh, Error> {
     Ok(mesh)
 }
 
+/// What a frame file holds: points (or voxels of a mesh), or a mesh not voxelised.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Contents {
+    /// A frame.
+    Frame(Frame),
+    /// A mesh, read without a voxel size.
+    Mesh(Mesh, Format),
+}
+
 /// Reads one frame. Meshes are voxelised at `options.voxel_size`.
 ///
 /// Errors: unknown extension, unreadable or malformed file (naming the byte offset or line),
 /// non-finite coordinates, no points, a mesh without a voxel size.
 pub fn read_frame(path: &Path, options: &ReadOptions) -> Result<Frame, Error> {
+    match read_contents(path, options)? {
+        Contents::Frame(frame) => Ok(frame),
+        Contents::Mesh(..) => Err(Error::content(
+            path,
+            "a mesh is voxelised on reading: give its voxel size (--voxel-size)",
+        )),
+    }
+}
+
+/// Reads a frame file; a mesh is voxelised when `options.voxel_size` is given and returned as
+/// it is otherwise.
+pub fn read_contents(path: &Path, options: &ReadOptions) -> Result<Contents, Error> {
     let ext = frame_extension(path).ok_or_else(|| {
         Error::content(
             path,
@@ -195,28 +216,24 @@ pub fn read_frame(path: &Path, options: &ReadOptions) -> Result<Frame, Error> {
         }
         "ply" => {
             let p = ply::parse(&bytes).map_err(|e| e.in_file(path))?;
-            if p.has_faces {
+            if !p.has_faces {
+                points_frame(p.vertices, Format::PlyPoints)
+            } else {
                 let mesh = Mesh {
                     vertices: p.vertices,
                     triangles: p.triangles,
                 };
-                mesh_frame(path, mesh, Format::PlyMesh, options)?
-            } else {
-                points_frame(p.vertices, Format::PlyPoints)
+                return mesh_contents(path, mesh, Format::PlyMesh, options);
             }
         }
-        "obj" => mesh_frame(
-            path,
-            obj::parse(&bytes).map_err(|e| e.in_file(path))?,
-            Format::Obj,
-            options,
-        )?,
-        "off" => mesh_frame(
-            path,
-            off::parse(&bytes).map_err(|e| e.in_file(path))?,
-            Format::Off,
-            options,
-        )?,
+        "obj" => {
+            let mesh = obj::parse(&bytes).map_err(|e| e.in_file(path))?;
+            return mesh_contents(path, mesh, Format::Obj, options);
+        }
+        "off" => {
+            let mesh = off::parse(&bytes).map_err(|e| e.in_file(path))?;
+            return mesh_contents(path, mesh, Format::Off, options);
+        }
         _ => unreachable!("extension checked above"),
     };
     if let Some(i) = frame
@@ -232,7 +249,7 @@ pub fn read_frame(path: &Path, options: &ReadOptions) -> Result<Frame, Error> {
     if frame.points.is_empty() {
         return Err(Error::content(path, "the frame holds no points"));
     }
-    Ok(frame)
+    Ok(Contents::Frame(frame))
 }
 
 fn points_frame(points: Vec<[f64; 3]>, format: Format) -> Frame {
@@ -246,29 +263,27 @@ fn points_frame(points: Vec<[f64; 3]>, format: Format) -> Frame {
     }
 }
 
-fn mesh_frame(
+fn mesh_contents(
     path: &Path,
     mesh: Mesh,
     format: Format,
     options: &ReadOptions,
-) -> Result<Frame, Error> {
-    let pitch = options.voxel_size.ok_or_else(|| {
-        Error::content(
-            path,
-            "a mesh is voxelised on reading: give its voxel size (--voxel-size)",
-        )
-    })?;
+) -> Result<Contents, Error> {
+    mesh.validate(path)?;
+    let Some(pitch) = options.voxel_size else {
+        return Ok(Contents::Mesh(mesh, format));
+    };
     let voxels = mesh.voxelise(pitch, options.fill, path)?;
     let points = voxels
         .cells
         .iter()
         .map(|c| c.map(|v| v as f64 * pitch))
         .collect();
-    Ok(Frame {
+    Ok(Contents::Frame(Frame {
         points,
         format,
         integer: false,
         grid: None,
         mesh: Some(MeshFrame { mesh, voxels }),
-    })
+    }))
 }
