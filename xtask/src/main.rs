@@ -1,6 +1,7 @@
 //! The project's tasks, run as `cargo xtask <task>` (an alias in `.cargo/config.toml`).
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
+mod bench;
 mod fixtures;
 mod samples;
 
@@ -46,10 +47,7 @@ fn main() -> ExitCode {
     let result = match cli.task {
         Task::Fixtures(args) => fixtures::run(*args),
         Task::IoSamples { dir } => samples::run(&dir).map(|()| ExitCode::SUCCESS),
-        Task::Bench => {
-            eprintln!("cargo xtask bench: not implemented yet (no stage to measure)");
-            return ExitCode::from(1);
-        }
+        Task::Bench => bench::run(),
     };
     match result {
         Ok(code) => code,

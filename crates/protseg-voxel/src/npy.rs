@@ -189,33 +189,25 @@ pub fn decode_i32(bytes: &[u8]) -> Result<ArrayI32, DecodeError> {
 /// Decodes any accepted array, converting its elements to `f64` in C order.
 pub fn decode(bytes: &[u8]) -> Result<Array, DecodeError> {
     let (header, data_start) = parse_header(bytes)?;
-    let size = header.dtype.size();
     let raw = &bytes[data_start..];
-    let mut values = Vec::with_capacity(raw.len() / size);
-    for (i, c) in raw.chunks_exact(size).enumerate() {
-        let mut b = [0u8; 8];
-        b[..size].copy_from_slice(c);
-        if header.big_endian {
-            b[..size].reverse();
-        }
-        let v = match header.dtype {
-            Dtype::Bool | Dtype::U8 => b[0] as f64,
-            Dtype::I32 => i32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
-            Dtype::F32 => f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
-            Dtype::F64 => f64::from_le_bytes(b),
-            Dtype::I64 => {
-                let x = i64::from_le_bytes(b);
-                if x.unsigned_abs() > 1 << 53 {
-                    return fail(
-                        data_start + i * size,
-                        format!("int64 value {x} is too large to represent exactly"),
-                    );
-                }
-                x as f64
+    let big = header.big_endian;
+    // One tight loop per element type, so that each compiles to straight-line conversions.
+    let values: Vec<f64> = match header.dtype {
+        Dtype::Bool | Dtype::U8 => raw.iter().map(|&b| b as f64).collect(),
+        Dtype::I32 => convert(raw, big, |b| i32::from_le_bytes(b) as f64),
+        Dtype::F32 => convert(raw, big, |b| f32::from_le_bytes(b) as f64),
+        Dtype::F64 => convert(raw, big, f64::from_le_bytes),
+        Dtype::I64 => {
+            let ints: Vec<i64> = convert(raw, big, i64::from_le_bytes);
+            if let Some(i) = ints.iter().position(|x| x.unsigned_abs() > 1 << 53) {
+                return fail(
+                    data_start + 8 * i,
+                    format!("int64 value {} is too large to represent exactly", ints[i]),
+                );
             }
-        };
-        values.push(v);
-    }
+            ints.into_iter().map(|x| x as f64).collect()
+        }
+    };
     let data = if header.fortran && header.shape.len() > 1 {
         fortran_to_c(&values, &header.shape)
     } else {
@@ -226,6 +218,20 @@ pub fn decode(bytes: &[u8]) -> Result<Array, DecodeError> {
         shape: header.shape,
         data,
     })
+}
+
+/// Converts little-endian (or, with `big`, big-endian) elements of `S` bytes.
+fn convert<const S: usize, T>(raw: &[u8], big: bool, from_le: impl Fn([u8; S]) -> T) -> Vec<T> {
+    raw.chunks_exact(S)
+        .map(|c| {
+            let mut b = [0u8; S];
+            b.copy_from_slice(c);
+            if big {
+                b.reverse();
+            }
+            from_le(b)
+        })
+        .collect()
 }
 
 /// Reorders column-major elements into row-major order.

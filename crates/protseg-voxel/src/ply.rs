@@ -257,6 +257,28 @@ impl Cursor<'_> {
     }
 }
 
+/// The layout of an element whose properties are all scalars: its record size and the offset
+/// and type of `x`, `y` and `z` (zero when absent; only the vertex element uses them).
+struct FixedLayout {
+    size: usize,
+    axes: [(usize, Scalar); 3],
+}
+
+fn fixed_layout(element: &Element) -> Option<FixedLayout> {
+    let mut size = 0;
+    let mut axes = [(0, Scalar::U8); 3];
+    for p in &element.properties {
+        let Property::Scalar(name, ty) = p else {
+            return None;
+        };
+        if let Some(k) = ["x", "y", "z"].iter().position(|a| a == name) {
+            axes[k] = (size, *ty);
+        }
+        size += ty.size();
+    }
+    Some(FixedLayout { size, axes })
+}
+
 /// Parses a PLY file.
 pub fn parse(bytes: &[u8]) -> Result<Ply, ParseError> {
     let (encoding, elements, data_start, header_lines) = parse_header(bytes)?;
@@ -318,6 +340,30 @@ pub fn parse(bytes: &[u8]) -> Result<Ply, ParseError> {
         }
         if is_face && element.count > 0 {
             ply.has_faces = true;
+        }
+        if let Cursor::Binary { bytes, at, big } = &mut cursor
+            && let Some(fixed) = fixed_layout(element)
+        {
+            // Records of fixed size: read the coordinates at their offsets, skip the rest.
+            let start = *at;
+            let end = start + element.count * fixed.size;
+            if is_vertex {
+                for (r, record) in bytes[start..end].chunks_exact(fixed.size).enumerate() {
+                    let mut p = [0.0; 3];
+                    for (k, &(offset, ty)) in fixed.axes.iter().enumerate() {
+                        p[k] = ty.decode(&record[offset..offset + ty.size()], *big);
+                    }
+                    if p.iter().any(|c| !c.is_finite()) {
+                        return Err(ParseError::byte(
+                            start + r * fixed.size,
+                            format!("vertex {r} has a non-finite coordinate"),
+                        ));
+                    }
+                    ply.vertices.push(p);
+                }
+            }
+            *at = end;
+            continue;
         }
         let mut face = Vec::new();
         for _ in 0..element.count {

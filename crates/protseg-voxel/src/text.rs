@@ -15,32 +15,37 @@ pub fn parse_points(bytes: &[u8]) -> Result<Vec<[f64; 3]>, ParseError> {
             + 1;
         ParseError::line(line, "not UTF-8 text")
     })?;
-    let mut points = Vec::new();
+    let mut points = Vec::with_capacity(bytes.len() / 16);
     let mut seen_data = false;
     for (i, raw) in text.lines().enumerate() {
         let line = raw.split('#').next().unwrap_or("").trim();
         if line.is_empty() {
             continue;
         }
-        let tokens: Vec<&str> = line
-            .split(|c: char| c.is_whitespace() || c == ',' || c == ';')
-            .filter(|t| !t.is_empty())
-            .collect();
-        let numeric = tokens.first().is_some_and(|t| t.parse::<f64>().is_ok());
-        if !seen_data && !numeric {
-            seen_data = true; // the one header line
+        let mut tokens = line
+            .split(|c: char| c.is_ascii_whitespace() || c == ',' || c == ';')
+            .filter(|t| !t.is_empty());
+        let mut p = [0.0; 3];
+        let mut found = 0;
+        for (k, t) in tokens.by_ref().take(3).enumerate() {
+            match finite(t, "coordinate") {
+                Ok(v) => p[k] = v,
+                // The first line may be a header of column names.
+                Err(_) if !seen_data && k == 0 => break,
+                Err(m) => return Err(ParseError::line(i + 1, m)),
+            }
+            found = k + 1;
+        }
+        let header = !seen_data && found == 0;
+        seen_data = true;
+        if header {
             continue;
         }
-        seen_data = true;
-        if tokens.len() < 3 {
+        if found < 3 {
             return Err(ParseError::line(
                 i + 1,
-                format!("expected three coordinates, found {}", tokens.len()),
+                format!("expected three coordinates, found {found}"),
             ));
-        }
-        let mut p = [0.0; 3];
-        for (k, t) in tokens[..3].iter().enumerate() {
-            p[k] = finite(t, "coordinate").map_err(|m| ParseError::line(i + 1, m))?;
         }
         points.push(p);
     }

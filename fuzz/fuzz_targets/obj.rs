@@ -1,0 +1,8 @@
+#![no_main]
+//! Any bytes: the obj reader returns a value or an error, and never panics or hangs.
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let _ = protseg_voxel::obj::parse(data);
+});
