@@ -51,6 +51,7 @@ pub fn run() -> Result<ExitCode> {
         "protseg benchmarks (release profile; medians; 2-core machine figures vary by a few %)\n"
     );
     io()?;
+    lle()?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -147,5 +148,117 @@ fn cat(path: &Path) -> Result<()> {
     if !status.success() {
         bail!("cat failed");
     }
+    Ok(())
+}
+
+/// Peak resident memory of this process so far, in MB (Linux `VmHWM`).
+fn peak_memory_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+/// A Python with scikit-learn: `$PROTSEG_PYTHON`, or `target/bench-venv` (created with pip on
+/// first use). `None` when neither can be had.
+fn sklearn_python() -> Option<std::path::PathBuf> {
+    if let Some(p) = std::env::var_os("PROTSEG_PYTHON") {
+        return Some(p.into());
+    }
+    let venv = crate::workspace_root().join("target").join("bench-venv");
+    let python = venv.join("bin").join("python");
+    let has_sklearn = |py: &Path| {
+        Command::new(py)
+            .args(["-c", "import sklearn"])
+            .status()
+            .is_ok_and(|s| s.success())
+    };
+    if python.is_file() && has_sklearn(&python) {
+        return Some(python);
+    }
+    let made = Command::new("python3").args(["-m", "venv"]).arg(&venv).status().is_ok_and(|s| s.success())
+        && Command::new(venv.join("bin").join("pip"))
+            .args(["install", "--quiet", "--disable-pip-version-check", "-r"])
+            .arg(crate::workspace_root().join("scripts").join("requirements-sklearn.txt"))
+            .status()
+            .is_ok_and(|s| s.success());
+    (made && has_sklearn(&python)).then_some(python)
+}
+
+/// The LLE of bodies of 15k, 50k and 100k voxels, stage by stage, next to scikit-learn.
+fn lle() -> Result<()> {
+    use protseg_lle::{EigenOptions, eigen, matrix, weights};
+    let python = if std::env::var_os("PROTSEG_NO_SKLEARN").is_some() { None } else { sklearn_python() };
+    println!("\nLLE, k = 15, d = 3 (eigenvectors 1, 2, 3), one frame of the walk fixture");
+    if python.is_none() {
+        println!("(scikit-learn not available: no Python venv could be made; ratios not measured)");
+    }
+    println!("| voxels | neighbours | weights | M | factorise | eigensolve | total | warm total | peak MB | scikit-learn | ratio |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    let dir = std::env::temp_dir().join(format!("protseg-bench-lle-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    for (label, height) in [("15k", 114u32), ("50k", 170), ("100k", 215)] {
+        let mut spec = Spec::new("walk");
+        spec.height = height;
+        spec.frames = Some(2);
+        let seq = generate(&spec)?;
+        let points: Vec<[f64; 3]> = seq.frames[0].points.iter().map(|c| c.map(f64::from)).collect();
+        let t = Instant::now();
+        let nb = protseg_graph::knn(&points, 15)?;
+        let t_nb = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let w = weights::reconstruction_weights(&points, &nb, 1e-3);
+        let t_w = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let m = matrix::assemble(&nb, &w);
+        let t_m = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let options = EigenOptions::default();
+        let factor = eigen::Factor::new(&m, options.relative_shift)?;
+        let t_f = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let n = points.len();
+        let constant = vec![1.0 / (n as f64).sqrt(); n];
+        let pairs = eigen::smallest(&m, &factor, 3, &[constant], None, &options)?;
+        let t_e = t.elapsed().as_secs_f64();
+        let total = t_nb + t_w + t_m + t_f + t_e;
+        // A warm start: frame 1 started from frame 0's eigenvectors, matched by grid cell.
+        let params = protseg_lle::Params::default();
+        let first = protseg_lle::embed(&points, &params)?;
+        let next: Vec<[f64; 3]> = seq.frames[1].points.iter().map(|c| c.map(f64::from)).collect();
+        let nearest = protseg_graph::knn_between(&points, &next, 1)?;
+        let warm: Vec<Vec<f64>> = first
+            .eigenvectors
+            .iter()
+            .map(|v| (0..next.len()).map(|i| v[nearest.of(i)[0] as usize]).collect())
+            .collect();
+        let t = Instant::now();
+        protseg_lle::embed_warm(&next, &params, Some(&warm))?;
+        let warm_total = t.elapsed().as_secs_f64();
+        let peak = peak_memory_mb().map_or("?".to_string(), |m| format!("{m:.0}"));
+        let (sk, ratio) = match (&python, label) {
+            (Some(py), "15k" | "50k") => {
+                let file = dir.join(format!("{label}.npy"));
+                write::points_npy(&file, &points)?;
+                let out = Command::new(py)
+                    .arg(crate::workspace_root().join("scripts").join("sklearn_lle_time.py"))
+                    .arg(&file)
+                    .output()
+                    .context("running scikit-learn")?;
+                let text = String::from_utf8_lossy(&out.stdout);
+                match text.trim().parse::<f64>() {
+                    Ok(s) => (format!("{s:.2} s"), format!("{:.0}x", s / total)),
+                    Err(_) => ("failed".to_string(), "-".to_string()),
+                }
+            }
+            (Some(_), _) => ("(skipped: minutes)".to_string(), "-".to_string()),
+            (None, _) => ("n/a".to_string(), "-".to_string()),
+        };
+        println!(
+            "| {n} | {:.3} s | {:.3} s | {:.3} s | {:.3} s | {:.3} s ({} solves) | {total:.2} s | {warm_total:.2} s | {peak} | {sk} | {ratio} |",
+            t_nb, t_w, t_m, t_f, t_e, pairs.iterations
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
     Ok(())
 }

@@ -1,5 +1,200 @@
-//! Neighbourhood graphs of voxel sets: the k nearest neighbours of every point with deterministic tie-breaking, radius neighbourhoods, connected components of the symmetrised k-NN graph, geodesic distances (METHOD.md 1.1, 1.6, 7; the paper's sections 2.1 and 4.4.1).
+//! Neighbourhood graphs of voxel sets.
 //!
-//! **Status: not implemented yet.** This crate reserves its place in the pipeline
-//! (`voxel -> graph -> lle -> kwise -> track -> eval`, see `ARCHITECTURE.md`); it exports
-//! nothing, so nothing can mistake it for a working stage.
+//! - [`knn`]: the `k` nearest neighbours of every point, the point itself excluded (METHOD.md
+//!   1.1), by a uniform bucket grid whose cell size is chosen from the data's own density.
+//!   Ties (frequent on voxel grids) are broken by the lower index, so the result never depends
+//!   on thread timing: each point's list is sorted by `(squared distance, index)`.
+//! - [`components`]: connected components of the symmetrised k-NN graph (METHOD.md 1.6).
+//! - [`anomalous_fraction`] and [`admissible_k`]: neighbourhoods that span two body parts, and
+//!   the values of `k` that give none (METHOD.md 7; the paper's section 4.4.1).
+//!
+//! ```
+//! use protseg_graph::knn;
+//! let points: Vec<[f64; 3]> = (0..10).map(|i| [i as f64, 0.0, 0.0]).collect();
+//! let nb = knn(&points, 2).unwrap();
+//! assert_eq!(nb.of(0), &[1, 2]);
+//! assert_eq!(nb.of(5), &[4, 6]); // 4 and 6 tie at distance 1: the lower index first
+//! ```
+
+mod grid;
+
+pub use grid::{knn, knn_between};
+
+/// What can go wrong building a neighbourhood graph.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// Fewer points than `k + 1`: some point would have fewer than `k` neighbours.
+    #[error("{points} points are too few for {k} neighbours each (at least {} are needed)", k + 1)]
+    TooFewPoints {
+        /// Number of points.
+        points: usize,
+        /// Neighbours asked for.
+        k: usize,
+    },
+    /// `k` must be at least 1.
+    #[error("the number of neighbours must be at least 1")]
+    ZeroK,
+    /// A coordinate is NaN or infinite.
+    #[error("point {0} has a non-finite coordinate")]
+    NonFinite(usize),
+}
+
+/// The `k` nearest neighbours of every point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Neighbours {
+    /// Neighbours per point.
+    pub k: usize,
+    /// `indices[i * k .. (i + 1) * k]`: the neighbours of point `i`, nearest first.
+    pub indices: Vec<u32>,
+    /// The matching squared distances.
+    pub distances2: Vec<f64>,
+}
+
+impl Neighbours {
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.indices.len() / self.k.max(1)
+    }
+
+    /// Whether there are no points.
+    pub fn is_empty(&self) -> bool {
+        self.indices.is_empty()
+    }
+
+    /// The neighbours of point `i`, nearest first.
+    pub fn of(&self, i: usize) -> &[u32] {
+        &self.indices[i * self.k..(i + 1) * self.k]
+    }
+
+    /// The squared distances to the neighbours of point `i`.
+    pub fn distances2_of(&self, i: usize) -> &[f64] {
+        &self.distances2[i * self.k..(i + 1) * self.k]
+    }
+
+    /// The graph restricted to the points where `keep` is true, re-indexed in order; every
+    /// neighbour of a kept point must be kept (true within a connected component).
+    pub fn restrict(&self, keep: &[bool]) -> Neighbours {
+        let mut new_index = vec![u32::MAX; keep.len()];
+        let mut next = 0;
+        for (i, &k) in keep.iter().enumerate() {
+            if k {
+                new_index[i] = next;
+                next += 1;
+            }
+        }
+        let mut indices = Vec::with_capacity(next as usize * self.k);
+        let mut distances2 = Vec::with_capacity(next as usize * self.k);
+        for i in (0..keep.len()).filter(|&i| keep[i]) {
+            indices.extend(self.of(i).iter().map(|&j| new_index[j as usize]));
+            distances2.extend_from_slice(self.distances2_of(i));
+        }
+        Neighbours {
+            k: self.k,
+            indices,
+            distances2,
+        }
+    }
+}
+
+/// Connected components of the symmetrised k-NN graph: a component id per point (ids in order
+/// of first appearance) and the size of each component.
+pub fn components(nb: &Neighbours) -> (Vec<u32>, Vec<usize>) {
+    let n = nb.len();
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    fn find(parent: &mut [u32], mut i: u32) -> u32 {
+        while parent[i as usize] != i {
+            parent[i as usize] = parent[parent[i as usize] as usize];
+            i = parent[i as usize];
+        }
+        i
+    }
+    for i in 0..n {
+        for &j in nb.of(i) {
+            let (a, b) = (find(&mut parent, i as u32), find(&mut parent, j));
+            if a != b {
+                parent[a.max(b) as usize] = a.min(b);
+            }
+        }
+    }
+    let mut id_of_root = vec![u32::MAX; n];
+    let mut ids = Vec::with_capacity(n);
+    let mut sizes = Vec::new();
+    for i in 0..n {
+        let r = find(&mut parent, i as u32) as usize;
+        if id_of_root[r] == u32::MAX {
+            id_of_root[r] = sizes.len() as u32;
+            sizes.push(0);
+        }
+        ids.push(id_of_root[r]);
+        sizes[id_of_root[r] as usize] += 1;
+    }
+    (ids, sizes)
+}
+
+/// The typical spacing of the points: the median distance to the nearest neighbour.
+pub fn spacing(nb: &Neighbours) -> f64 {
+    let mut d: Vec<f64> = (0..nb.len()).map(|i| nb.distances2_of(i)[0].sqrt()).collect();
+    if d.is_empty() {
+        return 0.0;
+    }
+    let mid = d.len() / 2;
+    *d.select_nth_unstable_by(mid, f64::total_cmp).1
+}
+
+/// Whether the neighbourhood of point `i` is anomalous (METHOD.md 7; the paper's section
+/// 4.4.1): it spans two body parts. Take the neighbourhood's farthest member and its distances
+/// to all the other members, sorted: inside one part they grow by small steps (a lattice's
+/// distances), while a member that lies on another part is separated from the rest by a gap,
+/// which shows as a step larger than `jump` times the point spacing.
+pub fn is_anomalous(points: &[[f64; 3]], nb: &Neighbours, i: usize, spacing: f64, jump: f64) -> bool {
+    let members = nb.of(i);
+    let far = points[members[members.len() - 1] as usize];
+    let mut d: Vec<f64> = std::iter::once(i as u32)
+        .chain(members[..members.len() - 1].iter().copied())
+        .map(|j| {
+            let p = points[j as usize];
+            ((p[0] - far[0]).powi(2) + (p[1] - far[1]).powi(2) + (p[2] - far[2]).powi(2)).sqrt()
+        })
+        .collect();
+    d.sort_by(f64::total_cmp);
+    let mut previous = 0.0;
+    for x in d {
+        if x - previous > jump * spacing {
+            return true;
+        }
+        previous = x;
+    }
+    false
+}
+
+/// The default jump: 1.5 spacings. On a lattice, consecutive distances from one point to the
+/// points around it grow by less than one spacing; two parts closer than half a spacing are
+/// not separable at this resolution anyway.
+pub const DEFAULT_JUMP: f64 = 1.5;
+
+/// The fraction of anomalous neighbourhoods among all points for `k` neighbours.
+pub fn anomalous_fraction(points: &[[f64; 3]], k: usize, jump: f64) -> Result<f64, Error> {
+    let nb = knn(points, k)?;
+    let h = spacing(&nb);
+    let bad = (0..nb.len())
+        .filter(|&i| is_anomalous(points, &nb, i, h, jump))
+        .count();
+    Ok(bad as f64 / nb.len() as f64)
+}
+
+/// For each `k` of `ks`, the fraction of anomalous neighbourhoods and whether `k` is
+/// admissible: at most `tolerance` of the neighbourhoods anomalous (the paper asks for none; a
+/// small tolerance absorbs isolated noisy voxels of real reconstructions).
+pub fn admissible_k(
+    points: &[[f64; 3]],
+    ks: impl IntoIterator<Item = usize>,
+    jump: f64,
+    tolerance: f64,
+) -> Result<Vec<(usize, f64, bool)>, Error> {
+    ks.into_iter()
+        .map(|k| {
+            let f = anomalous_fraction(points, k, jump)?;
+            Ok((k, f, f <= tolerance))
+        })
+        .collect()
+}

@@ -1,0 +1,272 @@
+//! k nearest neighbours by a uniform bucket grid.
+//!
+//! Points are bucketed into cubic cells (a counting sort into a dense cell array); a query
+//! visits the cells in growing shells around its own and stops once the k-th distance found
+//! is within the shell's reach. The cell edge is chosen from the data: a first pass at one
+//! point per bounding-box cell measures how many points an occupied cell holds, which gives
+//! the local density, and the final edge makes an occupied cell hold about `k / 2` points, so
+//! a query usually ends after the first shell (27 cells).
+
+use crate::{Error, Neighbours};
+use rayon::prelude::*;
+
+struct Buckets {
+    lo: [f64; 3],
+    edge: f64,
+    dims: [usize; 3],
+    /// `start[c] .. start[c + 1]` index `order` for cell `c`.
+    start: Vec<u32>,
+    /// Point indices sorted by cell, then by index.
+    order: Vec<u32>,
+}
+
+impl Buckets {
+    fn cell_of(&self, p: &[f64; 3]) -> [usize; 3] {
+        [0, 1, 2].map(|k| (((p[k] - self.lo[k]) / self.edge) as usize).min(self.dims[k] - 1))
+    }
+
+    fn build(points: &[[f64; 3]], lo: [f64; 3], edge: f64, dims: [usize; 3]) -> Self {
+        let mut b = Buckets {
+            lo,
+            edge,
+            dims,
+            start: vec![0; dims[0] * dims[1] * dims[2] + 1],
+            order: vec![0; points.len()],
+        };
+        let flat: Vec<usize> = points
+            .iter()
+            .map(|p| {
+                let c = b.cell_of(p);
+                (c[0] * dims[1] + c[1]) * dims[2] + c[2]
+            })
+            .collect();
+        for &c in &flat {
+            b.start[c + 1] += 1;
+        }
+        for c in 0..b.start.len() - 1 {
+            b.start[c + 1] += b.start[c];
+        }
+        let mut next = b.start.clone();
+        for (i, &c) in flat.iter().enumerate() {
+            b.order[next[c] as usize] = i as u32;
+            next[c] += 1;
+        }
+        b
+    }
+}
+
+fn grid_for(points: &[[f64; 3]], lo: [f64; 3], hi: [f64; 3], edge: f64) -> (f64, [usize; 3]) {
+    // Keep the dense cell array within a few cells per point.
+    let mut edge = edge.max(1e-300);
+    loop {
+        let dims = [0, 1, 2].map(|k| (((hi[k] - lo[k]) / edge) as usize + 1).max(1));
+        let cells = dims.iter().fold(1usize, |a, &d| a.saturating_mul(d));
+        if cells <= 8 * points.len() + 64 {
+            return (edge, dims);
+        }
+        edge *= 1.25;
+    }
+}
+
+/// The `k` nearest neighbours of every point, the point itself excluded, each list sorted by
+/// `(squared distance, index)`. Runs in parallel; the result does not depend on the number of
+/// threads.
+///
+/// Errors: `k == 0`, fewer than `k + 1` points, a non-finite coordinate.
+pub fn knn(points: &[[f64; 3]], k: usize) -> Result<Neighbours, Error> {
+    knn_impl(points, points, k, true)
+}
+
+/// The `k` nearest points of `reference` to each point of `queries` (for the out-of-sample
+/// extension), sorted by `(squared distance, index)`.
+///
+/// Errors: `k == 0`, fewer than `k` reference points, a non-finite coordinate.
+pub fn knn_between(reference: &[[f64; 3]], queries: &[[f64; 3]], k: usize) -> Result<Neighbours, Error> {
+    knn_impl(reference, queries, k, false)
+}
+
+fn knn_impl(points: &[[f64; 3]], queries: &[[f64; 3]], k: usize, exclude_self: bool) -> Result<Neighbours, Error> {
+    if k == 0 {
+        return Err(Error::ZeroK);
+    }
+    if points.len() < k + usize::from(exclude_self) {
+        return Err(Error::TooFewPoints {
+            points: points.len(),
+            k,
+        });
+    }
+    if let Some(i) = points.iter().chain(queries).position(|p| p.iter().any(|c| !c.is_finite())) {
+        return Err(Error::NonFinite(i % points.len().max(1)));
+    }
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    let extent = (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max);
+    if extent == 0.0 && exclude_self {
+        // All points coincide: every distance is zero, neighbours by index.
+        return Ok(all_coincident(points.len(), k));
+    }
+    let extent = extent.max(1e-300);
+    // First pass: about one point per cell of the bounding box, to measure the local density.
+    let volume: f64 = (0..3).map(|a| (hi[a] - lo[a]).max(extent * 1e-3)).product();
+    let (edge0, dims0) = grid_for(points, lo, hi, (volume / points.len() as f64).cbrt());
+    let first = Buckets::build(points, lo, edge0, dims0);
+    let occupied = first.start.windows(2).filter(|w| w[1] > w[0]).count().max(1);
+    let per_cell = points.len() as f64 / occupied as f64;
+    // Points per unit volume where there are points; an edge holding about k/2 of them.
+    let density = per_cell / edge0.powi(3);
+    let edge = ((k as f64 * 0.5).max(1.0) / density).cbrt();
+    let (edge, dims) = grid_for(points, lo, hi, edge);
+    let buckets = Buckets::build(points, lo, edge, dims);
+
+    let mut indices = vec![0u32; queries.len() * k];
+    let mut distances2 = vec![0f64; queries.len() * k];
+    indices
+        .par_chunks_mut(k)
+        .zip(distances2.par_chunks_mut(k))
+        .enumerate()
+        .for_each(|(i, (idx, dist))| {
+            let skip = exclude_self.then_some(i as u32);
+            query(points, &buckets, queries[i], skip, k, idx, dist)
+        });
+    Ok(Neighbours {
+        k,
+        indices,
+        distances2,
+    })
+}
+
+fn all_coincident(n: usize, k: usize) -> Neighbours {
+    let mut indices = Vec::with_capacity(n * k);
+    for i in 0..n {
+        indices.extend((0..n as u32).filter(|&j| j as usize != i).take(k));
+    }
+    Neighbours {
+        k,
+        indices,
+        distances2: vec![0.0; n * k],
+    }
+}
+
+/// Fills `idx` and `dist` with the k nearest points to `p`, passing over index `skip`.
+fn query(points: &[[f64; 3]], b: &Buckets, p: [f64; 3], skip: Option<u32>, k: usize, idx: &mut [u32], dist: &mut [f64]) {
+    let home = b.cell_of(&p);
+    let mut found = 0usize;
+    let max_r = *b.dims.iter().max().unwrap_or(&1);
+    for r in 0..=max_r {
+        let lo = [0, 1, 2].map(|a| home[a].saturating_sub(r));
+        let hi = [0, 1, 2].map(|a| (home[a] + r).min(b.dims[a] - 1));
+        for x in lo[0]..=hi[0] {
+            for y in lo[1]..=hi[1] {
+                for z in lo[2]..=hi[2] {
+                    let shell = x.abs_diff(home[0]).max(y.abs_diff(home[1])).max(z.abs_diff(home[2]));
+                    if shell != r {
+                        continue;
+                    }
+                    let c = (x * b.dims[1] + y) * b.dims[2] + z;
+                    for &j in &b.order[b.start[c] as usize..b.start[c + 1] as usize] {
+                        if Some(j) == skip {
+                            continue;
+                        }
+                        let q = points[j as usize];
+                        let d = (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2);
+                        insert(idx, dist, &mut found, k, d, j);
+                    }
+                }
+            }
+        }
+        // Every point of an unvisited cell is at least r cell edges away.
+        let reach = r as f64 * b.edge;
+        if found == k && dist[k - 1] <= reach * reach {
+            return;
+        }
+    }
+}
+
+/// Inserts `(d, j)` into the sorted top-k lists, ordered by distance then index.
+fn insert(idx: &mut [u32], dist: &mut [f64], found: &mut usize, k: usize, d: f64, j: u32) {
+    let worse = |a: (f64, u32), b: (f64, u32)| a.0 > b.0 || (a.0 == b.0 && a.1 > b.1);
+    if *found == k && !worse((dist[k - 1], idx[k - 1]), (d, j)) {
+        return;
+    }
+    let mut pos = if *found == k { k - 1 } else { *found };
+    if *found < k {
+        *found += 1;
+    }
+    while pos > 0 && worse((dist[pos - 1], idx[pos - 1]), (d, j)) {
+        dist[pos] = dist[pos - 1];
+        idx[pos] = idx[pos - 1];
+        pos -= 1;
+    }
+    dist[pos] = d;
+    idx[pos] = j;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn brute(points: &[[f64; 3]], k: usize) -> Vec<Vec<u32>> {
+        (0..points.len())
+            .map(|i| {
+                let mut c: Vec<(f64, u32)> = (0..points.len())
+                    .filter(|&j| j != i)
+                    .map(|j| {
+                        let d: f64 = (0..3).map(|a| (points[i][a] - points[j][a]).powi(2)).sum();
+                        (d, j as u32)
+                    })
+                    .collect();
+                c.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                c.into_iter().take(k).map(|x| x.1).collect()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn matches_brute_force_with_ties_on_a_lattice_and_on_random_points() {
+        let mut lattice = Vec::new();
+        for x in 0..9 {
+            for y in 0..5 {
+                for z in 0..7 {
+                    if (x + y * z) % 4 != 0 {
+                        lattice.push([x as f64, y as f64, z as f64]);
+                    }
+                }
+            }
+        }
+        let mut state = 12345u64;
+        let mut rnd = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let random: Vec<[f64; 3]> = (0..400).map(|_| [rnd() * 10.0, rnd(), rnd() * 0.1]).collect();
+        for points in [lattice, random] {
+            for k in [1, 6, 15, 30] {
+                let nb = knn(&points, k).unwrap();
+                let want = brute(&points, k);
+                for (i, w) in want.iter().enumerate() {
+                    assert_eq!(nb.of(i), w.as_slice(), "point {i}, k {k}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn degenerate_inputs() {
+        assert!(matches!(knn(&[[0.0; 3]; 3], 3), Err(Error::TooFewPoints { .. })));
+        assert!(matches!(knn(&[[0.0; 3]; 3], 0), Err(Error::ZeroK)));
+        assert!(matches!(knn(&[[0.0, f64::NAN, 0.0]; 3], 1), Err(Error::NonFinite(0))));
+        let same = knn(&[[1.0; 3]; 5], 2).unwrap();
+        assert_eq!(same.of(0), &[1, 2]);
+        assert_eq!(same.of(4), &[0, 1]);
+        let line: Vec<[f64; 3]> = (0..50).map(|i| [0.0, 0.0, i as f64]).collect();
+        let nb = knn(&line, 4).unwrap();
+        assert_eq!(nb.of(0), &[1, 2, 3, 4]);
+        assert_eq!(nb.of(25), &[24, 26, 23, 27]);
+    }
+}
