@@ -176,10 +176,18 @@ fn sklearn_python() -> Option<std::path::PathBuf> {
     if python.is_file() && has_sklearn(&python) {
         return Some(python);
     }
-    let made = Command::new("python3").args(["-m", "venv"]).arg(&venv).status().is_ok_and(|s| s.success())
+    let made = Command::new("python3")
+        .args(["-m", "venv"])
+        .arg(&venv)
+        .status()
+        .is_ok_and(|s| s.success())
         && Command::new(venv.join("bin").join("pip"))
             .args(["install", "--quiet", "--disable-pip-version-check", "-r"])
-            .arg(crate::workspace_root().join("scripts").join("requirements-sklearn.txt"))
+            .arg(
+                crate::workspace_root()
+                    .join("scripts")
+                    .join("requirements-sklearn.txt"),
+            )
             .status()
             .is_ok_and(|s| s.success());
     (made && has_sklearn(&python)).then_some(python)
@@ -188,12 +196,18 @@ fn sklearn_python() -> Option<std::path::PathBuf> {
 /// The LLE of bodies of 15k, 50k and 100k voxels, stage by stage, next to scikit-learn.
 fn lle() -> Result<()> {
     use protseg_lle::{EigenOptions, eigen, matrix, weights};
-    let python = if std::env::var_os("PROTSEG_NO_SKLEARN").is_some() { None } else { sklearn_python() };
+    let python = if std::env::var_os("PROTSEG_NO_SKLEARN").is_some() {
+        None
+    } else {
+        sklearn_python()
+    };
     println!("\nLLE, k = 15, d = 3 (eigenvectors 1, 2, 3), one frame of the walk fixture");
     if python.is_none() {
         println!("(scikit-learn not available: no Python venv could be made; ratios not measured)");
     }
-    println!("| voxels | neighbours | weights | M | factorise | eigensolve | total | warm total | peak MB | scikit-learn | ratio |");
+    println!(
+        "| voxels | neighbours | weights | M | factorise | eigensolve | total | warm total | peak MB | scikit-learn | ratio |"
+    );
     println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     let dir = std::env::temp_dir().join(format!("protseg-bench-lle-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
@@ -202,7 +216,11 @@ fn lle() -> Result<()> {
         spec.height = height;
         spec.frames = Some(2);
         let seq = generate(&spec)?;
-        let points: Vec<[f64; 3]> = seq.frames[0].points.iter().map(|c| c.map(f64::from)).collect();
+        let points: Vec<[f64; 3]> = seq.frames[0]
+            .points
+            .iter()
+            .map(|c| c.map(f64::from))
+            .collect();
         let t = Instant::now();
         let nb = protseg_graph::knn(&points, 15)?;
         let t_nb = t.elapsed().as_secs_f64();
@@ -225,12 +243,20 @@ fn lle() -> Result<()> {
         // A warm start: frame 1 started from frame 0's eigenvectors, matched by grid cell.
         let params = protseg_lle::Params::default();
         let first = protseg_lle::embed(&points, &params)?;
-        let next: Vec<[f64; 3]> = seq.frames[1].points.iter().map(|c| c.map(f64::from)).collect();
+        let next: Vec<[f64; 3]> = seq.frames[1]
+            .points
+            .iter()
+            .map(|c| c.map(f64::from))
+            .collect();
         let nearest = protseg_graph::knn_between(&points, &next, 1)?;
         let warm: Vec<Vec<f64>> = first
             .eigenvectors
             .iter()
-            .map(|v| (0..next.len()).map(|i| v[nearest.of(i)[0] as usize]).collect())
+            .map(|v| {
+                (0..next.len())
+                    .map(|i| v[nearest.of(i)[0] as usize])
+                    .collect()
+            })
             .collect();
         let t = Instant::now();
         protseg_lle::embed_warm(&next, &params, Some(&warm))?;
@@ -241,7 +267,11 @@ fn lle() -> Result<()> {
                 let file = dir.join(format!("{label}.npy"));
                 write::points_npy(&file, &points)?;
                 let out = Command::new(py)
-                    .arg(crate::workspace_root().join("scripts").join("sklearn_lle_time.py"))
+                    .arg(
+                        crate::workspace_root()
+                            .join("scripts")
+                            .join("sklearn_lle_time.py"),
+                    )
                     .arg(&file)
                     .output()
                     .context("running scikit-learn")?;

@@ -81,11 +81,20 @@ pub fn knn(points: &[[f64; 3]], k: usize) -> Result<Neighbours, Error> {
 /// extension), sorted by `(squared distance, index)`.
 ///
 /// Errors: `k == 0`, fewer than `k` reference points, a non-finite coordinate.
-pub fn knn_between(reference: &[[f64; 3]], queries: &[[f64; 3]], k: usize) -> Result<Neighbours, Error> {
+pub fn knn_between(
+    reference: &[[f64; 3]],
+    queries: &[[f64; 3]],
+    k: usize,
+) -> Result<Neighbours, Error> {
     knn_impl(reference, queries, k, false)
 }
 
-fn knn_impl(points: &[[f64; 3]], queries: &[[f64; 3]], k: usize, exclude_self: bool) -> Result<Neighbours, Error> {
+fn knn_impl(
+    points: &[[f64; 3]],
+    queries: &[[f64; 3]],
+    k: usize,
+    exclude_self: bool,
+) -> Result<Neighbours, Error> {
     if k == 0 {
         return Err(Error::ZeroK);
     }
@@ -95,7 +104,11 @@ fn knn_impl(points: &[[f64; 3]], queries: &[[f64; 3]], k: usize, exclude_self: b
             k,
         });
     }
-    if let Some(i) = points.iter().chain(queries).position(|p| p.iter().any(|c| !c.is_finite())) {
+    if let Some(i) = points
+        .iter()
+        .chain(queries)
+        .position(|p| p.iter().any(|c| !c.is_finite()))
+    {
         return Err(Error::NonFinite(i % points.len().max(1)));
     }
     let mut lo = [f64::INFINITY; 3];
@@ -116,7 +129,12 @@ fn knn_impl(points: &[[f64; 3]], queries: &[[f64; 3]], k: usize, exclude_self: b
     let volume: f64 = (0..3).map(|a| (hi[a] - lo[a]).max(extent * 1e-3)).product();
     let (edge0, dims0) = grid_for(points, lo, hi, (volume / points.len() as f64).cbrt());
     let first = Buckets::build(points, lo, edge0, dims0);
-    let occupied = first.start.windows(2).filter(|w| w[1] > w[0]).count().max(1);
+    let occupied = first
+        .start
+        .windows(2)
+        .filter(|w| w[1] > w[0])
+        .count()
+        .max(1);
     let per_cell = points.len() as f64 / occupied as f64;
     // Points per unit volume where there are points; an edge holding about k/2 of them.
     let density = per_cell / edge0.powi(3);
@@ -154,7 +172,15 @@ fn all_coincident(n: usize, k: usize) -> Neighbours {
 }
 
 /// Fills `idx` and `dist` with the k nearest points to `p`, passing over index `skip`.
-fn query(points: &[[f64; 3]], b: &Buckets, p: [f64; 3], skip: Option<u32>, k: usize, idx: &mut [u32], dist: &mut [f64]) {
+fn query(
+    points: &[[f64; 3]],
+    b: &Buckets,
+    p: [f64; 3],
+    skip: Option<u32>,
+    k: usize,
+    idx: &mut [u32],
+    dist: &mut [f64],
+) {
     let home = b.cell_of(&p);
     let mut found = 0usize;
     let max_r = *b.dims.iter().max().unwrap_or(&1);
@@ -164,7 +190,10 @@ fn query(points: &[[f64; 3]], b: &Buckets, p: [f64; 3], skip: Option<u32>, k: us
         for x in lo[0]..=hi[0] {
             for y in lo[1]..=hi[1] {
                 for z in lo[2]..=hi[2] {
-                    let shell = x.abs_diff(home[0]).max(y.abs_diff(home[1])).max(z.abs_diff(home[2]));
+                    let shell = x
+                        .abs_diff(home[0])
+                        .max(y.abs_diff(home[1]))
+                        .max(z.abs_diff(home[2]));
                     if shell != r {
                         continue;
                     }
@@ -174,7 +203,8 @@ fn query(points: &[[f64; 3]], b: &Buckets, p: [f64; 3], skip: Option<u32>, k: us
                             continue;
                         }
                         let q = points[j as usize];
-                        let d = (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2);
+                        let d =
+                            (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2);
                         insert(idx, dist, &mut found, k, d, j);
                     }
                 }
@@ -241,10 +271,14 @@ mod tests {
         }
         let mut state = 12345u64;
         let mut rnd = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (state >> 11) as f64 / (1u64 << 53) as f64
         };
-        let random: Vec<[f64; 3]> = (0..400).map(|_| [rnd() * 10.0, rnd(), rnd() * 0.1]).collect();
+        let random: Vec<[f64; 3]> = (0..400)
+            .map(|_| [rnd() * 10.0, rnd(), rnd() * 0.1])
+            .collect();
         for points in [lattice, random] {
             for k in [1, 6, 15, 30] {
                 let nb = knn(&points, k).unwrap();
@@ -258,9 +292,15 @@ mod tests {
 
     #[test]
     fn degenerate_inputs() {
-        assert!(matches!(knn(&[[0.0; 3]; 3], 3), Err(Error::TooFewPoints { .. })));
+        assert!(matches!(
+            knn(&[[0.0; 3]; 3], 3),
+            Err(Error::TooFewPoints { .. })
+        ));
         assert!(matches!(knn(&[[0.0; 3]; 3], 0), Err(Error::ZeroK)));
-        assert!(matches!(knn(&[[0.0, f64::NAN, 0.0]; 3], 1), Err(Error::NonFinite(0))));
+        assert!(matches!(
+            knn(&[[0.0, f64::NAN, 0.0]; 3], 1),
+            Err(Error::NonFinite(0))
+        ));
         let same = knn(&[[1.0; 3]; 5], 2).unwrap();
         assert_eq!(same.of(0), &[1, 2]);
         assert_eq!(same.of(4), &[0, 1]);

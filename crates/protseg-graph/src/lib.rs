@@ -133,7 +133,9 @@ pub fn components(nb: &Neighbours) -> (Vec<u32>, Vec<usize>) {
 
 /// The typical spacing of the points: the median distance to the nearest neighbour.
 pub fn spacing(nb: &Neighbours) -> f64 {
-    let mut d: Vec<f64> = (0..nb.len()).map(|i| nb.distances2_of(i)[0].sqrt()).collect();
+    let mut d: Vec<f64> = (0..nb.len())
+        .map(|i| nb.distances2_of(i)[0].sqrt())
+        .collect();
     if d.is_empty() {
         return 0.0;
     }
@@ -146,7 +148,13 @@ pub fn spacing(nb: &Neighbours) -> f64 {
 /// to all the other members, sorted: inside one part they grow by small steps (a lattice's
 /// distances), while a member that lies on another part is separated from the rest by a gap,
 /// which shows as a step larger than `jump` times the point spacing.
-pub fn is_anomalous(points: &[[f64; 3]], nb: &Neighbours, i: usize, spacing: f64, jump: f64) -> bool {
+pub fn is_anomalous(
+    points: &[[f64; 3]],
+    nb: &Neighbours,
+    i: usize,
+    spacing: f64,
+    jump: f64,
+) -> bool {
     let members = nb.of(i);
     let far = points[members[members.len() - 1] as usize];
     let mut d: Vec<f64> = std::iter::once(i as u32)
@@ -198,3 +206,63 @@ pub fn admissible_k(
         })
         .collect()
 }
+
+/// The neighbourhood size chosen from the data (METHOD.md 7): the largest of `candidates`
+/// whose fraction of anomalous neighbourhoods is at most `tolerance`, or the smallest
+/// candidate when none is admissible (then `admissible` is false). One k-NN search at the
+/// largest candidate serves all: the first `k` entries of each sorted list are its k-NN.
+pub fn choose_k(
+    points: &[[f64; 3]],
+    candidates: &[usize],
+    jump: f64,
+    tolerance: f64,
+) -> Result<KChoice, Error> {
+    let largest = *candidates.iter().max().ok_or(Error::ZeroK)?;
+    let full = knn(points, largest)?;
+    let h = spacing(&full);
+    let mut fractions = Vec::with_capacity(candidates.len());
+    for &k in candidates {
+        let prefix = Neighbours {
+            k,
+            indices: (0..full.len())
+                .flat_map(|i| full.of(i)[..k].to_vec())
+                .collect(),
+            distances2: (0..full.len())
+                .flat_map(|i| full.distances2_of(i)[..k].to_vec())
+                .collect(),
+        };
+        let bad = (0..prefix.len())
+            .filter(|&i| is_anomalous(points, &prefix, i, h, jump))
+            .count();
+        fractions.push((k, bad as f64 / prefix.len() as f64));
+    }
+    let best = fractions
+        .iter()
+        .filter(|(_, f)| *f <= tolerance)
+        .map(|(k, _)| *k)
+        .max();
+    let smallest = *candidates.iter().min().unwrap_or(&largest);
+    Ok(KChoice {
+        k: best.unwrap_or(smallest),
+        admissible: best.is_some(),
+        fractions,
+    })
+}
+
+/// The outcome of [`choose_k`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct KChoice {
+    /// The chosen neighbourhood size.
+    pub k: usize,
+    /// Whether it is admissible (else no candidate was, and the smallest was taken).
+    pub admissible: bool,
+    /// The anomalous fraction of every candidate.
+    pub fractions: Vec<(usize, f64)>,
+}
+
+/// The candidates [`choose_k`] tries by default: the range the paper's sensitivity analysis
+/// found good (14 to 22, section 4.4.2), widened down to 10 for coarse or thin bodies.
+pub const DEFAULT_K_CANDIDATES: [usize; 7] = [10, 12, 14, 16, 18, 20, 22];
+
+/// The default tolerance: one neighbourhood in a thousand (isolated noisy voxels).
+pub const DEFAULT_TOLERANCE: f64 = 1e-3;

@@ -1,17 +1,18 @@
 //! The smallest eigenpairs of `M` (METHOD.md 1.4) by shift-invert Lanczos.
 //!
-//! `A = M + shift I` is factorised once by faer's supernodal sparse Cholesky (AMD ordering);
-//! Lanczos with full reorthogonalisation then runs on `A^-1` restricted to the complement of
-//! the constant vector (the known null vector of `M`, deflated exactly), where the wanted
-//! eigenvalues `lambda` of `M` become the largest, well separated ones, `1 / (lambda + shift)`.
-//! Each Ritz pair is refined by its Rayleigh quotient on `M` itself and accepted when its true
-//! residual `|M v - lambda v|` is below `tol` times the largest diagonal entry of `M` (a bound on
-//! its norm's scale).
+//! `A = M + shift I` (a tiny shift: `M` is semi-definite) is factorised once by faer's
+//! supernodal sparse Cholesky (AMD ordering); Lanczos with full reorthogonalisation then builds
+//! a Krylov space of `A^-1` restricted to the complement of the constant vector (the known null
+//! vector of `M`, deflated exactly), where the wanted eigenvalues `lambda` of `M` become the
+//! largest ones, `1 / (lambda + shift)`. The eigenpairs are extracted from that space by
+//! Rayleigh-Ritz with `M` itself, and accepted on their true residuals (see [`smallest`]).
 
 use crate::Error;
 use crate::matrix::SymMatrix;
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::sparse::linalg::cholesky::{LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky};
+use faer::sparse::linalg::cholesky::{
+    LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
+};
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use faer::{Conj, Mat, Side};
 use nalgebra::{DMatrix, SymmetricEigen};
@@ -19,7 +20,7 @@ use nalgebra::{DMatrix, SymmetricEigen};
 /// Options of the eigensolver.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EigenOptions {
-    /// Relative residual tolerance.
+    /// Residual floor, relative to the largest diagonal entry of `M` (rounding's reach).
     pub tol: f64,
     /// Largest Krylov subspace (matrix solves) before giving up.
     pub max_iter: usize,
@@ -30,9 +31,9 @@ pub struct EigenOptions {
 impl Default for EigenOptions {
     fn default() -> Self {
         EigenOptions {
-            tol: 1e-10,
+            tol: 1e-14,
             max_iter: 400,
-            relative_shift: 1e-9,
+            relative_shift: 1e-12,
         }
     }
 }
@@ -61,46 +62,82 @@ pub struct Factor {
 impl Factor {
     /// Factorises `M + shift I`, `shift = relative_shift * mean(diag M)`, in faer's approximate
     /// minimum degree order (a geometric nested dissection was tried and filled more: 48M
-    /// entries against AMD's 44M for a 50k-voxel body).
+    /// entries against AMD's 44M for a 50k-voxel body). `M` is only semi-definite, and rounding
+    /// can make a pivot of `M + shift I` non-positive when the shift is tiny: the shift is then
+    /// multiplied by 100, up to four times.
     pub fn new(m: &SymMatrix, relative_shift: f64) -> Result<Self, Error> {
         let n = m.n;
         let diag = m.diagonal();
         let mean = diag.iter().sum::<f64>() / n.max(1) as f64;
-        let shift = relative_shift * mean.max(f64::MIN_POSITIVE);
         // Lower triangle, column by column: the rows of M with column index >= row index are
         // the columns of its lower triangle (M is symmetric).
         let mut col_ptr = Vec::with_capacity(n + 1);
         let mut row_idx = Vec::with_capacity(m.nnz() / 2 + n);
         let mut values = Vec::with_capacity(m.nnz() / 2 + n);
+        let mut diagonal_at = Vec::with_capacity(n);
         col_ptr.push(0usize);
         for i in 0..n {
             for p in m.row_ptr[i]..m.row_ptr[i + 1] {
                 let j = m.cols[p] as usize;
                 if j >= i {
+                    if j == i {
+                        diagonal_at.push(values.len());
+                    }
                     row_idx.push(j);
-                    values.push(if j == i { m.vals[p] + shift } else { m.vals[p] });
+                    values.push(m.vals[p]);
                 }
             }
             col_ptr.push(row_idx.len());
         }
-        let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-        let a = SparseColMat::new(symbolic, values);
         let failed = |e: String| Error::Factorisation(e);
-        let symbolic =
-            factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, Default::default())
+        if diagonal_at.len() != n {
+            return Err(failed("M has an empty diagonal entry".into()));
+        }
+        let pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        let symbolic = factorize_symbolic_cholesky(
+            pattern.as_ref(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
         .map_err(|e| failed(format!("{e:?}")))?;
         let par = faer::get_global_parallelism();
+        let mut buffer = MemBuffer::try_new(
+            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+        )
+        .map_err(|e| failed(format!("{e:?}")))?;
         let mut l_values = vec![0.0; symbolic.len_val()];
-        let mut buffer = MemBuffer::try_new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()))
-            .map_err(|e| failed(format!("{e:?}")))?;
-        symbolic
-            .factorize_numeric_llt(&mut l_values, a.as_ref(), Side::Lower, Default::default(), par, MemStack::new(&mut buffer), Default::default())
-            .map_err(|e| failed(format!("{e:?}")))?;
-        Ok(Factor {
-            symbolic,
-            values: l_values,
-            shift,
-        })
+        let mut shift = relative_shift * mean.max(f64::MIN_POSITIVE);
+        let mut last_error = String::new();
+        for _ in 0..5 {
+            let mut shifted = values.clone();
+            for &d in &diagonal_at {
+                shifted[d] += shift;
+            }
+            let a = SparseColMat::new(pattern.clone(), shifted);
+            match symbolic.factorize_numeric_llt(
+                &mut l_values,
+                a.as_ref(),
+                Side::Lower,
+                Default::default(),
+                par,
+                MemStack::new(&mut buffer),
+                Default::default(),
+            ) {
+                Ok(_) => {
+                    return Ok(Factor {
+                        symbolic,
+                        values: l_values,
+                        shift,
+                    });
+                }
+                Err(e) => last_error = format!("{e:?}"),
+            }
+            shift *= 100.0;
+        }
+        Err(failed(format!(
+            "M + shift I is not positive definite even at shift {shift:e}: {last_error}"
+        )))
     }
 
     /// Stored entries of the Cholesky factor.
@@ -160,16 +197,25 @@ fn random_vector(n: usize, seed: u64) -> Vec<f64> {
     let mut s = seed ^ 0x9e37_79b9_7f4a_7c15;
     (0..n)
         .map(|_| {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((s >> 11) as f64 / (1u64 << 53) as f64) - 0.5
         })
         .collect()
 }
 
 /// The `count` smallest eigenpairs of `m` orthogonal to the orthonormal vectors `deflate`
-/// (the constant vector of each component), by shift-invert Lanczos. `start`, when given, is a
-/// guess of the wanted eigenvectors (the previous frame's embedding): the Krylov space starts
-/// from their sum.
+/// (the constant vector of each component).
+///
+/// Lanczos builds a Krylov space of `(M + shift I)^-1` (full reorthogonalisation, `deflate`
+/// projected out); the eigenpairs are then taken by Rayleigh-Ritz with `M` itself over that
+/// space, which separates close eigenvalues that the shifted operator blurs. A pair is
+/// accepted when `|M v - lambda v| <= 1e-3 lambda + tol * max|diag M|`: the eigenvalue error of
+/// a Ritz pair is about `|r|^2 / gap`, so this keeps it near `1e-6 lambda` whenever the gap is
+/// of the order of `lambda` (LLE's eigenvalues of voxel sets lie between 1e-11 and 1e-6).
+/// `start`, when given, is a guess of the wanted eigenvectors (the previous frame's
+/// embedding): the Krylov space starts from their sum.
 pub fn smallest(
     m: &SymMatrix,
     factor: &Factor,
@@ -186,7 +232,12 @@ pub fn smallest(
             deflate.len()
         )));
     }
-    let scale = m.diagonal().iter().fold(0.0f64, |a, &b| a.max(b.abs())).max(f64::MIN_POSITIVE);
+    let scale = m
+        .diagonal()
+        .iter()
+        .fold(0.0f64, |a, &b| a.max(b.abs()))
+        .max(f64::MIN_POSITIVE);
+    let floor = options.tol * scale;
     let mut q0 = random_vector(n, 1);
     if let Some(guess) = start {
         for (i, v) in guess.iter().enumerate() {
@@ -197,96 +248,78 @@ pub fn smallest(
     orthogonalise(&mut q0, deflate);
     normalise(&mut q0);
     let mut basis: Vec<Vec<f64>> = vec![q0];
-    let mut alphas: Vec<f64> = Vec::new();
-    let mut betas: Vec<f64> = Vec::new();
-    let mut mv = vec![0.0; n];
-    let mut last_residuals = Vec::new();
+    let mut m_basis: Vec<Vec<f64>> = Vec::new();
+    // h[j][i] = q_i^T M q_j for i <= j.
+    let mut h: Vec<Vec<f64>> = Vec::new();
     let max_iter = options.max_iter.min(available);
+    let mut best: Vec<(f64, f64)> = Vec::new();
     let mut restarts = 0u64;
     for j in 0..max_iter {
+        let mut mq = vec![0.0; n];
+        m.mul(&basis[j], &mut mq);
+        h.push(basis.iter().map(|q| dot(q, &mq)).collect());
+        m_basis.push(mq);
+        let dim = j + 1;
+        let last = dim == max_iter;
+        if dim >= count && ((dim >= count + 2 && dim % 4 == 0) || last) {
+            let hm = DMatrix::from_fn(dim, dim, |r, c| if r <= c { h[c][r] } else { h[r][c] });
+            let eig = SymmetricEigen::new(hm);
+            let mut order: Vec<usize> = (0..dim).collect();
+            order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+            let mut values = Vec::with_capacity(count);
+            let mut vectors = Vec::with_capacity(count);
+            let mut residuals = Vec::with_capacity(count);
+            for &c in &order[..count] {
+                let mut v = vec![0.0; n];
+                let mut mv = vec![0.0; n];
+                for r in 0..dim {
+                    let s = eig.eigenvectors[(r, c)];
+                    axpy(s, &basis[r], &mut v);
+                    axpy(s, &m_basis[r], &mut mv);
+                }
+                let norm = normalise(&mut v);
+                mv.iter_mut().for_each(|x| *x /= norm);
+                let lambda = dot(&v, &mv);
+                axpy(-lambda, &v, &mut mv);
+                residuals.push(dot(&mv, &mv).sqrt());
+                values.push(lambda);
+                vectors.push(v);
+            }
+            let ok = values
+                .iter()
+                .zip(&residuals)
+                .all(|(&l, &r)| r <= 1e-3 * l.abs() + floor);
+            if ok {
+                return Ok(Eigenpairs {
+                    values,
+                    vectors,
+                    residuals,
+                    iterations: dim,
+                });
+            }
+            best = values.into_iter().zip(residuals).collect();
+        }
+        if last {
+            break;
+        }
         let mut w = basis[j].clone();
         factor.solve(&mut w);
         orthogonalise(&mut w, deflate);
-        let alpha = dot(&w, &basis[j]);
         orthogonalise(&mut w, &basis);
-        alphas.push(alpha);
-        let beta = dot(&w, &w).sqrt();
-        let dim = j + 1;
-        let check = dim >= count && (dim % 4 == 0 || dim == max_iter || beta < 1e-14 * alpha.abs());
-        if check {
-            // Ritz pairs of the tridiagonal matrix.
-            let t = DMatrix::from_fn(dim, dim, |r, c| {
-                if r == c {
-                    alphas[r]
-                } else if r + 1 == c || c + 1 == r {
-                    betas[r.min(c)]
-                } else {
-                    0.0
-                }
-            });
-            let eig = SymmetricEigen::new(t);
-            let mut order: Vec<usize> = (0..dim).collect();
-            order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
-            // Cheap Lanczos estimates first: |beta * s_last| relative to theta.
-            let converged_estimate = order[..count].iter().all(|&c| {
-                let theta = eig.eigenvalues[c];
-                (beta * eig.eigenvectors[(dim - 1, c)]).abs() <= 1e-6 * theta.abs()
-            });
-            if converged_estimate || dim == max_iter {
-                let mut values = Vec::with_capacity(count);
-                let mut vectors = Vec::with_capacity(count);
-                let mut residuals = Vec::with_capacity(count);
-                for &c in &order[..count] {
-                    let mut v = vec![0.0; n];
-                    for (r, q) in basis.iter().enumerate().take(dim) {
-                        axpy(eig.eigenvectors[(r, c)], q, &mut v);
-                    }
-                    orthogonalise(&mut v, deflate);
-                    normalise(&mut v);
-                    m.mul(&v, &mut mv);
-                    let lambda = dot(&v, &mv);
-                    axpy(-lambda, &v, &mut mv);
-                    residuals.push(dot(&mv, &mv).sqrt());
-                    values.push(lambda);
-                    vectors.push(v);
-                }
-                let ok = residuals.iter().all(|&r| r <= options.tol * scale);
-                if ok {
-                    let mut idx: Vec<usize> = (0..count).collect();
-                    idx.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
-                    return Ok(Eigenpairs {
-                        values: idx.iter().map(|&i| values[i]).collect(),
-                        vectors: idx.iter().map(|&i| vectors[i].clone()).collect(),
-                        residuals: idx.iter().map(|&i| residuals[i]).collect(),
-                        iterations: dim,
-                    });
-                }
-                last_residuals = values.into_iter().zip(residuals).collect();
-            }
-        }
-        if dim == max_iter {
-            break;
-        }
-        if beta < 1e-14 * alpha.abs().max(f64::MIN_POSITIVE) {
+        let norm = dot(&w, &w).sqrt();
+        if norm < 1e-12 * (1.0 / factor.shift.max(f64::MIN_POSITIVE)).min(1e12) {
             // An invariant subspace: continue from a fresh direction.
             restarts += 1;
-            let mut fresh = random_vector(n, 1 + restarts);
-            orthogonalise(&mut fresh, deflate);
-            orthogonalise(&mut fresh, &basis);
-            normalise(&mut fresh);
-            betas.push(0.0);
-            basis.push(fresh);
-        } else {
-            for v in w.iter_mut() {
-                *v /= beta;
-            }
-            betas.push(beta);
-            basis.push(w);
+            w = random_vector(n, 1 + restarts);
+            orthogonalise(&mut w, deflate);
+            orthogonalise(&mut w, &basis);
         }
+        normalise(&mut w);
+        basis.push(w);
     }
     Err(Error::NotConverged {
         iterations: max_iter,
-        pairs: last_residuals,
-        tolerance: options.tol * scale,
+        pairs: best,
+        tolerance: floor,
     })
 }

@@ -55,7 +55,9 @@ pub enum Error {
     #[error("the factorisation of M failed: {0}")]
     Factorisation(String),
     /// The eigensolver did not converge.
-    #[error("the eigensolver did not converge in {iterations} iterations: residuals (eigenvalue, |Mv - λv|) {pairs:?} above {tolerance:e}")]
+    #[error(
+        "the eigensolver did not converge in {iterations} iterations: residuals (eigenvalue, |Mv - λv|) {pairs:?} above {tolerance:e}"
+    )]
     NotConverged {
         /// Matrix solves used.
         iterations: usize,
@@ -133,7 +135,13 @@ impl Embedding {
 fn check_spread(points: &[[f64; 3]]) -> Result<(), Error> {
     let n = points.len() as f64;
     let mean = [0, 1, 2].map(|a| points.iter().map(|p| p[a]).sum::<f64>() / n);
-    let cov = nalgebra::Matrix3::from_fn(|a, b| points.iter().map(|p| (p[a] - mean[a]) * (p[b] - mean[b])).sum::<f64>() / n);
+    let cov = nalgebra::Matrix3::from_fn(|a, b| {
+        points
+            .iter()
+            .map(|p| (p[a] - mean[a]) * (p[b] - mean[b]))
+            .sum::<f64>()
+            / n
+    });
     let mut ev: Vec<f64> = cov.symmetric_eigenvalues().iter().copied().collect();
     ev.sort_by(|a, b| b.total_cmp(a));
     if ev[0] <= 0.0 {
@@ -153,10 +161,20 @@ pub fn embed(points: &[[f64; 3]], params: &Params) -> Result<Embedding, Error> {
 }
 
 /// [`embed`] with an optional warm start.
-pub fn embed_warm(points: &[[f64; 3]], params: &Params, warm: Option<&[Vec<f64>]>) -> Result<Embedding, Error> {
-    let max_index = *params.eigenvectors.iter().max().ok_or_else(|| Error::Selection("no eigenvector selected".into()))?;
+pub fn embed_warm(
+    points: &[[f64; 3]],
+    params: &Params,
+    warm: Option<&[Vec<f64>]>,
+) -> Result<Embedding, Error> {
+    let max_index = *params
+        .eigenvectors
+        .iter()
+        .max()
+        .ok_or_else(|| Error::Selection("no eigenvector selected".into()))?;
     if params.eigenvectors.contains(&0) {
-        return Err(Error::Selection("eigenvector 0 is the constant one; indices start at 1".into()));
+        return Err(Error::Selection(
+            "eigenvector 0 is the constant one; indices start at 1".into(),
+        ));
     }
     let mut seen = params.eigenvectors.clone();
     seen.sort_unstable();
@@ -165,12 +183,17 @@ pub fn embed_warm(points: &[[f64; 3]], params: &Params, warm: Option<&[Vec<f64>]
         return Err(Error::Selection("an eigenvector is selected twice".into()));
     }
     if !(params.reg.is_finite() && params.reg > 0.0) {
-        return Err(Error::Selection(format!("reg {} must be a positive number", params.reg)));
+        return Err(Error::Selection(format!(
+            "reg {} must be a positive number",
+            params.reg
+        )));
     }
     let nb_all = knn(points, params.k)?;
     check_spread(points)?;
     let (component, sizes) = components(&nb_all);
-    let largest = (0..sizes.len()).max_by(|&a, &b| sizes[a].cmp(&sizes[b]).then(b.cmp(&a))).unwrap_or(0);
+    let largest = (0..sizes.len())
+        .max_by(|&a, &b| sizes[a].cmp(&sizes[b]).then(b.cmp(&a)))
+        .unwrap_or(0);
     let keep: Vec<bool> = component.iter().map(|&c| c as usize == largest).collect();
     let n = sizes[largest];
     if n < params.k + 1 + max_index {
@@ -182,7 +205,12 @@ pub fn embed_warm(points: &[[f64; 3]], params: &Params, warm: Option<&[Vec<f64>]
     let (nb, kept_points): (Neighbours, Vec<[f64; 3]>) = if sizes.len() == 1 {
         (nb_all, points.to_vec())
     } else {
-        let p = points.iter().zip(&keep).filter(|(_, k)| **k).map(|(p, _)| *p).collect();
+        let p = points
+            .iter()
+            .zip(&keep)
+            .filter(|(_, k)| **k)
+            .map(|(p, _)| *p)
+            .collect();
         (nb_all.restrict(&keep), p)
     };
     let w = weights::reconstruction_weights(&kept_points, &nb, params.reg);
@@ -223,8 +251,16 @@ pub fn embed_warm(points: &[[f64; 3]], params: &Params, warm: Option<&[Vec<f64>]
         dims,
         coords,
         row_of,
-        eigenvalues: params.eigenvectors.iter().map(|&i| pairs.values[i - 1]).collect(),
-        residuals: params.eigenvectors.iter().map(|&i| pairs.residuals[i - 1]).collect(),
+        eigenvalues: params
+            .eigenvectors
+            .iter()
+            .map(|&i| pairs.values[i - 1])
+            .collect(),
+        residuals: params
+            .eigenvectors
+            .iter()
+            .map(|&i| pairs.residuals[i - 1])
+            .collect(),
         eigenvectors: vectors,
         components: sizes.len(),
         iterations: pairs.iterations,
@@ -246,7 +282,9 @@ pub fn extend(
     let mut out = vec![0.0; new_points.len() * dims];
     for (i, p) in new_points.iter().enumerate() {
         // Reconstruction weights of p from its reference neighbours (same formula as weights).
-        let pts: Vec<[f64; 3]> = std::iter::once(*p).chain(nb.of(i).iter().map(|&j| reference[j as usize])).collect();
+        let pts: Vec<[f64; 3]> = std::iter::once(*p)
+            .chain(nb.of(i).iter().map(|&j| reference[j as usize]))
+            .collect();
         let local = Neighbours {
             k,
             indices: (1..=k as u32).collect(),

@@ -21,7 +21,11 @@ impl SymMatrix {
     pub fn mul(&self, x: &[f64], y: &mut [f64]) {
         y.par_iter_mut().enumerate().for_each(|(i, yi)| {
             let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
-            *yi = self.cols[a..b].iter().zip(&self.vals[a..b]).map(|(&j, &v)| v * x[j as usize]).sum();
+            *yi = self.cols[a..b]
+                .iter()
+                .zip(&self.vals[a..b])
+                .map(|(&j, &v)| v * x[j as usize])
+                .sum();
         });
     }
 
@@ -108,7 +112,12 @@ pub fn assemble(nb: &Neighbours, w: &[f64]) -> SymMatrix {
         vals.extend(v);
         row_ptr.push(cols.len());
     }
-    SymMatrix { n, row_ptr, cols, vals }
+    SymMatrix {
+        n,
+        row_ptr,
+        cols,
+        vals,
+    }
 }
 
 #[cfg(test)]
@@ -118,7 +127,15 @@ mod tests {
 
     #[test]
     fn equals_the_dense_product_and_annihilates_constants() {
-        let points: Vec<[f64; 3]> = (0..30).map(|i| [(i % 5) as f64, (i / 5) as f64 * 0.9, (i * 7 % 3) as f64 * 0.2]).collect();
+        let points: Vec<[f64; 3]> = (0..30)
+            .map(|i| {
+                [
+                    (i % 5) as f64,
+                    (i / 5) as f64 * 0.9,
+                    (i * 7 % 3) as f64 * 0.2,
+                ]
+            })
+            .collect();
         let nb = protseg_graph::knn(&points, 6).unwrap();
         let w = crate::weights::reconstruction_weights(&points, &nb, 1e-3);
         let m = assemble(&nb, &w);

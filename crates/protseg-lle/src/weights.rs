@@ -17,7 +17,11 @@ pub fn reconstruction_weights(points: &[[f64; 3]], nb: &Neighbours, reg: f64) ->
     let mut w = vec![0.0; nb.len() * k];
     w.par_chunks_mut(k).enumerate().for_each(|(i, row)| {
         let p = Vector3::from(points[i]);
-        let z: Vec<Vector3<f64>> = nb.of(i).iter().map(|&j| Vector3::from(points[j as usize]) - p).collect();
+        let z: Vec<Vector3<f64>> = nb
+            .of(i)
+            .iter()
+            .map(|&j| Vector3::from(points[j as usize]) - p)
+            .collect();
         let trace: f64 = z.iter().map(|v| v.norm_squared()).sum();
         let r = if trace > 0.0 { reg * trace } else { reg };
         // Z^T Z and Z^T 1.
@@ -28,7 +32,9 @@ pub fn reconstruction_weights(points: &[[f64; 3]], nb: &Neighbours, reg: f64) ->
             zt1 += v;
         }
         let small = ztz + Matrix3::identity() * r;
-        let y = small.cholesky().map_or_else(|| Vector3::zeros(), |c| c.solve(&zt1));
+        let y = small
+            .cholesky()
+            .map_or_else(Vector3::zeros, |c| c.solve(&zt1));
         let mut sum = 0.0;
         for (slot, v) in row.iter_mut().zip(&z) {
             *slot = (1.0 - v.dot(&y)) / r;
@@ -51,7 +57,11 @@ mod tests {
         let points: Vec<[f64; 3]> = (0..40)
             .map(|i| {
                 let t = i as f64 * 0.37;
-                [t.sin() * 2.0, (t * 1.3).cos(), t * 0.1 + (t * 3.1).sin() * 0.05]
+                [
+                    t.sin() * 2.0,
+                    (t * 1.3).cos(),
+                    t * 0.1 + (t * 3.1).sin() * 0.05,
+                ]
             })
             .collect();
         let k = 9;
@@ -67,7 +77,10 @@ mod tests {
             let direct = c.cholesky().unwrap().solve(&DVector::from_element(k, 1.0));
             let direct = &direct / direct.sum();
             for a in 0..k {
-                assert!((w[i * k + a] - direct[a]).abs() < 1e-9 * direct.amax().max(1.0), "point {i}");
+                assert!(
+                    (w[i * k + a] - direct[a]).abs() < 1e-9 * direct.amax().max(1.0),
+                    "point {i}"
+                );
             }
             let sum: f64 = w[i * k..(i + 1) * k].iter().sum();
             assert!((sum - 1.0).abs() < 1e-12);

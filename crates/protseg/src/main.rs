@@ -24,13 +24,37 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// The LLE embedding of one frame.
+    /// The LLE embedding of one frame: DIR/embedding.npy ((N, D) float64, input order, unit
+    /// covariance; NaN rows for points left out of the largest connected component) and
+    /// DIR/eigenvalues.npy (the D selected eigenvalues of M).
     Embed {
         /// A frame file.
         frame: PathBuf,
         /// Where embedding.npy and eigenvalues.npy go.
         #[arg(long)]
         out: PathBuf,
+        /// Neighbours per point: a number, or "auto" for the largest of 10, 12, ..., 22 that
+        /// gives no anomalous neighbourhoods (the paper's section 4.4.1).
+        #[arg(long, default_value = "auto")]
+        neighbors: String,
+        /// Dimension of the embedding (eigenvectors 1..D) unless --eigenvectors is given.
+        #[arg(long, default_value_t = 3)]
+        dims: usize,
+        /// Indices of the eigenvectors kept, 1 = the first after the constant one, e.g. 2,3,4.
+        #[arg(long, value_delimiter = ',')]
+        eigenvectors: Option<Vec<usize>>,
+        /// Regularisation of the reconstruction weights (scikit-learn's convention).
+        #[arg(long, default_value_t = 1e-3)]
+        reg: f64,
+        /// Voxel size for mesh input (input units).
+        #[arg(long)]
+        voxel_size: Option<f64>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress or notes on stderr.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Score a segmentation against ground truth.
     Eval {
@@ -70,6 +94,43 @@ struct Failure {
     message: String,
 }
 
+impl Failure {
+    fn usage(message: impl Into<String>) -> Self {
+        Failure {
+            status: 2,
+            message: message.into(),
+        }
+    }
+
+    fn other(message: impl Into<String>) -> Self {
+        Failure {
+            status: 1,
+            message: message.into(),
+        }
+    }
+}
+
+impl From<protseg::lle::Error> for Failure {
+    fn from(e: protseg::lle::Error) -> Self {
+        use protseg::lle::Error as E;
+        // Bad or unusable input is status 2; a solver that fails on good input is status 1.
+        let status = match e {
+            E::NotConverged { .. } | E::Factorisation(_) => 1,
+            _ => 2,
+        };
+        Failure {
+            status,
+            message: e.to_string(),
+        }
+    }
+}
+
+impl From<protseg::graph::Error> for Failure {
+    fn from(e: protseg::graph::Error) -> Self {
+        Failure::usage(e.to_string())
+    }
+}
+
 impl From<protseg::voxel::Error> for Failure {
     fn from(e: protseg::voxel::Error) -> Self {
         Failure {
@@ -88,7 +149,26 @@ fn main() -> ExitCode {
             surface,
         } => commands::info(&file, voxel_size, surface),
         Command::Segment { .. } => not_yet("segment"),
-        Command::Embed { .. } => not_yet("embed"),
+        Command::Embed {
+            frame,
+            out,
+            neighbors,
+            dims,
+            eigenvectors,
+            reg,
+            voxel_size,
+            threads,
+            quiet,
+        } => commands::embed(&commands::EmbedArgs {
+            frame,
+            out,
+            neighbors,
+            eigenvectors: eigenvectors.unwrap_or_else(|| (1..=dims).collect()),
+            reg,
+            voxel_size,
+            threads,
+            quiet,
+        }),
         Command::Eval { .. } => not_yet("eval"),
         Command::Demo { .. } => not_yet("demo"),
     };
@@ -113,6 +193,105 @@ fn not_yet(name: &str) -> Result<(), Failure> {
 
 mod commands {
     use super::Failure;
+    use protseg::voxel::{npy, write_atomic};
+    use std::path::PathBuf;
+
+    /// The options of `protseg embed`.
+    pub struct EmbedArgs {
+        pub frame: PathBuf,
+        pub out: PathBuf,
+        pub neighbors: String,
+        pub eigenvectors: Vec<usize>,
+        pub reg: f64,
+        pub voxel_size: Option<f64>,
+        pub threads: Option<usize>,
+        pub quiet: bool,
+    }
+
+    /// Sets the number of worker threads for the whole process.
+    fn set_threads(threads: Option<usize>) -> Result<(), Failure> {
+        if let Some(t) = threads {
+            if t == 0 {
+                return Err(Failure::usage("--threads must be at least 1"));
+            }
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build_global()
+                .map_err(|e| Failure::other(format!("cannot start {t} threads: {e}")))?;
+        }
+        Ok(())
+    }
+
+    /// `protseg embed`.
+    #[allow(clippy::print_stderr)]
+    pub fn embed(args: &EmbedArgs) -> Result<(), Failure> {
+        set_threads(args.threads)?;
+        let options = ReadOptions {
+            voxel_size: args.voxel_size,
+            fill: Fill::Solid,
+        };
+        let frame = protseg::voxel::frame::read_frame(&args.frame, &options)?;
+        let k = match args.neighbors.as_str() {
+            "auto" => {
+                let choice = protseg::graph::choose_k(
+                    &frame.points,
+                    &protseg::graph::DEFAULT_K_CANDIDATES,
+                    protseg::graph::DEFAULT_JUMP,
+                    protseg::graph::DEFAULT_TOLERANCE,
+                )?;
+                if !args.quiet {
+                    let note = if choice.admissible {
+                        ""
+                    } else {
+                        " (no candidate is free of anomalous neighbourhoods: the smallest is used)"
+                    };
+                    eprintln!("protseg embed: k = {} chosen from the data{note}", choice.k);
+                }
+                choice.k
+            }
+            text => text.parse::<usize>().map_err(|_| {
+                Failure::usage(format!(
+                    "--neighbors '{text}' is neither a number nor 'auto'"
+                ))
+            })?,
+        };
+        let params = protseg::lle::Params {
+            k,
+            eigenvectors: args.eigenvectors.clone(),
+            reg: args.reg,
+            ..protseg::lle::Params::default()
+        };
+        let e = protseg::lle::embed(&frame.points, &params)?;
+        let d = e.dims;
+        let mut full = vec![f64::NAN; frame.points.len() * d];
+        let mut left_out = 0;
+        for (i, row) in e.row_of.iter().enumerate() {
+            match row {
+                Some(r) => full[i * d..(i + 1) * d].copy_from_slice(e.row(*r as usize)),
+                None => left_out += 1,
+            }
+        }
+        std::fs::create_dir_all(&args.out)
+            .map_err(|err| Failure::other(format!("{}: {err}", args.out.display())))?;
+        write_atomic(
+            &args.out.join("embedding.npy"),
+            &npy::encode_f64(&[frame.points.len(), d], &full),
+        )?;
+        let mut values = e.eigenvalues.clone();
+        values.sort_by(f64::total_cmp);
+        write_atomic(
+            &args.out.join("eigenvalues.npy"),
+            &npy::encode_f64(&[d], &values),
+        )?;
+        if !args.quiet && left_out > 0 {
+            eprintln!(
+                "protseg embed: {left_out} of {} points lie outside the largest of {} connected components: their rows are NaN",
+                frame.points.len(),
+                e.components
+            );
+        }
+        Ok(())
+    }
     use protseg::voxel::frame::{Contents, ReadOptions, read_contents};
     use protseg::voxel::mesh::Fill;
     use serde_json::json;
