@@ -4,7 +4,9 @@
 
 use nalgebra::{DMatrix, SymmetricEigen};
 use protseg_body::{Spec, generate};
-use protseg_lle::{EigenOptions, Error, Params, embed, embed_warm, extend, matrix, weights};
+use protseg_lle::{
+    EigenOptions, Error, Params, Solver, embed, embed_warm, extend, matrix, weights,
+};
 
 fn body(name: &str, height: u32) -> Vec<[f64; 3]> {
     let mut spec = Spec::new(name);
@@ -37,7 +39,40 @@ fn many_dimensions_match_a_dense_eigen_decomposition() {
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
     let selection = vec![1, 2, 3, 4, 5, 6, 7];
-    let ours = embed(
+    for solver in Solver::available() {
+        let params = Params {
+            k,
+            eigenvectors: selection.clone(),
+            solver,
+            ..Params::default()
+        };
+        let ours = embed(&points, &params).unwrap();
+        for (c, &index) in selection.iter().enumerate() {
+            let want = eig.eigenvalues[order[index]];
+            let got = ours.eigenvalues[c];
+            assert!(
+                (got - want).abs() <= 1e-6 * want.abs() + 1e-14,
+                "{solver:?} eigenvalue {index}: {got:e} vs {want:e}"
+            );
+            // The eigenvector, up to sign, where the eigenvalue is simple.
+            let gap_below = want - eig.eigenvalues[order[index - 1]];
+            let gap_above = eig.eigenvalues[order[index + 1]] - want;
+            if gap_below.min(gap_above) > 0.05 * want {
+                let v = eig.eigenvectors.column(order[index]);
+                let dot: f64 = (0..n)
+                    .map(|i| v[i] * ours.coords[i * selection.len() + c])
+                    .sum::<f64>()
+                    / (n as f64).sqrt();
+                assert!(
+                    dot.abs() > 1.0 - 1e-6,
+                    "{solver:?} eigenvector {index}: |cos| = {}",
+                    dot.abs()
+                );
+            }
+        }
+    }
+    // Any selection: eigenvectors 2, 4, 3 are the same vectors as in the full run.
+    let full = embed(
         &points,
         &Params {
             k,
@@ -46,30 +81,6 @@ fn many_dimensions_match_a_dense_eigen_decomposition() {
         },
     )
     .unwrap();
-    for (c, &index) in selection.iter().enumerate() {
-        let want = eig.eigenvalues[order[index]];
-        let got = ours.eigenvalues[c];
-        assert!(
-            (got - want).abs() <= 1e-6 * want.abs() + 1e-14,
-            "eigenvalue {index}: {got:e} vs {want:e}"
-        );
-        // The eigenvector, up to sign, where the eigenvalue is simple.
-        let gap_below = want - eig.eigenvalues[order[index - 1]];
-        let gap_above = eig.eigenvalues[order[index + 1]] - want;
-        if gap_below.min(gap_above) > 0.05 * want {
-            let v = eig.eigenvectors.column(order[index]);
-            let dot: f64 = (0..n)
-                .map(|i| v[i] * ours.coords[i * selection.len() + c])
-                .sum::<f64>()
-                / (n as f64).sqrt();
-            assert!(
-                dot.abs() > 1.0 - 1e-6,
-                "eigenvector {index}: |cos| = {}",
-                dot.abs()
-            );
-        }
-    }
-    // Any selection: eigenvectors 2, 3, 4 are the same vectors as in the full run.
     let sub = embed(
         &points,
         &Params {
@@ -82,7 +93,7 @@ fn many_dimensions_match_a_dense_eigen_decomposition() {
     for (c, index) in [2usize, 4, 3].into_iter().enumerate() {
         for i in 0..n {
             let a = sub.coords[i * 3 + c];
-            let b = ours.coords[i * 7 + index - 1];
+            let b = full.coords[i * 7 + index - 1];
             assert!(
                 (a - b).abs() < 1e-6 * (1.0 + b.abs()),
                 "selected eigenvector {index}"

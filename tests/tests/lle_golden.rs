@@ -2,7 +2,7 @@
 #![allow(clippy::unwrap_used)]
 
 use nalgebra::DMatrix;
-use protseg_lle::{Params, embed};
+use protseg_lle::{Params, Solver, embed};
 use protseg_tests::fixtures_dir;
 use protseg_voxel::npy;
 
@@ -21,7 +21,10 @@ fn principal_angle(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
 
 #[test]
 fn eigenvalues_and_subspaces_match_scikit_learn() {
-    for case in ["walk", "quadruped", "wave"] {
+    for (solver, case) in Solver::available()
+        .into_iter()
+        .flat_map(|s| ["walk", "quadruped", "wave"].map(move |c| (s, c)))
+    {
         let dir = fixtures_dir().join("lle").join(case);
         let params: serde_json::Value =
             serde_json::from_slice(&std::fs::read(dir.join("params.json")).unwrap()).unwrap();
@@ -38,6 +41,7 @@ fn eigenvalues_and_subspaces_match_scikit_learn() {
                 k,
                 eigenvectors: (1..=d + 1).collect(),
                 reg: params["reg"].as_f64().unwrap(),
+                solver,
                 ..Params::default()
             },
         )
@@ -57,7 +61,7 @@ fn eigenvalues_and_subspaces_match_scikit_learn() {
         let ours_d = DMatrix::from_fn(n, d, |i, c| ours.coords[i * (d + 1) + c]);
         let theirs = DMatrix::from_row_slice(eshape[0], eshape[1], &golden_embedding);
         let angle = principal_angle(&ours_d, &theirs);
-        println!("{case}: relative gap {gap:.3}, largest principal angle {angle:.2e}");
+        println!("{solver:?} {case}: relative gap {gap:.3}, largest principal angle {angle:.2e}");
         if gap > 0.05 {
             assert!(
                 angle < 1e-3,

@@ -206,9 +206,9 @@ fn lle() -> Result<()> {
         println!("(scikit-learn not available: no Python venv could be made; ratios not measured)");
     }
     println!(
-        "| voxels | neighbours | weights | M | factorise | eigensolve | total | warm total | peak MB | scikit-learn | ratio |"
+        "| voxels | neighbours | weights | M | factorise | eigensolve (Lanczos) | eigensolve (ARPACK) | total (Lanczos) | warm total | peak MB | scikit-learn | ratio |"
     );
-    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     let dir = std::env::temp_dir().join(format!("protseg-bench-lle-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     for (label, height) in [("15k", 114u32), ("50k", 170), ("100k", 215)] {
@@ -237,8 +237,27 @@ fn lle() -> Result<()> {
         let t = Instant::now();
         let n = points.len();
         let constant = vec![1.0 / (n as f64).sqrt(); n];
-        let pairs = eigen::smallest(&m, &factor, 3, &[constant], None, &options)?;
+        let pairs = eigen::smallest(
+            &m,
+            &factor,
+            3,
+            std::slice::from_ref(&constant),
+            None,
+            &options,
+        )?;
         let t_e = t.elapsed().as_secs_f64();
+        #[cfg(feature = "arpack")]
+        let arpack = {
+            let t = Instant::now();
+            let p = protseg_lle::arpack::smallest(&m, &factor, 3, &[constant], &options)?;
+            format!(
+                "{:.3} s ({} solves)",
+                t.elapsed().as_secs_f64(),
+                p.iterations
+            )
+        };
+        #[cfg(not(feature = "arpack"))]
+        let arpack = "(not built)".to_string();
         let total = t_nb + t_w + t_m + t_f + t_e;
         // A warm start: frame 1 started from frame 0's eigenvectors, matched by grid cell.
         let params = protseg_lle::Params::default();
@@ -285,7 +304,7 @@ fn lle() -> Result<()> {
             (None, _) => ("n/a".to_string(), "-".to_string()),
         };
         println!(
-            "| {n} | {:.3} s | {:.3} s | {:.3} s | {:.3} s | {:.3} s ({} solves) | {total:.2} s | {warm_total:.2} s | {peak} | {sk} | {ratio} |",
+            "| {n} | {:.3} s | {:.3} s | {:.3} s | {:.3} s | {:.3} s ({} solves) | {arpack} | {total:.2} s | {warm_total:.2} s | {peak} | {sk} | {ratio} |",
             t_nb, t_w, t_m, t_f, t_e, pairs.iterations
         );
     }

@@ -29,6 +29,8 @@
 //! assert_eq!(e.coords.len(), 600 * 3);
 //! ```
 
+#[cfg(feature = "arpack")]
+pub mod arpack;
 pub mod eigen;
 pub mod matrix;
 pub mod weights;
@@ -79,6 +81,31 @@ pub struct Params {
     pub reg: f64,
     /// Eigensolver options.
     pub eigen: EigenOptions,
+    /// Which eigensolver.
+    pub solver: Solver,
+}
+
+/// The eigensolvers for the smallest eigenpairs of `M`; both run on the same shift-inverted
+/// operator with the same sparse Cholesky factor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Solver {
+    /// Lanczos with full reorthogonalisation and Rayleigh-Ritz on `M` ([`eigen::smallest`]),
+    /// pure Rust.
+    #[default]
+    Lanczos,
+    /// ARPACK's implicitly restarted Lanczos (`dsaupd`, mode 3); needs the `arpack` feature.
+    Arpack,
+}
+
+impl Solver {
+    /// The solvers this build has.
+    pub fn available() -> Vec<Solver> {
+        if cfg!(feature = "arpack") {
+            vec![Solver::Lanczos, Solver::Arpack]
+        } else {
+            vec![Solver::Lanczos]
+        }
+    }
 }
 
 impl Default for Params {
@@ -88,6 +115,7 @@ impl Default for Params {
             eigenvectors: vec![1, 2, 3],
             reg: 1e-3,
             eigen: EigenOptions::default(),
+            solver: Solver::default(),
         }
     }
 }
@@ -217,7 +245,19 @@ pub fn embed_warm(
     let m = matrix::assemble(&nb, &w);
     let factor = eigen::Factor::new(&m, params.eigen.relative_shift)?;
     let constant = vec![1.0 / (n as f64).sqrt(); n];
-    let pairs = eigen::smallest(&m, &factor, max_index, &[constant], warm, &params.eigen)?;
+    let pairs = match params.solver {
+        Solver::Lanczos => {
+            eigen::smallest(&m, &factor, max_index, &[constant], warm, &params.eigen)?
+        }
+        #[cfg(feature = "arpack")]
+        Solver::Arpack => arpack::smallest(&m, &factor, max_index, &[constant], &params.eigen)?,
+        #[cfg(not(feature = "arpack"))]
+        Solver::Arpack => {
+            return Err(Error::Selection(
+                "this build has no ARPACK backend (feature `arpack`)".into(),
+            ));
+        }
+    };
     let dims = params.eigenvectors.len();
     let scale = (n as f64).sqrt();
     let mut vectors = pairs.vectors;

@@ -1,0 +1,172 @@
+//! The ARPACK backend (feature `arpack`): `dsaupd`/`dseupd` in shift-invert mode (mode 3)
+//! through the system's libarpack, the same operator as the Lanczos path: `(M + shift I)^-1`
+//! on the complement of the deflated vectors, applied with the same Cholesky factor.
+//!
+//! The FFI calls are the only unsafe code of the project: ARPACK's reverse-communication
+//! interface reads and writes the buffers passed to it, whose sizes are the ones its
+//! documentation prescribes (checked below before every call).
+#![allow(unsafe_code)]
+
+use crate::Error;
+use crate::eigen::{EigenOptions, Eigenpairs, Factor};
+use crate::matrix::SymMatrix;
+use arpack_ng_sys::{dsaupd_c, dseupd_c};
+
+/// ARPACK's integer (`a_int`: a C `int` in the LP64 build Debian ships).
+#[allow(non_camel_case_types)]
+type a_int = std::os::raw::c_int;
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn project(x: &mut [f64], basis: &[Vec<f64>]) {
+    for q in basis {
+        let c = dot(q, x);
+        x.iter_mut().zip(q).for_each(|(xi, qi)| *xi -= c * qi);
+    }
+}
+
+/// The `count` smallest eigenpairs of `m` orthogonal to `deflate`, by ARPACK.
+pub fn smallest(
+    m: &SymMatrix,
+    factor: &Factor,
+    count: usize,
+    deflate: &[Vec<f64>],
+    options: &EigenOptions,
+) -> Result<Eigenpairs, Error> {
+    let n = m.n;
+    if count == 0 || count + 1 >= n.saturating_sub(deflate.len()) {
+        return Err(Error::TooFewPoints(format!(
+            "{count} eigenvectors asked of a matrix of order {n}"
+        )));
+    }
+    let nev = count as a_int;
+    let ncv = (2 * count + 1).max(20).min(n - 1);
+    let lworkl = ncv * (ncv + 8);
+    let mut ido: a_int = 0;
+    let mut info: a_int = 1; // start from `resid`, a deterministic vector
+    let mut resid: Vec<f64> = (0..n)
+        .map(|i| ((i * 7919 % 1009) as f64 / 1009.0) - 0.5)
+        .collect();
+    project(&mut resid, deflate);
+    let mut v = vec![0.0; n * ncv];
+    let mut iparam = [0 as a_int; 11];
+    iparam[0] = 1; // exact shifts
+    iparam[2] = options.max_iter as a_int;
+    iparam[6] = 3; // shift-invert
+    let mut ipntr = [0 as a_int; 11];
+    let mut workd = vec![0.0; 3 * n];
+    let mut workl = vec![0.0; lworkl];
+    let tol = 0.0; // machine precision
+    let mut solves = 0;
+    loop {
+        // SAFETY: every buffer has the length ARPACK's documentation asks for: resid n,
+        // v n * ncv (ldv = n), workd 3n, workl lworkl = ncv (ncv + 8), iparam and ipntr 11.
+        unsafe {
+            dsaupd_c(
+                &mut ido,
+                c"I".as_ptr(),
+                n as a_int,
+                c"LM".as_ptr(),
+                nev,
+                tol,
+                resid.as_mut_ptr(),
+                ncv as a_int,
+                v.as_mut_ptr(),
+                n as a_int,
+                iparam.as_mut_ptr(),
+                ipntr.as_mut_ptr(),
+                workd.as_mut_ptr(),
+                workl.as_mut_ptr(),
+                lworkl as a_int,
+                &mut info,
+            );
+        }
+        match ido {
+            -1 | 1 => {
+                let (x0, y0) = (ipntr[0] as usize - 1, ipntr[1] as usize - 1);
+                let mut x = workd[x0..x0 + n].to_vec();
+                project(&mut x, deflate);
+                factor.solve(&mut x);
+                project(&mut x, deflate);
+                workd[y0..y0 + n].copy_from_slice(&x);
+                solves += 1;
+            }
+            99 => break,
+            other => {
+                return Err(Error::Factorisation(format!(
+                    "ARPACK asked for an unsupported operation (ido {other})"
+                )));
+            }
+        }
+    }
+    if info == 1 {
+        return Err(Error::NotConverged {
+            iterations: solves,
+            pairs: Vec::new(),
+            tolerance: tol,
+        });
+    }
+    if info < 0 {
+        return Err(Error::Factorisation(format!(
+            "ARPACK dsaupd failed with info {info}"
+        )));
+    }
+    let mut select = vec![0 as a_int; ncv];
+    let mut d = vec![0.0; count];
+    let mut z = vec![0.0; n * count];
+    let sigma = -factor.shift;
+    // SAFETY: as above, plus select ncv, d nev, z n * nev (ldz = n).
+    unsafe {
+        dseupd_c(
+            1,
+            c"A".as_ptr(),
+            select.as_mut_ptr(),
+            d.as_mut_ptr(),
+            z.as_mut_ptr(),
+            n as a_int,
+            sigma,
+            c"I".as_ptr(),
+            n as a_int,
+            c"LM".as_ptr(),
+            nev,
+            tol,
+            resid.as_mut_ptr(),
+            ncv as a_int,
+            v.as_mut_ptr(),
+            n as a_int,
+            iparam.as_mut_ptr(),
+            ipntr.as_mut_ptr(),
+            workd.as_mut_ptr(),
+            workl.as_mut_ptr(),
+            lworkl as a_int,
+            &mut info,
+        );
+    }
+    if info != 0 {
+        return Err(Error::Factorisation(format!(
+            "ARPACK dseupd failed with info {info}"
+        )));
+    }
+    let mut pairs: Vec<(f64, Vec<f64>, f64)> = (0..count)
+        .map(|c| {
+            let mut vec = z[c * n..(c + 1) * n].to_vec();
+            project(&mut vec, deflate);
+            let norm = dot(&vec, &vec).sqrt();
+            vec.iter_mut().for_each(|x| *x /= norm);
+            let mut mv = vec![0.0; n];
+            m.mul(&vec, &mut mv);
+            let lambda = dot(&vec, &mv);
+            mv.iter_mut().zip(&vec).for_each(|(r, x)| *r -= lambda * x);
+            (lambda, vec, dot(&mv, &mv).sqrt())
+        })
+        .collect();
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(Eigenpairs {
+        values: pairs.iter().map(|p| p.0).collect(),
+        residuals: pairs.iter().map(|p| p.2).collect(),
+        vectors: pairs.into_iter().map(|p| p.1).collect(),
+        iterations: solves,
+    })
+}
