@@ -51,6 +51,7 @@ pub fn run() -> Result<ExitCode> {
         "protseg benchmarks (release profile; medians; 2-core machine figures vary by a few %)\n"
     );
     io()?;
+    neighbours()?;
     lle()?;
     Ok(ExitCode::SUCCESS)
 }
@@ -151,7 +152,12 @@ fn cat(path: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Peak resident memory of this process so far, in MB (Linux `VmHWM`).
+/// Resets the peak resident memory counter (Linux: writing 5 to `/proc/self/clear_refs`).
+fn reset_peak_memory() {
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
+}
+
+/// Peak resident memory of this process since the last reset, in MB (Linux `VmHWM`).
 fn peak_memory_mb() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
@@ -221,6 +227,7 @@ fn lle() -> Result<()> {
             .iter()
             .map(|c| c.map(f64::from))
             .collect();
+        reset_peak_memory();
         let t = Instant::now();
         let nb = protseg_graph::knn(&points, 15)?;
         let t_nb = t.elapsed().as_secs_f64();
@@ -258,7 +265,9 @@ fn lle() -> Result<()> {
         };
         #[cfg(not(feature = "arpack"))]
         let arpack = "(not built)".to_string();
+        drop((factor, m, w, nb));
         let total = t_nb + t_w + t_m + t_f + t_e;
+        let peak = peak_memory_mb().map_or("?".to_string(), |m| format!("{m:.0}"));
         // A warm start: frame 1 started from frame 0's eigenvectors, matched by grid cell.
         let params = protseg_lle::Params::default();
         let first = protseg_lle::embed(&points, &params)?;
@@ -280,7 +289,6 @@ fn lle() -> Result<()> {
         let t = Instant::now();
         protseg_lle::embed_warm(&next, &params, Some(&warm))?;
         let warm_total = t.elapsed().as_secs_f64();
-        let peak = peak_memory_mb().map_or("?".to_string(), |m| format!("{m:.0}"));
         let (sk, ratio) = match (&python, label) {
             (Some(py), "15k" | "50k") => {
                 let file = dir.join(format!("{label}.npy"));
@@ -309,5 +317,95 @@ fn lle() -> Result<()> {
         );
     }
     std::fs::remove_dir_all(&dir).ok();
+    Ok(())
+}
+
+/// k nearest neighbours on voxel bodies: our bucket grid against rstar's R*-tree and kiddo's
+/// k-d tree, all in parallel over the queries; the neighbour distances must agree.
+fn neighbours() -> Result<()> {
+    use rayon::prelude::*;
+    use rstar::RTree;
+    use rstar::primitives::GeomWithData;
+    use std::num::NonZero;
+    println!("\nk nearest neighbours (k = 15) of every voxel, all cores");
+    println!(
+        "| voxels | protseg grid | rstar R*-tree (build + query) | kiddo k-d tree (build + query) | distances agree |"
+    );
+    println!("| --- | --- | --- | --- | --- |");
+    let k = 15;
+    for height in [114u32, 170, 215] {
+        let mut spec = Spec::new("walk");
+        spec.height = height;
+        spec.frames = Some(1);
+        let seq = generate(&spec)?;
+        let points: Vec<[f64; 3]> = seq.frames[0]
+            .points
+            .iter()
+            .map(|c| c.map(f64::from))
+            .collect();
+        let mut ours = None;
+        let t_ours = median_seconds(5, || {
+            ours = Some(protseg_graph::knn(&points, k)?);
+            Ok(())
+        })?;
+        let ours = ours.context("no result")?;
+        let mut r_dist: Vec<Vec<f64>> = Vec::new();
+        let t_rstar = median_seconds(3, || {
+            let items: Vec<GeomWithData<[f64; 3], u32>> = points
+                .iter()
+                .enumerate()
+                .map(|(i, p)| GeomWithData::new(*p, i as u32))
+                .collect();
+            let tree = RTree::bulk_load(items);
+            r_dist = points
+                .par_iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    tree.nearest_neighbor_iter_with_distance_2(*p)
+                        .filter(|(g, _)| g.data as usize != i)
+                        .take(k)
+                        .map(|(_, d)| d)
+                        .collect()
+                })
+                .collect();
+            Ok(())
+        })?;
+        let mut k_dist: Vec<Vec<f64>> = Vec::new();
+        let t_kiddo = median_seconds(3, || {
+            let tree: kiddo::ImmutableKdTree<f64, 3> =
+                kiddo::ImmutableKdTree::new_from_slice(&points)
+                    .map_err(|e| anyhow::anyhow!("kiddo: {e:?}"))?;
+            let n = NonZero::new(k + 1).context("k")?;
+            k_dist = points
+                .par_iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    tree.query(p)
+                        .nearest_n::<kiddo::SquaredEuclidean<f64>>(n)
+                        .execute()
+                        .into_iter()
+                        .filter(|r| r.item as usize != i)
+                        .take(k)
+                        .map(|r| r.distance)
+                        .collect()
+                })
+                .collect();
+            Ok(())
+        })?;
+        // kiddo may return a coincident duplicate instead of the query itself; compare the
+        // first k - 1 distances, which are ties-proof.
+        let agree = (0..points.len()).all(|i| {
+            let a = &ours.distances2_of(i)[..k - 1];
+            r_dist[i][..k - 1] == *a && k_dist[i][..k - 1] == *a
+        });
+        println!(
+            "| {} | {:.1} ms | {:.1} ms | {:.1} ms | {} |",
+            points.len(),
+            t_ours * 1e3,
+            t_rstar * 1e3,
+            t_kiddo * 1e3,
+            if agree { "yes" } else { "NO" }
+        );
+    }
     Ok(())
 }

@@ -159,6 +159,62 @@ fn knn_impl(
     })
 }
 
+/// For every point, the other points within `radius` (inclusive), in increasing index order.
+///
+/// Errors: a negative or non-finite radius, a non-finite coordinate.
+pub fn within(points: &[[f64; 3]], radius: f64) -> Result<Vec<Vec<u32>>, Error> {
+    if !(radius.is_finite() && radius >= 0.0) {
+        return Err(Error::BadRadius(radius));
+    }
+    if let Some(i) = points.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
+        return Err(Error::NonFinite(i));
+    }
+    if points.is_empty() {
+        return Ok(Vec::new());
+    }
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    let extent = (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max);
+    let (edge, dims) = grid_for(points, lo, hi, radius.max(extent * 1e-6).max(1e-300));
+    let b = Buckets::build(points, lo, edge, dims);
+    let reach = (radius / edge).ceil() as usize;
+    let r2 = radius * radius;
+    Ok(points
+        .par_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let home = b.cell_of(p);
+            let mut out = Vec::new();
+            let lo_c = [0, 1, 2].map(|a| home[a].saturating_sub(reach));
+            let hi_c = [0, 1, 2].map(|a| (home[a] + reach).min(b.dims[a] - 1));
+            for x in lo_c[0]..=hi_c[0] {
+                for y in lo_c[1]..=hi_c[1] {
+                    for z in lo_c[2]..=hi_c[2] {
+                        let c = (x * b.dims[1] + y) * b.dims[2] + z;
+                        for &j in &b.order[b.start[c] as usize..b.start[c + 1] as usize] {
+                            let q = points[j as usize];
+                            let d = (q[0] - p[0]).powi(2)
+                                + (q[1] - p[1]).powi(2)
+                                + (q[2] - p[2]).powi(2);
+                            if j as usize != i && d <= r2 {
+                                out.push(j);
+                            }
+                        }
+                    }
+                }
+            }
+            out.sort_unstable();
+            out
+        })
+        .collect())
+}
+
 fn all_coincident(n: usize, k: usize) -> Neighbours {
     let mut indices = Vec::with_capacity(n * k);
     for i in 0..n {

@@ -4,7 +4,11 @@
 //!   1.1), by a uniform bucket grid whose cell size is chosen from the data's own density.
 //!   Ties (frequent on voxel grids) are broken by the lower index, so the result never depends
 //!   on thread timing: each point's list is sorted by `(squared distance, index)`.
+//! - [`within`]: every point's neighbours within a radius (the embedding-space neighbourhoods
+//!   of branch terminations and k-wise tuples, METHOD.md 2 and 3).
 //! - [`components`]: connected components of the symmetrised k-NN graph (METHOD.md 1.6).
+//! - [`geodesic_distances`]: shortest paths along the k-NN graph from a set of sources (the
+//!   ISOMAP competitor, METHOD.md 7).
 //! - [`anomalous_fraction`] and [`admissible_k`]: neighbourhoods that span two body parts, and
 //!   the values of `k` that give none (METHOD.md 7; the paper's section 4.4.1).
 //!
@@ -18,7 +22,7 @@
 
 mod grid;
 
-pub use grid::{knn, knn_between};
+pub use grid::{knn, knn_between, within};
 
 /// What can go wrong building a neighbourhood graph.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -34,6 +38,9 @@ pub enum Error {
     /// `k` must be at least 1.
     #[error("the number of neighbours must be at least 1")]
     ZeroK,
+    /// A radius must be a finite number >= 0.
+    #[error("radius {0} must be a finite number >= 0")]
+    BadRadius(f64),
     /// A coordinate is NaN or infinite.
     #[error("point {0} has a non-finite coordinate")]
     NonFinite(usize),
@@ -266,3 +273,93 @@ pub const DEFAULT_K_CANDIDATES: [usize; 7] = [10, 12, 14, 16, 18, 20, 22];
 
 /// The default tolerance: one neighbourhood in a thousand (isolated noisy voxels).
 pub const DEFAULT_TOLERANCE: f64 = 1e-3;
+
+/// Shortest-path (geodesic) distances along the symmetrised k-NN graph, edges weighted by
+/// Euclidean length, from the nearest of `sources` (Dijkstra; `f64::INFINITY` for points in
+/// other components).
+pub fn geodesic_distances(points: &[[f64; 3]], nb: &Neighbours, sources: &[usize]) -> Vec<f64> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    let n = nb.len();
+    // Symmetrised adjacency: i's neighbours plus the points that have i as a neighbour.
+    let mut reverse: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for i in 0..n {
+        for &j in nb.of(i) {
+            reverse[j as usize].push(i as u32);
+        }
+    }
+    let length = |a: usize, b: usize| {
+        let (p, q) = (points[a], points[b]);
+        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+    };
+    let mut dist = vec![f64::INFINITY; n];
+    let mut heap = BinaryHeap::new();
+    for &s in sources {
+        if s < n {
+            dist[s] = 0.0;
+            heap.push(Reverse((0u64, s as u32)));
+        }
+    }
+    // Non-negative f64 distances order like their bit patterns.
+    while let Some(Reverse((bits, i))) = heap.pop() {
+        let i = i as usize;
+        let d = f64::from_bits(bits);
+        if d > dist[i] {
+            continue;
+        }
+        for &j in nb.of(i).iter().chain(&reverse[i]) {
+            let j = j as usize;
+            let candidate = d + length(i, j);
+            if candidate < dist[j] {
+                dist[j] = candidate;
+                heap.push(Reverse((candidate.to_bits(), j as u32)));
+            }
+        }
+    }
+    dist
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn geodesics_follow_the_shape() {
+        // A U-shaped strip: the two arm tips are close in space, far along the strip.
+        let mut points = Vec::new();
+        for i in 0..40 {
+            points.push([0.0, i as f64, 0.0]);
+            points.push([10.0, i as f64, 0.0]);
+        }
+        for x in 1..10 {
+            points.push([x as f64, 0.0, 0.0]);
+        }
+        let nb = knn(&points, 2).unwrap();
+        let d = geodesic_distances(&points, &nb, &[78]); // [0, 39, 0]
+        let other_tip = points.iter().position(|p| *p == [10.0, 39.0, 0.0]).unwrap();
+        assert!(
+            (d[other_tip] - (39.0 + 10.0 + 39.0)).abs() < 1e-9,
+            "{}",
+            d[other_tip]
+        );
+        assert_eq!(d[78], 0.0);
+    }
+
+    #[test]
+    fn radius_neighbourhoods() {
+        let points: Vec<[f64; 3]> = (0..20).map(|i| [i as f64 * 0.5, 0.0, 0.0]).collect();
+        let near = within(&points, 1.0).unwrap();
+        assert_eq!(near[0], vec![1, 2]);
+        assert_eq!(near[5], vec![3, 4, 6, 7]);
+        assert!(within(&points, -1.0).is_err());
+    }
+
+    #[test]
+    fn components_of_two_blobs() {
+        let mut points: Vec<[f64; 3]> = (0..10).map(|i| [i as f64, 0.0, 0.0]).collect();
+        points.extend((0..5).map(|i| [100.0 + i as f64, 0.0, 0.0]));
+        let (ids, sizes) = components(&knn(&points, 2).unwrap());
+        assert_eq!(sizes, vec![10, 5]);
+        assert_eq!(ids[12], 1);
+    }
+}
