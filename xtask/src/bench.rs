@@ -26,17 +26,19 @@ fn median_seconds(runs: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64>
 
 pub fn run() -> Result<ExitCode> {
     if std::env::var_os("PROTSEG_BENCH_CHILD").is_none() {
-        // Re-run optimised, whatever profile this binary was built with.
+        // Re-run optimised, whatever profile this binary was built with; with the ARPACK
+        // backend when the system has libarpack.
+        let arpack = Command::new("pkg-config")
+            .args(["--exists", "arpack"])
+            .status()
+            .is_ok_and(|s| s.success());
+        let mut args = vec!["run", "--quiet", "--release", "--package", "xtask"];
+        if arpack {
+            args.extend(["--features", "arpack"]);
+        }
+        args.extend(["--", "bench"]);
         let status = Command::new(env!("CARGO"))
-            .args([
-                "run",
-                "--quiet",
-                "--release",
-                "--package",
-                "xtask",
-                "--",
-                "bench",
-            ])
+            .args(&args)
             .env("PROTSEG_BENCH_CHILD", "1")
             .current_dir(crate::workspace_root())
             .status()
@@ -209,7 +211,7 @@ fn lle() -> Result<()> {
     };
     println!("\nLLE, k = 15, d = 3 (eigenvectors 1, 2, 3), one frame of the walk fixture");
     if python.is_none() {
-        println!("(scikit-learn not available: no Python venv could be made; ratios not measured)");
+        println!("(scikit-learn not measured: PROTSEG_NO_SKLEARN is set, or no Python venv with it could be made)");
     }
     println!(
         "| voxels | neighbours | weights | M | factorise | eigensolve (Lanczos) | eigensolve (ARPACK) | total (Lanczos) | warm total | peak MB | scikit-learn | ratio |"
