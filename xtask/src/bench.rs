@@ -211,7 +211,9 @@ fn lle() -> Result<()> {
     };
     println!("\nLLE, k = 15, d = 3 (eigenvectors 1, 2, 3), one frame of the walk fixture");
     if python.is_none() {
-        println!("(scikit-learn not measured: PROTSEG_NO_SKLEARN is set, or no Python venv with it could be made)");
+        println!(
+            "(scikit-learn not measured: PROTSEG_NO_SKLEARN is set, or no Python venv with it could be made)"
+        );
     }
     println!(
         "| voxels | neighbours | weights | M | factorise | eigensolve (Lanczos) | eigensolve (ARPACK) | total (Lanczos) | warm total | peak MB | scikit-learn | ratio |"

@@ -1,5 +1,57 @@
-//! Branch terminations, the number of clusters and k-wise (hypergraph) clustering of an embedded cloud, seeded (METHOD.md 2 and 3; the paper's sections 3.1 and 3.2).
+//! Branch terminations, the number of clusters and seeded k-wise clustering of an embedded
+//! cloud (METHOD.md 2 and 3; the paper's sections 3.1 and 3.2).
 //!
-//! **Status: not implemented yet.** This crate reserves its place in the pipeline
-//! (`voxel -> graph -> lle -> kwise -> track -> eval`, see `ARCHITECTURE.md`); it exports
-//! nothing, so nothing can mistake it for a working stage.
+//! - [`find_tips`]: each embedded point whose neighbours all project on one side of it along
+//!   their best line is a *termination*; terminations group into *tips*; the number of
+//!   clusters is `tips + 1` (the torso, seeded by [`torso_seed`]).
+//! - [`cluster`]: a seeded partition into as many clusters as seeds, by k-wise (hypergraph)
+//!   clustering (d-tuples sampled inside neighbourhoods, affinity `exp(-vol / sigma)` of the
+//!   simplex they span, clique averaging, normalised spectral clustering, k-means from the
+//!   seeds), or by seeded k-means or k-lines for comparison.
+//!
+//! ```
+//! use protseg_kwise::{Cloud, ClusterOptions, TipOptions, cluster, find_tips};
+//! // Three segments from a common centre in the plane.
+//! let mut coords = Vec::new();
+//! for (dx, dy) in [(1.0, 0.0), (-0.5, 0.87), (-0.5, -0.87)] {
+//!     for i in 1..=120 {
+//!         let t = i as f64 / 40.0;
+//!         let wiggle = ((i * 7919) % 13) as f64 / 13.0 * 0.04;
+//!         coords.extend([dx * t - dy * wiggle, dy * t + dx * wiggle]);
+//!     }
+//! }
+//! let cloud = Cloud::new(&coords, 2).unwrap();
+//! let branches = find_tips(&cloud, &TipOptions::default()).unwrap();
+//! assert_eq!(branches.tips.len(), 3);
+//! let seeds: Vec<Vec<f64>> = branches.tips.iter().map(|t| cloud.point(t.point).to_vec()).collect();
+//! let parts = cluster(&cloud, &seeds, &ClusterOptions::default()).unwrap();
+//! assert_eq!(parts.sizes.len(), 3);
+//! ```
+
+mod branch;
+mod cloud;
+mod cluster;
+
+pub use branch::{Branches, Tip, TipOptions, find_tips, torso_seed};
+pub use cloud::Cloud;
+pub use cluster::{ClusterOptions, Clustering, Method, cluster};
+
+/// What can go wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// Coordinates that are not points of the stated dimension, or not finite.
+    #[error("{0}")]
+    Shape(String),
+    /// Too few points for the neighbourhoods the method needs.
+    #[error("{0} embedded points are too few to find branches or clusters")]
+    TooFewPoints(usize),
+    /// No seed was given.
+    #[error("clustering needs at least one seed")]
+    NoSeeds,
+    /// A neighbourhood search failed.
+    #[error(transparent)]
+    Graph(#[from] protseg_graph::Error),
+    /// The spectral step's eigensolver failed.
+    #[error("spectral clustering: {0}")]
+    Eigen(#[from] protseg_lle::Error),
+}

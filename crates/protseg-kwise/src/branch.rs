@@ -1,0 +1,187 @@
+//! Branch terminations, tips and the number of clusters (METHOD.md 2; the paper's section 3.2).
+
+use crate::Error;
+use crate::cloud::Cloud;
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
+
+/// How terminations are found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TipOptions {
+    /// Neighbourhood radius, in multiples of the median distance to the `scale_neighbour`-th
+    /// nearest neighbour (so that a neighbourhood holds enough points to fit a line).
+    pub radius_factor: f64,
+    /// Which neighbour sets the scale.
+    pub scale_neighbour: usize,
+    /// A neighbour counts as "on the other side" when its projection is beyond this fraction
+    /// of the radius (absorbs the thickness of a branch's end).
+    pub side_margin: f64,
+    /// Tips with fewer terminations than this are noise.
+    pub min_group: usize,
+}
+
+impl Default for TipOptions {
+    fn default() -> Self {
+        TipOptions {
+            radius_factor: 1.5,
+            scale_neighbour: 16,
+            side_margin: 0.1,
+            min_group: 2,
+        }
+    }
+}
+
+/// A tip: a group of terminations at the end of one branch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tip {
+    /// The termination farthest from the cloud's centroid: the tip's seed point.
+    pub point: usize,
+    /// All the terminations of the group.
+    pub members: Vec<usize>,
+}
+
+/// The result of branch detection.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Branches {
+    /// The radius used.
+    pub radius: f64,
+    /// Whether each point is a termination.
+    pub termination: Vec<bool>,
+    /// The tips, farthest from the centroid first.
+    pub tips: Vec<Tip>,
+}
+
+impl Branches {
+    /// The number of clusters, `tips + 1` (the torso).
+    pub fn clusters(&self) -> usize {
+        self.tips.len() + 1
+    }
+}
+
+/// The principal direction of a set of points (unit vector).
+fn principal_direction(cloud: &Cloud, members: &[usize]) -> DVector<f64> {
+    let d = cloud.dims;
+    let n = members.len() as f64;
+    let mean = DVector::from_fn(d, |a, _| {
+        members.iter().map(|&i| cloud.point(i)[a]).sum::<f64>() / n
+    });
+    let mut cov = DMatrix::zeros(d, d);
+    for &i in members {
+        let x = DVector::from_row_slice(cloud.point(i)) - &mean;
+        cov += &x * x.transpose();
+    }
+    let eig = SymmetricEigen::new(cov);
+    let top = eig.eigenvalues.imax();
+    eig.eigenvectors.column(top).into_owned()
+}
+
+/// Finds the terminations and tips of an embedded cloud.
+///
+/// A point is a termination when, in its neighbourhood (radius from the data: `radius_factor`
+/// times the median distance to the `scale_neighbour`-th neighbour), all neighbours project on
+/// one side of it along their best-fitting line. Terminations within one radius of each other
+/// form a tip; groups smaller than `min_group` are dropped.
+pub fn find_tips(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error> {
+    let n = cloud.len();
+    if n < options.scale_neighbour + 2 {
+        return Err(Error::TooFewPoints(n));
+    }
+    let radius = options.radius_factor * cloud.median_knn_distance(options.scale_neighbour)?;
+    let near = cloud.within(radius)?;
+    let termination: Vec<bool> = (0..n)
+        .map(|i| {
+            let members: Vec<usize> = std::iter::once(i)
+                .chain(near[i].iter().map(|&j| j as usize))
+                .collect();
+            if members.len() < 4 {
+                return false;
+            }
+            let u = principal_direction(cloud, &members);
+            let at = |j: usize| {
+                cloud
+                    .point(j)
+                    .iter()
+                    .zip(u.iter())
+                    .map(|(a, b)| a * b)
+                    .sum::<f64>()
+            };
+            let here = at(i);
+            let margin = options.side_margin * radius;
+            let (mut before, mut after) = (0, 0);
+            for &j in &near[i] {
+                let t = at(j as usize) - here;
+                if t < -margin {
+                    before += 1;
+                } else if t > margin {
+                    after += 1;
+                }
+            }
+            before == 0 || after == 0
+        })
+        .collect();
+    // Group terminations: connected components of the terminations' radius graph.
+    let mut group = vec![usize::MAX; n];
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for start in 0..n {
+        if !termination[start] || group[start] != usize::MAX {
+            continue;
+        }
+        let id = groups.len();
+        let mut members = vec![start];
+        group[start] = id;
+        let mut k = 0;
+        while k < members.len() {
+            let i = members[k];
+            for &j in &near[i] {
+                let j = j as usize;
+                if termination[j] && group[j] == usize::MAX {
+                    group[j] = id;
+                    members.push(j);
+                }
+            }
+            k += 1;
+        }
+        groups.push(members);
+    }
+    let centroid: Vec<f64> = (0..cloud.dims)
+        .map(|a| (0..n).map(|i| cloud.point(i)[a]).sum::<f64>() / n as f64)
+        .collect();
+    let from_centre = |i: usize| {
+        cloud
+            .point(i)
+            .iter()
+            .zip(&centroid)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+    };
+    let mut tips: Vec<Tip> = groups
+        .into_iter()
+        .filter(|g| g.len() >= options.min_group)
+        .map(|mut members| {
+            members.sort_unstable();
+            let point = *members
+                .iter()
+                .max_by(|&&a, &&b| from_centre(a).total_cmp(&from_centre(b)).then(b.cmp(&a)))
+                .unwrap_or(&members[0]);
+            Tip { point, members }
+        })
+        .collect();
+    tips.sort_by(|a, b| {
+        from_centre(b.point)
+            .total_cmp(&from_centre(a.point))
+            .then(a.point.cmp(&b.point))
+    });
+    Ok(Branches {
+        radius,
+        termination,
+        tips,
+    })
+}
+
+/// The torso seed (METHOD.md 4): the embedded point nearest to the origin of the embedding
+/// (its centroid, for a unit-covariance LLE embedding).
+pub fn torso_seed(cloud: &Cloud) -> usize {
+    let norm = |i: usize| cloud.point(i).iter().map(|x| x * x).sum::<f64>();
+    (0..cloud.len())
+        .min_by(|&a, &b| norm(a).total_cmp(&norm(b)).then(a.cmp(&b)))
+        .unwrap_or(0)
+}

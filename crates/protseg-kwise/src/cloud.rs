@@ -1,0 +1,104 @@
+//! Embedded clouds: `n` points of `R^d`, and their neighbourhoods within a radius.
+
+use crate::Error;
+
+/// `n` points of `R^d`, row-major.
+#[derive(Debug, Clone, Copy)]
+pub struct Cloud<'a> {
+    /// Coordinates, `coords[i * dims .. (i + 1) * dims]` for point `i`.
+    pub coords: &'a [f64],
+    /// Dimension.
+    pub dims: usize,
+}
+
+impl<'a> Cloud<'a> {
+    /// A cloud over `coords` with `dims` coordinates per point.
+    pub fn new(coords: &'a [f64], dims: usize) -> Result<Self, Error> {
+        if dims == 0 || coords.len() % dims != 0 {
+            return Err(Error::Shape(format!(
+                "{} numbers are not points of dimension {dims}",
+                coords.len()
+            )));
+        }
+        if let Some(i) = coords.iter().position(|c| !c.is_finite()) {
+            return Err(Error::Shape(format!(
+                "point {} has a non-finite coordinate",
+                i / dims
+            )));
+        }
+        Ok(Cloud { coords, dims })
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.coords.len() / self.dims
+    }
+
+    /// Whether there are no points.
+    pub fn is_empty(&self) -> bool {
+        self.coords.is_empty()
+    }
+
+    /// Point `i`.
+    pub fn point(&self, i: usize) -> &'a [f64] {
+        &self.coords[i * self.dims..(i + 1) * self.dims]
+    }
+
+    /// Squared distance between points `i` and `j`.
+    pub fn distance2(&self, i: usize, j: usize) -> f64 {
+        self.point(i)
+            .iter()
+            .zip(self.point(j))
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum()
+    }
+
+    /// The first three coordinates (zero-padded), where a grid can search.
+    fn projected(&self) -> Vec<[f64; 3]> {
+        (0..self.len())
+            .map(|i| {
+                let p = self.point(i);
+                [0, 1, 2].map(|a| p.get(a).copied().unwrap_or(0.0))
+            })
+            .collect()
+    }
+
+    /// For every point, the other points within `radius` in `R^d`, in increasing index order.
+    /// Candidates come from a grid on the first three coordinates (a point within `radius` in
+    /// `R^d` is within it in any projection), then the full distance decides.
+    pub fn within(&self, radius: f64) -> Result<Vec<Vec<u32>>, Error> {
+        let candidates = protseg_graph::within(&self.projected(), radius)?;
+        let r2 = radius * radius;
+        Ok(candidates
+            .into_iter()
+            .enumerate()
+            .map(|(i, c)| {
+                c.into_iter()
+                    .filter(|&j| self.distance2(i, j as usize) <= r2)
+                    .collect()
+            })
+            .collect())
+    }
+
+    /// The median over points of the distance to their `m`-th nearest neighbour in `R^d`.
+    pub fn median_knn_distance(&self, m: usize) -> Result<f64, Error> {
+        let m = m.min(self.len().saturating_sub(1)).max(1);
+        // Exact in R^d: search the projection for more candidates than needed, then re-rank.
+        let projected = self.projected();
+        let wide = (4 * m).min(self.len() - 1);
+        let nb = protseg_graph::knn(&projected, wide)?;
+        let mut d: Vec<f64> = (0..self.len())
+            .map(|i| {
+                let mut full: Vec<f64> = nb
+                    .of(i)
+                    .iter()
+                    .map(|&j| self.distance2(i, j as usize))
+                    .collect();
+                full.sort_by(f64::total_cmp);
+                full[m - 1].sqrt()
+            })
+            .collect();
+        let mid = d.len() / 2;
+        Ok(*d.select_nth_unstable_by(mid, f64::total_cmp).1)
+    }
+}

@@ -1,0 +1,421 @@
+//! Seeded clustering of an embedded cloud: k-wise (hypergraph) clustering (METHOD.md 3; the
+//! paper's section 3.1, after Agarwal et al., *Beyond Pairwise Clustering*), and two simpler
+//! alternatives behind the same call, seeded k-means and k-lines.
+
+use crate::Error;
+use crate::cloud::Cloud;
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use protseg_lle::eigen::{EigenOptions, Factor, smallest};
+use protseg_lle::matrix::SymMatrix;
+use rayon::prelude::*;
+
+/// The clustering method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// d-wise affinities of collinear tuples, clique averaging, normalised spectral
+    /// clustering, k-means started from the seeds.
+    #[default]
+    KWise,
+    /// k-means in the embedding, started from the seeds.
+    KMeans,
+    /// k-lines: each cluster a line fitted by PCA, points reassigned to the nearest line,
+    /// started from the seeded k-means partition.
+    KLines,
+}
+
+/// Options of [`cluster`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClusterOptions {
+    /// The method.
+    pub method: Method,
+    /// Tuples sampled per point (k-wise). Each point's tuples are drawn inside its own
+    /// neighbourhood, so every point takes part in at least this many, and each of its
+    /// neighbours in about `tuples_per_point * (d - 1) / |neighbourhood|` of them on its own
+    /// account: 24 tuples give every neighbour pair a few samples, enough for the mean of
+    /// `exp(-vol / sigma)` to settle (see the crate's table for how results vary with it).
+    pub tuples_per_point: usize,
+    /// Neighbourhood radius of the tuples, in multiples of the median distance to the 16th
+    /// nearest neighbour.
+    pub radius_factor: f64,
+    /// Seed of the tuple sampling.
+    pub seed: u64,
+    /// Most iterations of k-means or k-lines.
+    pub max_iter: usize,
+}
+
+impl Default for ClusterOptions {
+    fn default() -> Self {
+        ClusterOptions {
+            method: Method::KWise,
+            tuples_per_point: 24,
+            radius_factor: 1.5,
+            seed: 0,
+            max_iter: 100,
+        }
+    }
+}
+
+/// A partition of the cloud into as many clusters as seeds, cluster `j` grown from seed `j`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Clustering {
+    /// The cluster of each point.
+    pub labels: Vec<u32>,
+    /// The mean of each cluster's points (the seed's position for an empty cluster).
+    pub centroids: Vec<Vec<f64>>,
+    /// For each cluster, the point nearest to its centroid (METHOD.md 4's "3-D centroid": the
+    /// data point whose embedding is nearest to the cluster's centroid).
+    pub representatives: Vec<usize>,
+    /// Points per cluster.
+    pub sizes: Vec<usize>,
+}
+
+fn distance2(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
+/// The index of the nearest of `centres` to `x` (lowest index on ties).
+fn nearest(x: &[f64], centres: &[Vec<f64>]) -> usize {
+    let mut best = (f64::INFINITY, 0);
+    for (j, c) in centres.iter().enumerate() {
+        let d = distance2(x, c);
+        if d < best.0 {
+            best = (d, j);
+        }
+    }
+    best.1
+}
+
+/// Lloyd's k-means over `rows` (`n x dims`) from the given centres; returns the labels.
+fn lloyd(rows: &[f64], dims: usize, mut centres: Vec<Vec<f64>>, max_iter: usize) -> Vec<u32> {
+    let n = rows.len() / dims;
+    let mut labels = vec![u32::MAX; n];
+    for _ in 0..max_iter.max(1) {
+        let new: Vec<u32> = (0..n)
+            .into_par_iter()
+            .map(|i| nearest(&rows[i * dims..(i + 1) * dims], &centres) as u32)
+            .collect();
+        if new == labels {
+            break;
+        }
+        labels = new;
+        for (j, c) in centres.iter_mut().enumerate() {
+            let members: Vec<usize> = (0..n).filter(|&i| labels[i] as usize == j).collect();
+            if members.is_empty() {
+                continue; // an empty cluster keeps its centre
+            }
+            for (a, slot) in c.iter_mut().enumerate() {
+                *slot =
+                    members.iter().map(|&i| rows[i * dims + a]).sum::<f64>() / members.len() as f64;
+            }
+        }
+    }
+    labels
+}
+
+/// Clusters `cloud` into `seeds.len()` clusters, cluster `j` started from the seed position
+/// `seeds[j]` (METHOD.md 3.4 and 4). Deterministic for a given `options.seed`.
+pub fn cluster(
+    cloud: &Cloud,
+    seeds: &[Vec<f64>],
+    options: &ClusterOptions,
+) -> Result<Clustering, Error> {
+    if seeds.is_empty() {
+        return Err(Error::NoSeeds);
+    }
+    if let Some(s) = seeds.iter().find(|s| s.len() != cloud.dims) {
+        return Err(Error::Shape(format!(
+            "a seed of dimension {} for a cloud of dimension {}",
+            s.len(),
+            cloud.dims
+        )));
+    }
+    if cloud.len() < seeds.len() {
+        return Err(Error::TooFewPoints(cloud.len()));
+    }
+    let labels = match options.method {
+        Method::KMeans => lloyd(cloud.coords, cloud.dims, seeds.to_vec(), options.max_iter),
+        Method::KLines => klines(cloud, seeds, options.max_iter),
+        Method::KWise => kwise(cloud, seeds, options)?,
+    };
+    Ok(summarise(cloud, seeds, labels))
+}
+
+fn summarise(cloud: &Cloud, seeds: &[Vec<f64>], labels: Vec<u32>) -> Clustering {
+    let k = seeds.len();
+    let mut sizes = vec![0usize; k];
+    let mut sums = vec![vec![0.0; cloud.dims]; k];
+    for (i, &l) in labels.iter().enumerate() {
+        sizes[l as usize] += 1;
+        for (s, x) in sums[l as usize].iter_mut().zip(cloud.point(i)) {
+            *s += x;
+        }
+    }
+    let centroids: Vec<Vec<f64>> = (0..k)
+        .map(|j| {
+            if sizes[j] == 0 {
+                seeds[j].clone()
+            } else {
+                sums[j].iter().map(|s| s / sizes[j] as f64).collect()
+            }
+        })
+        .collect();
+    let mut representatives = vec![usize::MAX; k];
+    let mut best = vec![f64::INFINITY; k];
+    for (i, &l) in labels.iter().enumerate() {
+        let l = l as usize;
+        let d = distance2(cloud.point(i), &centroids[l]);
+        if d < best[l] {
+            best[l] = d;
+            representatives[l] = i;
+        }
+    }
+    for (j, r) in representatives.iter_mut().enumerate() {
+        if *r == usize::MAX {
+            *r = (0..cloud.len())
+                .min_by(|&a, &b| {
+                    distance2(cloud.point(a), &seeds[j])
+                        .total_cmp(&distance2(cloud.point(b), &seeds[j]))
+                })
+                .unwrap_or(0);
+        }
+    }
+    Clustering {
+        labels,
+        centroids,
+        representatives,
+        sizes,
+    }
+}
+
+/// k-lines from the seeded k-means partition.
+fn klines(cloud: &Cloud, seeds: &[Vec<f64>], max_iter: usize) -> Vec<u32> {
+    let d = cloud.dims;
+    let mut labels = lloyd(cloud.coords, d, seeds.to_vec(), max_iter);
+    for _ in 0..max_iter {
+        let lines: Vec<(DVector<f64>, DVector<f64>)> = (0..seeds.len())
+            .map(|j| {
+                let members: Vec<usize> = (0..cloud.len())
+                    .filter(|&i| labels[i] as usize == j)
+                    .collect();
+                if members.len() < 2 {
+                    let c = DVector::from_column_slice(&seeds[j]);
+                    let u = if c.norm() > 0.0 {
+                        c.normalize()
+                    } else {
+                        DVector::from_element(d, 1.0 / (d as f64).sqrt())
+                    };
+                    return (c, u);
+                }
+                let mean = DVector::from_fn(d, |a, _| {
+                    members.iter().map(|&i| cloud.point(i)[a]).sum::<f64>() / members.len() as f64
+                });
+                let mut cov = DMatrix::zeros(d, d);
+                for &i in &members {
+                    let x = DVector::from_row_slice(cloud.point(i)) - &mean;
+                    cov += &x * x.transpose();
+                }
+                let eig = SymmetricEigen::new(cov);
+                (
+                    mean,
+                    eig.eigenvectors.column(eig.eigenvalues.imax()).into_owned(),
+                )
+            })
+            .collect();
+        let new: Vec<u32> = (0..cloud.len())
+            .into_par_iter()
+            .map(|i| {
+                let x = DVector::from_row_slice(cloud.point(i));
+                let mut best = (f64::INFINITY, 0u32);
+                for (j, (c, u)) in lines.iter().enumerate() {
+                    let r = &x - c;
+                    let along = r.dot(u);
+                    let off = (r.norm_squared() - along * along).max(0.0);
+                    if off < best.0 {
+                        best = (off, j as u32);
+                    }
+                }
+                best.1
+            })
+            .collect();
+        if new == labels {
+            break;
+        }
+        labels = new;
+    }
+    labels
+}
+
+/// A deterministic generator per point (SplitMix64).
+struct Rng(u64);
+
+impl Rng {
+    fn new(seed: u64, i: u64) -> Self {
+        Rng(seed ^ i.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ 0xd1b5_4a32_d192_ed03)
+    }
+
+    fn below(&mut self, n: usize) -> usize {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^= z >> 31;
+        ((z as u128 * n as u128) >> 64) as usize
+    }
+}
+
+/// The (d-1)-volume of the simplex spanned by `tuple` in `R^d`.
+fn simplex_volume(cloud: &Cloud, tuple: &[usize]) -> f64 {
+    let d = cloud.dims;
+    let m = tuple.len() - 1;
+    let base = cloud.point(tuple[0]);
+    let g = DMatrix::from_fn(d, m, |a, c| cloud.point(tuple[c + 1])[a] - base[a]);
+    let det = (g.transpose() * g).determinant().max(0.0);
+    let factorial: f64 = (1..=m).map(|x| x as f64).product();
+    det.sqrt() / factorial
+}
+
+/// k-wise clustering (METHOD.md 3).
+fn kwise(cloud: &Cloud, seeds: &[Vec<f64>], options: &ClusterOptions) -> Result<Vec<u32>, Error> {
+    let n = cloud.len();
+    let d = cloud.dims;
+    let size = d.max(2); // d-tuples; pairs for a 1-D cloud
+    let radius = options.radius_factor * cloud.median_knn_distance(16)?;
+    let near = cloud.within(radius)?;
+    // 1. Sample tuples inside neighbourhoods and measure their simplex volumes.
+    let tuples: Vec<Vec<(Vec<usize>, f64)>> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let nb = &near[i];
+            if nb.len() < size - 1 {
+                return Vec::new();
+            }
+            let mut rng = Rng::new(options.seed, i as u64);
+            let mut out = Vec::with_capacity(options.tuples_per_point);
+            for _ in 0..options.tuples_per_point {
+                let mut t = vec![i];
+                let mut guard = 0;
+                while t.len() < size && guard < 64 {
+                    let j = nb[rng.below(nb.len())] as usize;
+                    if !t.contains(&j) {
+                        t.push(j);
+                    }
+                    guard += 1;
+                }
+                if t.len() == size {
+                    let v = simplex_volume(cloud, &t);
+                    out.push((t, v));
+                }
+            }
+            out
+        })
+        .collect();
+    let mut volumes: Vec<f64> = tuples.iter().flatten().map(|t| t.1).collect();
+    if volumes.is_empty() {
+        return Ok(lloyd(cloud.coords, d, seeds.to_vec(), options.max_iter));
+    }
+    let mid = volumes.len() / 2;
+    let sigma = volumes
+        .select_nth_unstable_by(mid, f64::total_cmp)
+        .1
+        .max(f64::MIN_POSITIVE);
+    // 2. Clique averaging: w_ij = mean affinity of the sampled tuples holding both i and j.
+    let mut rows: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
+    for (t, v) in tuples.iter().flatten() {
+        let h = (-v / sigma).exp();
+        for a in 0..t.len() {
+            for b in 0..t.len() {
+                if a != b {
+                    rows[t[a]].push((t[b] as u32, h));
+                }
+            }
+        }
+    }
+    let merged: Vec<(Vec<u32>, Vec<f64>)> = rows
+        .into_par_iter()
+        .map(|mut r| {
+            r.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+            let mut cols = Vec::new();
+            let mut vals: Vec<f64> = Vec::new();
+            let mut counts: Vec<f64> = Vec::new();
+            for (j, h) in r {
+                if cols.last() == Some(&j) {
+                    *vals.last_mut().unwrap_or(&mut 0.0) += h;
+                    *counts.last_mut().unwrap_or(&mut 0.0) += 1.0;
+                } else {
+                    cols.push(j);
+                    vals.push(h);
+                    counts.push(1.0);
+                }
+            }
+            for (v, c) in vals.iter_mut().zip(&counts) {
+                *v /= c;
+            }
+            (cols, vals)
+        })
+        .collect();
+    // 3. The normalised Laplacian L = I - D^-1/2 W D^-1/2 and its smallest eigenvectors
+    //    (the leading ones of the normalised affinity, Ng-Jordan-Weiss).
+    let degree: Vec<f64> = merged.iter().map(|(_, v)| v.iter().sum::<f64>()).collect();
+    let inv_sqrt: Vec<f64> = degree
+        .iter()
+        .map(|&g| if g > 0.0 { 1.0 / g.sqrt() } else { 0.0 })
+        .collect();
+    let mut row_ptr = vec![0usize];
+    let mut cols = Vec::new();
+    let mut vals = Vec::new();
+    for (i, (c, v)) in merged.iter().enumerate() {
+        let mut diagonal_done = false;
+        for (&j, &w) in c.iter().zip(v) {
+            if !diagonal_done && j as usize > i {
+                cols.push(i as u32);
+                vals.push(1.0);
+                diagonal_done = true;
+            }
+            cols.push(j);
+            vals.push(-w * inv_sqrt[i] * inv_sqrt[j as usize]);
+        }
+        if !diagonal_done {
+            cols.push(i as u32);
+            vals.push(1.0);
+        }
+        row_ptr.push(cols.len());
+    }
+    let laplacian = SymMatrix {
+        n,
+        row_ptr,
+        cols,
+        vals,
+    };
+    let k = seeds.len();
+    let eigen_options = EigenOptions::default();
+    let factor = Factor::new(&laplacian, 1e-10)?;
+    let pairs = smallest(&laplacian, &factor, k, &[], None, &eigen_options)?;
+    // Rows of the eigenvector matrix, normalised to unit length.
+    let mut spectral = vec![0.0; n * k];
+    for i in 0..n {
+        let norm = pairs
+            .vectors
+            .iter()
+            .map(|v| v[i] * v[i])
+            .sum::<f64>()
+            .sqrt();
+        for (c, v) in pairs.vectors.iter().enumerate() {
+            spectral[i * k + c] = if norm > 0.0 { v[i] / norm } else { 0.0 };
+        }
+    }
+    // 4. k-means in the spectral space, started from the rows of the points nearest the seeds.
+    let centres: Vec<Vec<f64>> = seeds
+        .iter()
+        .map(|s| {
+            let i = (0..n)
+                .min_by(|&a, &b| {
+                    distance2(cloud.point(a), s)
+                        .total_cmp(&distance2(cloud.point(b), s))
+                        .then(a.cmp(&b))
+                })
+                .unwrap_or(0);
+            spectral[i * k..(i + 1) * k].to_vec()
+        })
+        .collect();
+    Ok(lloyd(&spectral, k, centres, options.max_iter))
+}
