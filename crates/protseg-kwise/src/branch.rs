@@ -15,17 +15,18 @@ pub struct TipOptions {
     /// A neighbour counts as "on the other side" when its projection is beyond this fraction
     /// of the radius (absorbs the thickness of a branch's end).
     pub side_margin: f64,
-    /// Tips with fewer terminations than this are noise.
+    /// Tips with fewer terminations than this are dropped as noise (1 keeps every group: at a
+    /// large enough radius only the extreme points of a branch pass the test).
     pub min_group: usize,
 }
 
 impl Default for TipOptions {
     fn default() -> Self {
         TipOptions {
-            radius_factor: 1.5,
+            radius_factor: 4.0,
             scale_neighbour: 16,
             side_margin: 0.1,
-            min_group: 2,
+            min_group: 1,
         }
     }
 }

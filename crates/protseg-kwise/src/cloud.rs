@@ -14,7 +14,7 @@ pub struct Cloud<'a> {
 impl<'a> Cloud<'a> {
     /// A cloud over `coords` with `dims` coordinates per point.
     pub fn new(coords: &'a [f64], dims: usize) -> Result<Self, Error> {
-        if dims == 0 || coords.len() % dims != 0 {
+        if dims == 0 || !coords.len().is_multiple_of(dims) {
             return Err(Error::Shape(format!(
                 "{} numbers are not points of dimension {dims}",
                 coords.len()

@@ -314,10 +314,8 @@ fn kwise(cloud: &Cloud, seeds: &[Vec<f64>], options: &ClusterOptions) -> Result<
         return Ok(lloyd(cloud.coords, d, seeds.to_vec(), options.max_iter));
     }
     let mid = volumes.len() / 2;
-    let sigma = volumes
-        .select_nth_unstable_by(mid, f64::total_cmp)
-        .1
-        .max(f64::MIN_POSITIVE);
+    let sigma = *volumes.select_nth_unstable_by(mid, f64::total_cmp).1;
+    let sigma = sigma.max(f64::MIN_POSITIVE);
     // 2. Clique averaging: w_ij = mean affinity of the sampled tuples holding both i and j.
     let mut rows: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
     for (t, v) in tuples.iter().flatten() {
@@ -387,11 +385,12 @@ fn kwise(cloud: &Cloud, seeds: &[Vec<f64>], options: &ClusterOptions) -> Result<
         vals,
     };
     let k = seeds.len();
+    let e = k;
     let eigen_options = EigenOptions::default();
     let factor = Factor::new(&laplacian, 1e-10)?;
-    let pairs = smallest(&laplacian, &factor, k, &[], None, &eigen_options)?;
+    let pairs = smallest(&laplacian, &factor, e, &[], None, &eigen_options)?;
     // Rows of the eigenvector matrix, normalised to unit length.
-    let mut spectral = vec![0.0; n * k];
+    let mut spectral = vec![0.0; n * e];
     for i in 0..n {
         let norm = pairs
             .vectors
@@ -400,7 +399,7 @@ fn kwise(cloud: &Cloud, seeds: &[Vec<f64>], options: &ClusterOptions) -> Result<
             .sum::<f64>()
             .sqrt();
         for (c, v) in pairs.vectors.iter().enumerate() {
-            spectral[i * k + c] = if norm > 0.0 { v[i] / norm } else { 0.0 };
+            spectral[i * e + c] = if norm > 0.0 { v[i] / norm } else { 0.0 };
         }
     }
     // 4. k-means in the spectral space, started from the rows of the points nearest the seeds.
@@ -414,8 +413,8 @@ fn kwise(cloud: &Cloud, seeds: &[Vec<f64>], options: &ClusterOptions) -> Result<
                         .then(a.cmp(&b))
                 })
                 .unwrap_or(0);
-            spectral[i * k..(i + 1) * k].to_vec()
+            spectral[i * e..(i + 1) * e].to_vec()
         })
         .collect();
-    Ok(lloyd(&spectral, k, centres, options.max_iter))
+    Ok(lloyd(&spectral, e, centres, options.max_iter))
 }
