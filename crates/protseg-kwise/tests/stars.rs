@@ -42,8 +42,8 @@ fn star(m: usize, d: usize, rng: &mut Rng) -> (Vec<f64>, Vec<usize>) {
         let count = (150.0 * length * (0.6 + 0.8 * rng.uniform())) as usize; // uneven densities
         for _ in 0..count {
             let t = 0.12 + (length - 0.12) * rng.uniform();
-            for a in 0..d {
-                coords.push(u[a] * t + 0.02 * rng.normal());
+            for x in u {
+                coords.push(x * t + 0.02 * rng.normal());
             }
             truth.push(s);
         }
