@@ -55,6 +55,7 @@ pub fn run() -> Result<ExitCode> {
     io()?;
     neighbours()?;
     lle()?;
+    clustering()?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -409,6 +410,67 @@ fn neighbours() -> Result<()> {
             t_rstar * 1e3,
             t_kiddo * 1e3,
             if agree { "yes" } else { "NO" }
+        );
+    }
+    Ok(())
+}
+
+/// Tips and seeded clustering of the embedded walk (eigenvectors 1..4) at 15k and 50k
+/// voxels: the whole k-wise stage, and the two simpler methods beside it.
+fn clustering() -> Result<()> {
+    use protseg_kwise::{
+        Cloud, ClusterOptions, Method, TipOptions, cluster, find_tips, torso_seed,
+    };
+    println!(
+        "\nBranch tips and seeded clustering of an embedded walk frame (k = 15, eigenvectors 1..4)"
+    );
+    println!("| voxels | tips | find tips | k-wise | k-means | k-lines |");
+    println!("| --- | --- | --- | --- | --- | --- |");
+    for height in [114u32, 170] {
+        let mut spec = Spec::new("walk");
+        spec.height = height;
+        spec.frames = Some(1);
+        let seq = generate(&spec)?;
+        let points: Vec<[f64; 3]> = seq.frames[0]
+            .points
+            .iter()
+            .map(|c| c.map(f64::from))
+            .collect();
+        let params = protseg_lle::Params {
+            eigenvectors: vec![1, 2, 3, 4],
+            ..protseg_lle::Params::default()
+        };
+        let e = protseg_lle::embed(&points, &params)?;
+        let cloud = Cloud::new(&e.coords, e.dims)?;
+        let t = Instant::now();
+        let branches = find_tips(&cloud, &TipOptions::default())?;
+        let t_tips = t.elapsed().as_secs_f64();
+        let mut seeds: Vec<Vec<f64>> = branches
+            .tips
+            .iter()
+            .map(|t| cloud.point(t.point).to_vec())
+            .collect();
+        seeds.push(cloud.point(torso_seed(&cloud)).to_vec());
+        let time = |method| -> Result<f64> {
+            let t = Instant::now();
+            cluster(
+                &cloud,
+                &seeds,
+                &ClusterOptions {
+                    method,
+                    ..ClusterOptions::default()
+                },
+            )?;
+            Ok(t.elapsed().as_secs_f64())
+        };
+        println!(
+            "| {} | {} | {:.3} s | {:.3} s | {:.3} s | {:.3} s |",
+            points.len(),
+            branches.tips.len(),
+            t_tips,
+            time(Method::KWise)?,
+            time(Method::KMeans)?,
+            time(Method::KLines)?
         );
     }
     Ok(())

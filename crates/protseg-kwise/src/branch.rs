@@ -3,6 +3,7 @@
 use crate::Error;
 use crate::cloud::Cloud;
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use rayon::prelude::*;
 
 /// How terminations are found.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -89,6 +90,7 @@ pub fn find_tips(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error>
     let radius = options.radius_factor * cloud.median_knn_distance(options.scale_neighbour)?;
     let near = cloud.within(radius)?;
     let termination: Vec<bool> = (0..n)
+        .into_par_iter()
         .map(|i| {
             let members: Vec<usize> = std::iter::once(i)
                 .chain(near[i].iter().map(|&j| j as usize))

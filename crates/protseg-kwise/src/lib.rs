@@ -9,6 +9,21 @@
 //!   simplex they span, clique averaging, normalised spectral clustering, k-means from the
 //!   seeds), or by seeded k-means or k-lines for comparison.
 //!
+//! How the three methods compare on 105 synthetic stars (m = 2..8 noisy segments from a common
+//! centre in `R^d`, d = 2..6, uneven lengths and densities; seeds at the detected tips, which
+//! are exact on all 105): `cargo test --release -p protseg-kwise --test stars -- --ignored
+//! --nocapture`.
+//!
+//! | method | mean adjusted Rand index | mean time |
+//! | --- | --- | --- |
+//! | k-wise | 0.972 | 44.6 ms |
+//! | seeded k-means | 0.550 | 0.8 ms |
+//! | k-lines | 0.924 | 4.4 ms |
+//!
+//! k-wise is the only one that also cuts two opposite branches through the centre (collinear,
+//! so one line for k-lines); but it falls below 0.95 on 22 of the 105 stars, where the
+//! spectral step mixes the points next to the centre.
+//!
 //! ```
 //! use protseg_kwise::{Cloud, ClusterOptions, TipOptions, cluster, find_tips};
 //! // Three segments from a common centre in the plane.

@@ -110,21 +110,29 @@ fn star_tips_are_found() {
 }
 
 #[test]
-#[ignore = "acceptance not met yet: k-wise ARI is 0.81 to 0.95 on 21 of the 105 stars (the spectral step blurs the points near the centre); run with --ignored"]
+#[ignore = "acceptance not met yet: k-wise ARI is 0.81 to 0.95 on 22 of the 105 stars (the spectral step mixes the points near the centre); run with --ignored"]
 fn star_segments_are_recovered() {
     let mut low = Vec::new();
+    let mut totals = [(0.0, 0.0); 3];
+    let mut count = 0;
     for (m, d, coords, truth) in sweep() {
         let cloud = Cloud::new(&coords, d).unwrap();
         let branches = find_tips(&cloud, &TipOptions::default()).unwrap();
         if branches.tips.len() != m {
             continue;
         }
+        count += 1;
         let seeds: Vec<Vec<f64>> = branches
             .tips
             .iter()
             .map(|t| cloud.point(t.point).to_vec())
             .collect();
-        let score = |method| {
+        let mut scores = [0.0; 3];
+        for (slot, method) in [Method::KWise, Method::KMeans, Method::KLines]
+            .into_iter()
+            .enumerate()
+        {
+            let start = std::time::Instant::now();
             let parts = cluster(
                 &cloud,
                 &seeds,
@@ -134,20 +142,28 @@ fn star_segments_are_recovered() {
                 },
             )
             .unwrap();
-            ari(
+            totals[slot].1 += start.elapsed().as_secs_f64();
+            scores[slot] = ari(
                 &parts.labels.iter().map(|&l| l as usize).collect::<Vec<_>>(),
                 &truth,
-            )
-        };
-        let a = score(Method::KWise);
-        if a < 0.95 {
-            println!(
-                "m = {m}, d = {d}: ARI k-wise {a:.3}, k-means {:.3}, k-lines {:.3}",
-                score(Method::KMeans),
-                score(Method::KLines)
             );
-            low.push((m, d, a));
+            totals[slot].0 += scores[slot];
         }
+        if scores[0] < 0.95 {
+            println!(
+                "m = {m}, d = {d}: ARI k-wise {:.3}, k-means {:.3}, k-lines {:.3}",
+                scores[0], scores[1], scores[2]
+            );
+            low.push((m, d, scores[0]));
+        }
+    }
+    println!("| method | mean ARI over {count} stars | mean time |");
+    for (name, (a, t)) in ["k-wise", "k-means", "k-lines"].iter().zip(totals) {
+        println!(
+            "| {name} | {:.3} | {:.1} ms |",
+            a / count as f64,
+            1e3 * t / count as f64
+        );
     }
     assert!(low.is_empty(), "{} stars below ARI 0.95", low.len());
 }
