@@ -59,6 +59,18 @@ pub fn run() -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The first `frames` frames of the walk fixture at `height` voxels, as points.
+fn walk(height: u32, frames: usize) -> Result<Vec<Vec<[f64; 3]>>> {
+    let mut spec = Spec::new("walk");
+    spec.height = height;
+    spec.frames = Some(frames);
+    Ok(generate(&spec)?
+        .frames
+        .iter()
+        .map(|f| f.points.iter().map(|c| c.map(f64::from)).collect())
+        .collect())
+}
+
 /// Reading 100k-voxel frames, next to `cat` reading the same file; voxelising a crane frame.
 fn io() -> Result<()> {
     let dir = std::env::temp_dir().join(format!("protseg-bench-{}", std::process::id()));
@@ -223,21 +235,14 @@ fn lle() -> Result<()> {
     let dir = std::env::temp_dir().join(format!("protseg-bench-lle-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     for (label, height) in [("15k", 114u32), ("50k", 170), ("100k", 215)] {
-        let mut spec = Spec::new("walk");
-        spec.height = height;
-        spec.frames = Some(2);
-        let seq = generate(&spec)?;
-        let points: Vec<[f64; 3]> = seq.frames[0]
-            .points
-            .iter()
-            .map(|c| c.map(f64::from))
-            .collect();
+        let frames = walk(height, 2)?;
+        let points = frames[0].as_slice();
         reset_peak_memory();
         let t = Instant::now();
-        let nb = protseg_graph::knn(&points, 15)?;
+        let nb = protseg_graph::knn(points, 15)?;
         let t_nb = t.elapsed().as_secs_f64();
         let t = Instant::now();
-        let w = weights::reconstruction_weights(&points, &nb, 1e-3);
+        let w = weights::reconstruction_weights(points, &nb, 1e-3);
         let t_w = t.elapsed().as_secs_f64();
         let t = Instant::now();
         let m = matrix::assemble(&nb, &w);
@@ -275,13 +280,9 @@ fn lle() -> Result<()> {
         let peak = peak_memory_mb().map_or("?".to_string(), |m| format!("{m:.0}"));
         // A warm start: frame 1 started from frame 0's eigenvectors, matched by grid cell.
         let params = protseg_lle::Params::default();
-        let first = protseg_lle::embed(&points, &params)?;
-        let next: Vec<[f64; 3]> = seq.frames[1]
-            .points
-            .iter()
-            .map(|c| c.map(f64::from))
-            .collect();
-        let nearest = protseg_graph::knn_between(&points, &next, 1)?;
+        let first = protseg_lle::embed(points, &params)?;
+        let next = frames[1].as_slice();
+        let nearest = protseg_graph::knn_between(points, next, 1)?;
         let warm: Vec<Vec<f64>> = first
             .eigenvectors
             .iter()
@@ -292,12 +293,12 @@ fn lle() -> Result<()> {
             })
             .collect();
         let t = Instant::now();
-        protseg_lle::embed_warm(&next, &params, Some(&warm))?;
+        protseg_lle::embed_warm(next, &params, Some(&warm))?;
         let warm_total = t.elapsed().as_secs_f64();
         let (sk, ratio) = match (&python, label) {
             (Some(py), "15k" | "50k") => {
                 let file = dir.join(format!("{label}.npy"));
-                write::points_npy(&file, &points)?;
+                write::points_npy(&file, points)?;
                 let out = Command::new(py)
                     .arg(
                         crate::workspace_root()
@@ -339,18 +340,11 @@ fn neighbours() -> Result<()> {
     println!("| --- | --- | --- | --- | --- |");
     let k = 15;
     for height in [114u32, 170, 215] {
-        let mut spec = Spec::new("walk");
-        spec.height = height;
-        spec.frames = Some(1);
-        let seq = generate(&spec)?;
-        let points: Vec<[f64; 3]> = seq.frames[0]
-            .points
-            .iter()
-            .map(|c| c.map(f64::from))
-            .collect();
+        let frames = walk(height, 1)?;
+        let points = frames[0].as_slice();
         let mut ours = None;
         let t_ours = median_seconds(5, || {
-            ours = Some(protseg_graph::knn(&points, k)?);
+            ours = Some(protseg_graph::knn(points, k)?);
             Ok(())
         })?;
         let ours = ours.context("no result")?;
@@ -378,7 +372,7 @@ fn neighbours() -> Result<()> {
         let mut k_dist: Vec<Vec<f64>> = Vec::new();
         let t_kiddo = median_seconds(3, || {
             let tree: kiddo::ImmutableKdTree<f64, 3> =
-                kiddo::ImmutableKdTree::new_from_slice(&points)
+                kiddo::ImmutableKdTree::new_from_slice(points)
                     .map_err(|e| anyhow::anyhow!("kiddo: {e:?}"))?;
             let n = NonZero::new(k + 1).context("k")?;
             k_dist = points
@@ -427,20 +421,13 @@ fn clustering() -> Result<()> {
     println!("| voxels | tips | find tips | k-wise | k-means | k-lines |");
     println!("| --- | --- | --- | --- | --- | --- |");
     for height in [114u32, 170] {
-        let mut spec = Spec::new("walk");
-        spec.height = height;
-        spec.frames = Some(1);
-        let seq = generate(&spec)?;
-        let points: Vec<[f64; 3]> = seq.frames[0]
-            .points
-            .iter()
-            .map(|c| c.map(f64::from))
-            .collect();
+        let frames = walk(height, 1)?;
+        let points = frames[0].as_slice();
         let params = protseg_lle::Params {
             eigenvectors: vec![1, 2, 3, 4],
             ..protseg_lle::Params::default()
         };
-        let e = protseg_lle::embed(&points, &params)?;
+        let e = protseg_lle::embed(points, &params)?;
         let cloud = Cloud::new(&e.coords, e.dims)?;
         let t = Instant::now();
         let branches = find_tips(&cloud, &TipOptions::default())?;

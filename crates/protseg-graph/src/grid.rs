@@ -111,14 +111,7 @@ fn knn_impl(
     {
         return Err(Error::NonFinite(i % points.len().max(1)));
     }
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in points {
-        for a in 0..3 {
-            lo[a] = lo[a].min(p[a]);
-            hi[a] = hi[a].max(p[a]);
-        }
-    }
+    let (lo, hi) = bounds(points);
     let extent = (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max);
     if extent == 0.0 && exclude_self {
         // All points coincide: every distance is zero, neighbours by index.
@@ -172,14 +165,7 @@ pub fn within(points: &[[f64; 3]], radius: f64) -> Result<Vec<Vec<u32>>, Error> 
     if points.is_empty() {
         return Ok(Vec::new());
     }
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in points {
-        for a in 0..3 {
-            lo[a] = lo[a].min(p[a]);
-            hi[a] = hi[a].max(p[a]);
-        }
-    }
+    let (lo, hi) = bounds(points);
     let extent = (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max);
     let (edge, dims) = grid_for(points, lo, hi, radius.max(extent * 1e-6).max(1e-300));
     let b = Buckets::build(points, lo, edge, dims);
@@ -213,6 +199,19 @@ pub fn within(points: &[[f64; 3]], radius: f64) -> Result<Vec<Vec<u32>>, Error> 
             out
         })
         .collect())
+}
+
+/// The bounding box of the points.
+fn bounds(points: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    (lo, hi)
 }
 
 fn all_coincident(n: usize, k: usize) -> Neighbours {

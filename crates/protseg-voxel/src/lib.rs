@@ -157,6 +157,18 @@ impl From<npy::DecodeError> for ParseError {
     }
 }
 
+/// The bytes as UTF-8 text, or an error on the line of the first invalid byte.
+pub(crate) fn text_of(bytes: &[u8]) -> Result<&str, ParseError> {
+    std::str::from_utf8(bytes).map_err(|e| {
+        let line = bytes[..e.valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            + 1;
+        ParseError::line(line, "not UTF-8 text")
+    })
+}
+
 /// Parses a number, refusing NaN and infinities.
 pub(crate) fn finite(token: &str, what: &str) -> Result<f64, String> {
     match token.parse::<f64>() {

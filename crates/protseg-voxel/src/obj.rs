@@ -11,14 +11,7 @@ use crate::mesh::Mesh;
 
 /// Parses an OBJ file.
 pub fn parse(bytes: &[u8]) -> Result<Mesh, ParseError> {
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        let line = bytes[..e.valid_up_to()]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count()
-            + 1;
-        ParseError::line(line, "not UTF-8 text")
-    })?;
+    let text = crate::text_of(bytes)?;
     let mut mesh = Mesh::default();
     for (i, raw) in text.lines().enumerate() {
         let line_no = i + 1;

@@ -7,14 +7,7 @@ use crate::{ParseError, finite};
 
 /// Parses text points.
 pub fn parse_points(bytes: &[u8]) -> Result<Vec<[f64; 3]>, ParseError> {
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        let line = bytes[..e.valid_up_to()]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count()
-            + 1;
-        ParseError::line(line, "not UTF-8 text")
-    })?;
+    let text = crate::text_of(bytes)?;
     let mut points = Vec::with_capacity(bytes.len() / 16);
     let mut seen_data = false;
     for (i, raw) in text.lines().enumerate() {
