@@ -32,7 +32,8 @@ pub struct ClusterOptions {
     /// neighbourhood, so every point takes part in at least this many, and each of its
     /// neighbours in about `tuples_per_point * (d - 1) / |neighbourhood|` of them on its own
     /// account: 24 tuples give every neighbour pair a few samples, enough for the mean of
-    /// `exp(-vol / sigma)` to settle (see the crate's table for how results vary with it).
+    /// `exp(-vol / sigma)` to settle (the crate docs show how results vary with it: flat from
+    /// about 12 tuples on).
     pub tuples_per_point: usize,
     /// Neighbourhood radius of the tuples, in multiples of the median distance to the 16th
     /// nearest neighbour.

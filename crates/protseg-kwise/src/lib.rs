@@ -24,6 +24,11 @@
 //! so one line for k-lines); but it falls below 0.95 on 22 of the 105 stars, where the
 //! spectral step mixes the points next to the centre.
 //!
+//! Tuples per point (`PROTSEG_KWISE_TUPLES=N` with the command above): the mean ARI is 0.971
+//! at 4, 0.974 at 12, 0.972 at 24 (the default) and 0.970 at 48, for 18, 35, 45 and 99 ms: past
+//! about a dozen tuples the clique averages have settled, and 24 leaves a margin for clouds
+//! with uneven density.
+//!
 //! ```
 //! use protseg_kwise::{Cloud, ClusterOptions, TipOptions, cluster, find_tips};
 //! // Three segments from a common centre in the plane.

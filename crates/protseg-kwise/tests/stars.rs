@@ -112,6 +112,11 @@ fn star_tips_are_found() {
 #[test]
 #[ignore = "acceptance not met yet: k-wise ARI is 0.81 to 0.95 on 22 of the 105 stars (the spectral step mixes the points near the centre); run with --ignored"]
 fn star_segments_are_recovered() {
+    // PROTSEG_KWISE_TUPLES sets the tuples per point, to see how the result varies with it.
+    let tuples = std::env::var("PROTSEG_KWISE_TUPLES")
+        .ok()
+        .and_then(|t| t.parse().ok())
+        .unwrap_or(ClusterOptions::default().tuples_per_point);
     let mut low = Vec::new();
     let mut totals = [(0.0, 0.0); 3];
     let mut count = 0;
@@ -138,6 +143,7 @@ fn star_segments_are_recovered() {
                 &seeds,
                 &ClusterOptions {
                     method,
+                    tuples_per_point: tuples,
                     ..ClusterOptions::default()
                 },
             )
@@ -157,6 +163,10 @@ fn star_segments_are_recovered() {
             low.push((m, d, scores[0]));
         }
     }
+    println!(
+        "{tuples} tuples per point; {} stars below ARI 0.95",
+        low.len()
+    );
     println!("| method | mean ARI over {count} stars | mean time |");
     for (name, (a, t)) in ["k-wise", "k-means", "k-lines"].iter().zip(totals) {
         println!(
