@@ -167,12 +167,16 @@ fn cat(path: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Resets the peak resident memory counter (Linux: writing 5 to `/proc/self/clear_refs`).
-fn reset_peak_memory() {
-    let _ = std::fs::write("/proc/self/clear_refs", "5");
+/// `cargo xtask bench-embed-peak HEIGHT` (run by the benchmark in a child process): embeds
+/// frame 0 of the walk at `HEIGHT` and prints the process's peak resident memory in MB.
+pub fn embed_peak(height: u32) -> Result<ExitCode> {
+    let frames = walk(height, 1)?;
+    protseg_lle::embed(&frames[0], &protseg_lle::Params::default())?;
+    println!("{:.0}", peak_memory_mb().context("no /proc/self/status")?);
+    Ok(ExitCode::SUCCESS)
 }
 
-/// Peak resident memory of this process since the last reset, in MB (Linux `VmHWM`).
+/// Peak resident memory of this process, in MB (Linux `VmHWM`).
 fn peak_memory_mb() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
@@ -229,7 +233,7 @@ fn lle() -> Result<()> {
         );
     }
     println!(
-        "| voxels | neighbours | weights | M | factorise | eigensolve (Lanczos) | eigensolve (ARPACK) | total (Lanczos) | warm total | peak MB | scikit-learn | ratio |"
+        "| voxels | neighbours | weights | M | factorise | eigensolve (Lanczos) | eigensolve (ARPACK) | total (Lanczos) | warm total | peak MB (embedding alone, own process) | scikit-learn | ratio |"
     );
     println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     let dir = std::env::temp_dir().join(format!("protseg-bench-lle-{}", std::process::id()));
@@ -237,7 +241,6 @@ fn lle() -> Result<()> {
     for (label, height) in [("15k", 114u32), ("50k", 170), ("100k", 215)] {
         let frames = walk(height, 2)?;
         let points = frames[0].as_slice();
-        reset_peak_memory();
         let t = Instant::now();
         let nb = protseg_graph::knn(points, 15)?;
         let t_nb = t.elapsed().as_secs_f64();
@@ -277,10 +280,16 @@ fn lle() -> Result<()> {
         let arpack = "(not built)".to_string();
         drop((factor, m, w, nb));
         let total = t_nb + t_w + t_m + t_f + t_e;
-        let peak = peak_memory_mb().map_or("?".to_string(), |m| format!("{m:.0}"));
         // A warm start: frame 1 started from frame 0's eigenvectors, matched by grid cell.
+        // The peak memory of one whole embedding, in a fresh process that does nothing else.
         let params = protseg_lle::Params::default();
         let first = protseg_lle::embed(points, &params)?;
+        let peak = Command::new(std::env::current_exe()?)
+            .args(["bench-embed-peak", &height.to_string()])
+            .output()
+            .ok()
+            .and_then(|o| String::from_utf8(o.stdout).ok())
+            .map_or("?".to_string(), |s| s.trim().to_string());
         let next = frames[1].as_slice();
         let nearest = protseg_graph::knn_between(points, next, 1)?;
         let warm: Vec<Vec<f64>> = first

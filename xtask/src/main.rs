@@ -31,6 +31,12 @@ enum Task {
     },
     /// Benchmarks of every stage against references.
     Bench,
+    /// (Used by `bench`.) Embed one walk frame and print the peak memory.
+    #[command(hide = true)]
+    BenchEmbedPeak {
+        /// Voxels of body height.
+        height: u32,
+    },
 }
 
 /// The workspace root (the parent of this crate's directory).
@@ -48,6 +54,7 @@ fn main() -> ExitCode {
         Task::Fixtures(args) => fixtures::run(*args),
         Task::IoSamples { dir } => samples::run(&dir).map(|()| ExitCode::SUCCESS),
         Task::Bench => bench::run(),
+        Task::BenchEmbedPeak { height } => bench::embed_peak(height),
     };
     match result {
         Ok(code) => code,

@@ -13,7 +13,7 @@ use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{
     LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
 };
-use faer::sparse::{SparseColMat, SymbolicSparseColMat};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, Mat, Side};
 use nalgebra::{DMatrix, SymmetricEigen};
 
@@ -109,15 +109,18 @@ impl Factor {
         let mut l_values = vec![0.0; symbolic.len_val()];
         let mut shift = relative_shift * mean.max(f64::MIN_POSITIVE);
         let mut last_error = String::new();
+        // The shift is added in place (no copy of M's lower triangle): on a retry only the
+        // difference to the previous shift is added.
+        let mut applied = 0.0;
         for _ in 0..5 {
-            let mut shifted = values.clone();
             for &d in &diagonal_at {
-                shifted[d] += shift;
+                values[d] += shift - applied;
             }
-            let a = SparseColMat::new(pattern.clone(), shifted);
+            applied = shift;
+            let a = SparseColMatRef::new(pattern.as_ref(), &values);
             match symbolic.factorize_numeric_llt(
                 &mut l_values,
-                a.as_ref(),
+                a,
                 Side::Lower,
                 Default::default(),
                 par,
