@@ -151,6 +151,20 @@ fn sequences_in_natural_order_from_dirs_globs_and_manifests() {
         vec!["frame10", "frame1"],
         "a manifest's order is kept"
     );
+    std::fs::write(
+        dir.join("manifest.json"),
+        r#"{"frames": ["frame1.npy", "frame1.npy"]}"#,
+    )
+    .unwrap();
+    assert!(
+        Sequence::open(&dir.join("manifest.json")).is_err(),
+        "duplicate stems collide"
+    );
+    std::fs::write(
+        dir.join("manifest.json"),
+        r#"{"frames": ["frame10.npy", "frame1.npy"]}"#,
+    )
+    .unwrap();
     let frames: Vec<_> = listed.frames(&ReadOptions::default()).collect();
     assert!(frames.iter().all(|f| f.is_ok()));
     assert!(Sequence::open(&dir.join("nothing*.npy")).is_err());

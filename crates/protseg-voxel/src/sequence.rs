@@ -55,25 +55,7 @@ impl Sequence {
             ));
         }
         paths.sort_by(|a, b| natural_cmp(&a.to_string_lossy(), &b.to_string_lossy()));
-        let stems: Vec<String> = paths
-            .iter()
-            .map(|p| {
-                p.file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_default()
-            })
-            .collect();
-        let mut sorted = stems.clone();
-        sorted.sort();
-        if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
-            return Err(Error::content(
-                input,
-                format!(
-                    "two frames share the stem '{}': outputs would collide",
-                    w[0]
-                ),
-            ));
-        }
+        let stems = stems_of(&paths, input)?;
         Ok(Sequence {
             paths,
             stems,
@@ -150,18 +132,11 @@ impl Sequence {
                 fixture
             });
         }
-        // The manifest's order is the temporal order: keep it.
-        let stems = paths
-            .iter()
-            .map(|p| {
-                p.file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_default()
-            })
-            .collect();
         if paths.is_empty() {
             return Err(Error::content(path, "the manifest lists no frames"));
         }
+        // The manifest's order is the temporal order: keep it.
+        let stems = stems_of(&paths, path)?;
         Ok(Sequence {
             paths,
             stems,
@@ -191,6 +166,30 @@ impl Sequence {
     ) -> impl Iterator<Item = Result<Frame, Error>> + 'a {
         (0..self.len()).map(move |i| self.read(i, options))
     }
+}
+
+/// The file stem of every path, refusing two equal stems (their outputs would collide).
+fn stems_of(paths: &[PathBuf], input: &Path) -> Result<Vec<String>, Error> {
+    let stems: Vec<String> = paths
+        .iter()
+        .map(|p| {
+            p.file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        })
+        .collect();
+    let mut sorted = stems.clone();
+    sorted.sort();
+    if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
+        return Err(Error::content(
+            input,
+            format!(
+                "two frames share the stem '{}': outputs would collide",
+                w[0]
+            ),
+        ));
+    }
+    Ok(stems)
 }
 
 /// Natural order: runs of digits compare as numbers (`frame2` < `frame10`), the rest as text.
