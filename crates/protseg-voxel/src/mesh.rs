@@ -134,6 +134,17 @@ impl Mesh {
             ));
         }
         let (lo, hi) = self.bounds();
+        // Cell indices are i32 in the output: refuse, rather than wrap, a mesh whose cells
+        // lie beyond that range (far from the origin for its voxel size).
+        let limit = (1i64 << 30) as f64;
+        if lo.iter().chain(&hi).any(|v| (v / pitch).abs() >= limit) {
+            return Err(Error::content(
+                path,
+                format!(
+                    "the mesh lies more than 2^30 voxels of size {pitch} from the origin: choose a larger --voxel-size or move the mesh"
+                ),
+            ));
+        }
         let first = lo.map(|v| (v / pitch).floor() as i64 - 1);
         let last = hi.map(|v| (v / pitch).ceil() as i64 + 1);
         let dims = [0, 1, 2].map(|k| (last[k] - first[k] + 1) as usize);
