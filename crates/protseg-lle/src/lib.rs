@@ -181,14 +181,15 @@ fn check_spread(points: &[[f64; 3]]) -> Result<(), Error> {
     Ok(())
 }
 
-/// The LLE embedding of `points` (METHOD.md 1). `warm` is the previous frame's
-/// [`Embedding::eigenvectors`] mapped onto these points (one value per embedded point of this
-/// frame, in this frame's order), to start the eigensolver near the answer.
+/// The LLE embedding of `points` (METHOD.md 1).
 pub fn embed(points: &[[f64; 3]], params: &Params) -> Result<Embedding, Error> {
     embed_warm(points, params, None)
 }
 
-/// [`embed`] with an optional warm start.
+/// [`embed`] with an optional warm start: `warm` is the previous frame's
+/// [`Embedding::eigenvectors`] mapped onto these points (one value per embedded point of this
+/// frame, in this frame's order), to start the eigensolver near the answer. (It saves solves,
+/// not the factorisation, which dominates: `cargo xtask bench`.)
 pub fn embed_warm(
     points: &[[f64; 3]],
     params: &Params,
