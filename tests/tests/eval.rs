@@ -28,7 +28,13 @@ fn indices_match_scikit_learn() {
         let nmi = normalised_mutual_information(&pred, &groups).unwrap();
         let want_ari = case["ari"].as_f64().unwrap();
         let want_nmi = case["nmi"].as_f64().unwrap();
-        assert!((ari - want_ari).abs() < 1e-12, "case {i}: ARI {ari} vs {want_ari}");
-        assert!((nmi - want_nmi).abs() < 1e-12, "case {i}: NMI {nmi} vs {want_nmi}");
+        assert!(
+            (ari - want_ari).abs() < 1e-12,
+            "case {i}: ARI {ari} vs {want_ari}"
+        );
+        assert!(
+            (nmi - want_nmi).abs() < 1e-12,
+            "case {i}: NMI {nmi} vs {want_nmi}"
+        );
     }
 }

@@ -1,5 +1,778 @@
-//! Temporally coherent segmentation of sequences: seed propagation, merge and split of clusters, stable cluster identities and events (METHOD.md 4; the paper's sections 3.3 to 3.5).
+//! Temporally coherent segmentation of a sequence: seeds, propagation, merge and split of
+//! clusters, stable cluster identities and events (METHOD.md 4; the paper's sections 3.3 to
+//! 3.5).
 //!
-//! **Status: not implemented yet.** This crate reserves its place in the pipeline
-//! (`voxel -> graph -> lle -> kwise -> track -> eval`, see `ARCHITECTURE.md`); it exports
-//! nothing, so nothing can mistake it for a working stage.
+//! A [`Tracker`] takes the frames one at a time ([`Tracker::step`]) and keeps only what the
+//! next frame needs (the live clusters' ids and 3-D centroids), so memory does not grow with
+//! the length of the sequence.
+//!
+//! - Frame 0: the seeds are the branch tips of the embedding plus a torso seed (the embedded
+//!   point nearest to the embedding's centroid, METHOD.md 4).
+//! - Frame `t > 0`: the 3-D centroids of frame `t - 1` (for each cluster the data point whose
+//!   embedding is nearest to the cluster's centroid in the embedding) are appended to the
+//!   frame's points and embedded with them; their embeddings are the propagated seeds
+//!   ([`Propagation::Append`], the paper's way), or they are placed by out-of-sample extension
+//!   ([`Propagation::Extend`]).
+//! - Merge and split (section 3.4, read for robustness; the paper's test is "two propagated
+//!   seeds in one k-means part of the tips"): the frame is first clustered from the
+//!   propagated seeds alone. A limb's cluster that holds no tip has lost its branch end;
+//!   when its voxels also touch another cluster over more than their usual contact, the two
+//!   *merge* under the older id. A tip that falls in the torso's cluster, or in a cluster
+//!   that already holds a nearer tip, is a branch without a seed: it seeds a new cluster, a
+//!   *split*, with an id never used before. Both must be seen for
+//!   [`Options::persistence`] consecutive frames, because tips flicker on coarse frames.
+//! - Clustering from the seeds: seeded k-means by default, k-wise behind
+//!   [`protseg_kwise::Method::KWise`] (see below).
+//!
+//! Mean (minimum) consistency on the committed fixtures (64 voxels of height, 20 frames,
+//! k from the data, eigenvectors 1..4; `cargo test -p protseg-tests --test track --
+//! --ignored --nocapture` prints the table):
+//!
+//! | fixture | k-means, persistence 2 | k-means, 1 | k-means, 3 | k-wise, 2 |
+//! | --- | --- | --- | --- | --- |
+//! | walk | 0.822 (0.634) | 0.448 | 0.908 | 0.847 |
+//! | wave | 0.981 (0.965) | 0.981 | 0.981 | 0.076 |
+//! | jumping-jack | 0.966 (0.946) | 0.966 | 0.966 | 0.332 |
+//! | clap | 0.892 (0.649) | 0.752 | 0.931 | 0.696 |
+//! | arm-to-torso | 0.919 (0.608) | 0.862 | 0.930 | 0.322 |
+//! | wake-up | 0.717 (0.527) | 0.614 | 0.757 | 0.571 |
+//! | surf | 0.991 (0.988) | 0.991 | 0.991 | 0.128 |
+//! | hand | 0.716 (0.262) | 0.632 | 0.702 | 0.089 |
+//! | quadruped | 0.689 (0.595) | 0.435 | 0.659 | 0.507 |
+//!
+//! A frame that fails (too few points, a solver that does not converge) returns its error and
+//! leaves the tracker as it was, so the next good frame is seeded from the last good one.
+//!
+//! ```
+//! use protseg_body::{Spec, generate};
+//! use protseg_track::{Options, Tracker};
+//! let mut spec = Spec::new("walk");
+//! spec.height = 48;
+//! spec.frames = Some(2);
+//! let walk = generate(&spec).unwrap();
+//! let mut tracker = Tracker::new(Options::default());
+//! for frame in &walk.frames {
+//!     let points: Vec<[f64; 3]> = frame.points.iter().map(|p| p.map(f64::from)).collect();
+//!     let result = tracker.step(&points).unwrap();
+//!     assert_eq!(result.labels.len(), points.len());
+//! }
+//! ```
+
+use protseg_graph::{DEFAULT_JUMP, DEFAULT_K_CANDIDATES, DEFAULT_TOLERANCE, choose_k};
+use protseg_kwise::{
+    Branches, Cloud, ClusterOptions, Method, TipOptions, cluster, find_tips, torso_seed,
+};
+use protseg_lle::{Embedding, Params, embed, extend};
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// What can go wrong with a frame.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// Points that cannot be segmented as given (empty, not finite).
+    #[error("{0}")]
+    Input(String),
+    /// Choosing k failed.
+    #[error(transparent)]
+    Graph(#[from] protseg_graph::Error),
+    /// The embedding failed.
+    #[error(transparent)]
+    Embed(#[from] protseg_lle::Error),
+    /// Branch detection or clustering failed.
+    #[error(transparent)]
+    Cluster(#[from] protseg_kwise::Error),
+}
+
+/// How the seeds are carried from one frame to the next (METHOD.md 4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Propagation {
+    /// Append the previous 3-D centroids to the frame before embedding it (the paper's way).
+    #[default]
+    Append,
+    /// Embed the frame alone and place the previous 3-D centroids by out-of-sample extension.
+    Extend,
+}
+
+/// Options of the tracker.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// Neighbours per point; `None` chooses k on the first frame from the data (METHOD.md 7)
+    /// and keeps it for the sequence.
+    pub k: Option<usize>,
+    /// LLE parameters (`k` is overridden by the field above).
+    pub lle: Params,
+    /// Branch detection.
+    pub tips: TipOptions,
+    /// Clustering.
+    pub cluster: ClusterOptions,
+    /// Seed propagation.
+    pub propagation: Propagation,
+    /// Consecutive frames a merge or split must be seen in before it is made. Tips flicker
+    /// on coarse or noisy frames (a hand that grazes the thigh for a frame); 1 is the paper's
+    /// rule, acting on every frame's evidence.
+    pub persistence: usize,
+}
+
+impl Default for Options {
+    /// Eigenvectors 1..4: with 1..3 the head is usually no branch of its own (METHOD.md 9, the
+    /// paper's figure 12), and the fourth resolves it on every fixture motion.
+    ///
+    /// Clustering by seeded k-means, with k-wise behind [`Method::KWise`]: seeded from the
+    /// propagated 3-D centroids, k-wise's spectral step lets the clusters wander from frame to
+    /// frame (mean consistency 0.08 on `wave`, 0.33 on `jumping-jack`, 0.13 on `surf` against
+    /// 0.98, 0.97 and 0.99 for seeded k-means: the table in the crate docs). A persistence of two frames: one frame of
+    /// evidence makes spurious merges of flickering tips (walk: 0.45 mean consistency at 1,
+    /// 0.82 at 2, 0.91 at 3), three misses the clap.
+    fn default() -> Self {
+        Options {
+            k: None,
+            lle: Params {
+                eigenvectors: vec![1, 2, 3, 4],
+                ..Params::default()
+            },
+            tips: TipOptions::default(),
+            cluster: ClusterOptions {
+                method: Method::KMeans,
+                ..ClusterOptions::default()
+            },
+            propagation: Propagation::default(),
+            persistence: 2,
+        }
+    }
+}
+
+/// A merge or a split.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Event {
+    /// `"merge"` or `"split"`.
+    pub kind: EventKind,
+    /// A merge: the merged ids, ascending. A split: the cluster split from, then the new one.
+    pub clusters: Vec<u32>,
+    /// A merge: the id kept (the oldest). A split: the new id.
+    pub into: u32,
+}
+
+/// The kind of an [`Event`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EventKind {
+    /// Clusters joined (parts touch).
+    Merge,
+    /// A new cluster appeared (parts separated).
+    Split,
+}
+
+/// One cluster of a frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Cluster {
+    /// Its id, stable over the sequence.
+    pub id: u32,
+    /// The mean of its voxels.
+    pub centroid: [f64; 3],
+    /// Its 3-D centroid in the paper's sense: the voxel whose embedding is nearest to the
+    /// cluster's centroid in the embedding; propagated to the next frame.
+    pub seed_point: [f64; 3],
+    /// Its number of voxels.
+    pub voxels: usize,
+}
+
+/// Seconds spent per stage of a frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Timings {
+    /// Choosing k (first frame only).
+    pub choose_k: f64,
+    /// The LLE embedding (neighbours, weights, eigen-solve) and the seed placement.
+    pub embed: f64,
+    /// Branch terminations and tips.
+    pub tips: f64,
+    /// Merge and split.
+    pub merge_split: f64,
+    /// k-wise clustering.
+    pub cluster: f64,
+}
+
+/// The segmentation of one frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameResult {
+    /// One label per input point, in input order: the cluster id, or `-1` for points left out
+    /// of the embedding (not in the largest connected component).
+    pub labels: Vec<i32>,
+    /// The clusters, by ascending id.
+    pub clusters: Vec<Cluster>,
+    /// The merges and splits at this frame.
+    pub events: Vec<Event>,
+    /// The number of tips found.
+    pub tips: usize,
+    /// The neighbourhood size used.
+    pub k: usize,
+    /// Connected components of the neighbourhood graph.
+    pub components: usize,
+    /// Points labelled `-1`.
+    pub unassigned: usize,
+    /// Time per stage.
+    pub timings: Timings,
+}
+
+/// What the tracker carries between frames: enough to resume a sequence.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct State {
+    /// The neighbourhood size, once chosen.
+    pub k: Option<usize>,
+    /// The live clusters: id and 3-D centroid (seed point).
+    pub live: Vec<(u32, [f64; 3])>,
+    /// The next id a split will take.
+    pub next_id: u32,
+    /// Merges seen in the last frames but not yet made: the ids and for how many
+    /// consecutive frames.
+    pub pending_merges: Vec<(Vec<u32>, usize)>,
+    /// Splits seen but not yet made: the parent id and for how many consecutive frames.
+    pub pending_splits: Vec<(Vec<u32>, usize)>,
+    /// For each pair of clusters (ids ascending), the fewest touching voxel pairs seen
+    /// between them.
+    pub least_contact: Vec<((u32, u32), usize)>,
+}
+
+/// The root of `p` in a union-find forest.
+fn root(parent: &mut [usize], mut p: usize) -> usize {
+    while parent[p] != p {
+        parent[p] = parent[parent[p]];
+        p = parent[p];
+    }
+    p
+}
+
+/// Touching voxel pairs between parts: `(a, b)` with `a < b` to the number of pairs of input
+/// points, one in each, closer than 1.75 times the voxel spacing (the 26-neighbourhood on a
+/// grid, whose farthest neighbour is at sqrt 3).
+fn contacts(
+    points: &[[f64; 3]],
+    input_of_row: &[usize],
+    part_of_row: &[u32],
+    n_parts: usize,
+) -> Result<std::collections::HashMap<(usize, usize), usize>, Error> {
+    let mut part_of_input = vec![usize::MAX; points.len()];
+    for (row, &input) in input_of_row.iter().enumerate() {
+        if input != usize::MAX {
+            part_of_input[input] = part_of_row[row] as usize;
+        }
+    }
+    let nearest = protseg_graph::knn(points, 1)?;
+    let radius = 1.75 * protseg_graph::spacing(&nearest);
+    let around = protseg_graph::within(points, radius)?;
+    let mut out = std::collections::HashMap::new();
+    for (i, others) in around.iter().enumerate() {
+        let a = part_of_input[i];
+        for &j in others {
+            let b = part_of_input[j as usize];
+            if (j as usize) > i && a != b && a < n_parts && b < n_parts {
+                *out.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// For how many consecutive frames up to the last one `key` has been pending.
+fn streak_of(pending: &[(Vec<u32>, usize)], key: &[u32]) -> usize {
+    pending
+        .iter()
+        .find(|(k, _)| k == key)
+        .map_or(0, |(_, n)| *n)
+}
+
+/// Segments a sequence frame by frame with stable cluster ids (METHOD.md 4).
+#[derive(Debug, Clone)]
+pub struct Tracker {
+    options: Options,
+    state: State,
+}
+
+fn distance2(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
+fn positions_of(seeds: &[Seed]) -> Vec<Vec<f64>> {
+    seeds.iter().map(|s| s.position.clone()).collect()
+}
+
+/// A seed of the frame being segmented: its id (`None` for a split not yet numbered) and
+/// position in the embedding.
+struct Seed {
+    id: Option<u32>,
+    /// For a split: the cluster it splits from.
+    parent: Option<u32>,
+    position: Vec<f64>,
+}
+
+impl Tracker {
+    /// A tracker at the start of a sequence.
+    pub fn new(options: Options) -> Tracker {
+        Tracker::resume(options, State::default())
+    }
+
+    /// A tracker that continues from a saved [`State`].
+    pub fn resume(options: Options, state: State) -> Tracker {
+        Tracker { options, state }
+    }
+
+    /// What the next frame will be seeded from.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// Segments the next frame. On error the tracker is unchanged.
+    pub fn step(&mut self, points: &[[f64; 3]]) -> Result<FrameResult, Error> {
+        if points.is_empty() {
+            return Err(Error::Input("the frame has no points".into()));
+        }
+        if let Some(i) = points.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
+            return Err(Error::Input(format!("point {i} is not finite")));
+        }
+        let mut timings = Timings::default();
+        let clock = Instant::now();
+        let k = match self.options.k.or(self.state.k) {
+            Some(k) => k,
+            None => {
+                choose_k(
+                    points,
+                    &DEFAULT_K_CANDIDATES,
+                    DEFAULT_JUMP,
+                    DEFAULT_TOLERANCE,
+                )?
+                .k
+            }
+        };
+        timings.choose_k = clock.elapsed().as_secs_f64();
+        let params = Params {
+            k,
+            ..self.options.lle.clone()
+        };
+
+        // Embed, with the propagated seeds (METHOD.md 4).
+        let clock = Instant::now();
+        let previous: Vec<[f64; 3]> = self.state.live.iter().map(|(_, p)| *p).collect();
+        let append = self.options.propagation == Propagation::Append && !previous.is_empty();
+        let embedding = if append {
+            let mut extended = points.to_vec();
+            extended.extend_from_slice(&previous);
+            embed(&extended, &params)?
+        } else {
+            embed(points, &params)?
+        };
+        let propagated = self.place_previous(points, &embedding, &previous, &params)?;
+        timings.embed = clock.elapsed().as_secs_f64();
+
+        let cloud = Cloud::new(&embedding.coords, embedding.dims)?;
+        let clock = Instant::now();
+        let branches = find_tips(&cloud, &self.options.tips)?;
+        let torso_row = torso_seed(&cloud);
+        timings.tips = clock.elapsed().as_secs_f64();
+
+        // Rows of the embedding that are input points (appended seeds come last).
+        let mut input_of_row = vec![usize::MAX; embedding.len()];
+        for (i, row) in embedding.row_of.iter().enumerate().take(points.len()) {
+            if let Some(r) = row {
+                input_of_row[*r as usize] = i;
+            }
+        }
+
+        let clock = Instant::now();
+        let mut events = Vec::new();
+        let mut seeds: Vec<Seed> = if propagated.is_empty() {
+            // Frame 0 (or nothing survived): the torso seed, then the tips.
+            std::iter::once(torso_row)
+                .chain(branches.tips.iter().map(|t| t.point))
+                .map(|row| Seed {
+                    id: None,
+                    parent: None,
+                    position: cloud.point(row).to_vec(),
+                })
+                .collect()
+        } else {
+            self.state
+                .live
+                .iter()
+                .zip(&propagated)
+                .map(|((id, _), position)| Seed {
+                    id: Some(*id),
+                    parent: None,
+                    position: position.clone(),
+                })
+                .collect()
+        };
+        let mut parts = cluster(&cloud, &positions_of(&seeds), &self.options.cluster)?;
+        timings.cluster = clock.elapsed().as_secs_f64();
+
+        let clock = Instant::now();
+        let mut group_of_part: Vec<usize> = (0..seeds.len()).collect();
+        let mut recluster = 0.0;
+        if !propagated.is_empty() {
+            let torso_part = parts.labels[torso_row] as usize;
+            let splits = self.find_splits(&cloud, &branches, &parts.labels, &seeds, torso_part);
+            if !splits.is_empty() {
+                seeds.extend(splits);
+                let again = Instant::now();
+                parts = cluster(&cloud, &positions_of(&seeds), &self.options.cluster)?;
+                recluster = again.elapsed().as_secs_f64();
+                timings.cluster += recluster;
+            }
+            let torso_part = parts.labels[torso_row] as usize;
+            group_of_part = self.find_merges(
+                points,
+                &input_of_row,
+                &parts.labels,
+                &branches,
+                &seeds,
+                torso_part,
+                &mut events,
+            )?;
+        }
+        let row_labels: Vec<u32> = parts
+            .labels
+            .iter()
+            .map(|&l| group_of_part[l as usize] as u32)
+            .collect();
+        timings.merge_split = clock.elapsed().as_secs_f64() - recluster;
+        let mut result = self.summarise(
+            points,
+            &embedding,
+            &input_of_row,
+            &row_labels,
+            &seeds,
+            &mut events,
+        );
+        result.events = events;
+        result.tips = branches.tips.len();
+        result.k = k;
+        result.components = embedding.components;
+        result.timings = timings;
+        self.state.k = Some(k);
+        Ok(result)
+    }
+
+    /// The embedding of each previous 3-D centroid in this frame's embedding.
+    fn place_previous(
+        &self,
+        points: &[[f64; 3]],
+        embedding: &Embedding,
+        previous: &[[f64; 3]],
+        params: &Params,
+    ) -> Result<Vec<Vec<f64>>, Error> {
+        if previous.is_empty() {
+            return Ok(Vec::new());
+        }
+        let dims = embedding.dims;
+        // The embedded input points, for out-of-sample placement.
+        let mut reference = Vec::new();
+        let mut rows = Vec::new();
+        for (i, row) in embedding.row_of.iter().enumerate().take(points.len()) {
+            if let Some(r) = row {
+                reference.push(points[i]);
+                rows.extend_from_slice(embedding.row(*r as usize));
+            }
+        }
+        let k = params.k.min(reference.len());
+        let mut out = Vec::with_capacity(previous.len());
+        for (j, p) in previous.iter().enumerate() {
+            let appended = embedding.row_of.get(points.len() + j).copied().flatten();
+            match appended {
+                Some(r) if self.options.propagation == Propagation::Append => {
+                    out.push(embedding.row(r as usize).to_vec());
+                }
+                // Extension, or an appended seed that fell outside the largest component.
+                _ => out.push(extend(&reference, &rows, dims, &[*p], k, params.reg)?),
+            }
+        }
+        Ok(out)
+    }
+
+    /// Splits (METHOD.md 4; the paper's section 3.4, read for robustness): a tip that falls in
+    /// the torso's cluster, or in a cluster that already holds a nearer tip, is a branch
+    /// without a seed of its own. Seen for `persistence` consecutive frames (keyed by the
+    /// cluster it falls in), it becomes the seed of a new cluster.
+    fn find_splits(
+        &mut self,
+        cloud: &Cloud,
+        branches: &Branches,
+        part_of_row: &[u32],
+        seeds: &[Seed],
+        torso_part: usize,
+    ) -> Vec<Seed> {
+        let persistence = self.options.persistence.max(1);
+        let mut claimed: Vec<Option<(f64, usize)>> = vec![None; seeds.len()];
+        let mut orphans = Vec::new();
+        for tip in &branches.tips {
+            let part = part_of_row[tip.point] as usize;
+            if part == torso_part {
+                orphans.push((part, tip.point));
+                continue;
+            }
+            let d = distance2(cloud.point(tip.point), &seeds[part].position);
+            match claimed[part] {
+                Some((best, _)) if best <= d => orphans.push((part, tip.point)),
+                Some((_, other)) => {
+                    orphans.push((part, other));
+                    claimed[part] = Some((d, tip.point));
+                }
+                None => claimed[part] = Some((d, tip.point)),
+            }
+        }
+        let mut pending = Vec::new();
+        let mut out = Vec::new();
+        for (part, row) in orphans {
+            let Some(parent) = seeds[part].id else {
+                continue;
+            };
+            let streak = 1 + streak_of(&self.state.pending_splits, &[parent]);
+            if pending
+                .iter()
+                .any(|(k, _): &(Vec<u32>, usize)| k == &vec![parent])
+            {
+                continue; // one split per cluster and frame
+            }
+            pending.push((vec![parent], streak));
+            if streak >= persistence {
+                out.push(Seed {
+                    id: None,
+                    parent: Some(parent),
+                    position: cloud.point(row).to_vec(),
+                });
+            }
+        }
+        self.state.pending_splits = pending;
+        out
+    }
+
+    /// Merges (METHOD.md 4): a limb's cluster that holds no tip has lost its branch end,
+    /// because it touches another part. Seen for `persistence` consecutive frames, it joins
+    /// the cluster its voxels touch over more than their usual contact (three times the least
+    /// contact seen between the two, plus three voxel pairs: a limb always touches the torso
+    /// at its base, two hands never do until they meet), under the older id. A tip that
+    /// merely flickers (a hand that grazes the thigh on a coarse frame) brings no new contact
+    /// and makes no merge. Returns the group (the part whose id the group keeps) of each
+    /// part, and updates the least contacts.
+    #[allow(clippy::too_many_arguments)]
+    fn find_merges(
+        &mut self,
+        points: &[[f64; 3]],
+        input_of_row: &[usize],
+        part_of_row: &[u32],
+        branches: &Branches,
+        seeds: &[Seed],
+        torso_part: usize,
+        events: &mut Vec<Event>,
+    ) -> Result<Vec<usize>, Error> {
+        let n_parts = seeds.len();
+        let persistence = self.options.persistence.max(1);
+        let contacts = contacts(points, input_of_row, part_of_row, n_parts)?;
+        let id_of = |p: usize| seeds[p].id;
+        let count = |a: usize, b: usize| contacts.get(&(a.min(b), a.max(b))).copied().unwrap_or(0);
+        let least = |a: u32, b: u32| {
+            self.state
+                .least_contact
+                .iter()
+                .find(|(k, _)| *k == (a.min(b), a.max(b)))
+                .map(|(_, c)| *c)
+        };
+        let mut has_tip = vec![false; n_parts];
+        for tip in &branches.tips {
+            has_tip[part_of_row[tip.point] as usize] = true;
+        }
+        let mut group: Vec<usize> = (0..n_parts).collect();
+        let mut pending = Vec::new();
+        for (p, &tipped) in has_tip.iter().enumerate() {
+            let Some(id) = id_of(p) else { continue };
+            if p == torso_part || tipped {
+                continue;
+            }
+            let streak = 1 + streak_of(&self.state.pending_merges, &[id]);
+            pending.push((vec![id], streak));
+            if streak < persistence {
+                continue;
+            }
+            // The partner: the part it touches most beyond their usual contact.
+            let partner = (0..n_parts)
+                .filter(|&q| q != p)
+                .filter_map(|q| {
+                    let usual = least(id, id_of(q)?)?;
+                    let ratio = count(p, q) as f64 / (3 * usual + 3) as f64;
+                    (ratio >= 1.0).then_some((ratio, q))
+                })
+                .max_by(|a, b| a.0.total_cmp(&b.0));
+            if let Some((_, q)) = partner {
+                let (gp, gq) = (root(&mut group, p), root(&mut group, q));
+                if gp != gq {
+                    // The group keeps the part of the older (lower) id.
+                    let (keep, gone) = if id_of(gp) < id_of(gq) {
+                        (gp, gq)
+                    } else {
+                        (gq, gp)
+                    };
+                    group[gone] = keep;
+                }
+            }
+        }
+        self.state.pending_merges = pending;
+        let roots: Vec<usize> = (0..n_parts).map(|p| root(&mut group, p)).collect();
+        for r in 0..n_parts {
+            let mut ids: Vec<u32> = (0..n_parts)
+                .filter(|&p| roots[p] == r)
+                .filter_map(id_of)
+                .collect();
+            if ids.len() >= 2 {
+                ids.sort_unstable();
+                events.push(Event {
+                    kind: EventKind::Merge,
+                    clusters: ids.clone(),
+                    into: ids[0],
+                });
+            }
+        }
+        // The least contact of every pair of clusters that exist in this frame.
+        let mut least_contact = std::mem::take(&mut self.state.least_contact);
+        for a in 0..n_parts {
+            for b in a + 1..n_parts {
+                let (Some(ia), Some(ib)) = (id_of(a), id_of(b)) else {
+                    continue;
+                };
+                let key = (ia.min(ib), ia.max(ib));
+                let c = count(a, b);
+                match least_contact.iter_mut().find(|(k, _)| *k == key) {
+                    Some((_, old)) => *old = (*old).min(c),
+                    None => least_contact.push((key, c)),
+                }
+            }
+        }
+        least_contact.sort_unstable();
+        self.state.least_contact = least_contact;
+        Ok(roots)
+    }
+
+    /// Labels, clusters and the next state from the clustering of this frame: `group_of_row`
+    /// is the group (a part index) of each embedded row.
+    fn summarise(
+        &mut self,
+        points: &[[f64; 3]],
+        embedding: &Embedding,
+        input_of_row: &[usize],
+        group_of_row: &[u32],
+        seeds: &[Seed],
+        events: &mut Vec<Event>,
+    ) -> FrameResult {
+        let n_parts = seeds.len();
+        let dims = embedding.dims;
+        let mut sums = vec![[0.0f64; 3]; n_parts];
+        let mut sizes = vec![0usize; n_parts];
+        let mut centres = vec![vec![0.0; dims]; n_parts];
+        for (row, &input) in input_of_row.iter().enumerate() {
+            if input == usize::MAX {
+                continue;
+            }
+            let j = group_of_row[row] as usize;
+            sizes[j] += 1;
+            for a in 0..3 {
+                sums[j][a] += points[input][a];
+            }
+            for (c, x) in centres[j].iter_mut().zip(embedding.row(row)) {
+                *c += x;
+            }
+        }
+        for (c, &n) in centres.iter_mut().zip(&sizes) {
+            c.iter_mut().for_each(|x| *x /= n.max(1) as f64);
+        }
+        let mut best = vec![(f64::INFINITY, usize::MAX); n_parts];
+        for (row, &input) in input_of_row.iter().enumerate() {
+            if input == usize::MAX {
+                continue;
+            }
+            let j = group_of_row[row] as usize;
+            let d = distance2(embedding.row(row), &centres[j]);
+            if d < best[j].0 {
+                best[j] = (d, input);
+            }
+        }
+        let in_group: Vec<bool> = {
+            let mut seen = vec![false; n_parts];
+            group_of_row.iter().for_each(|&g| seen[g as usize] = true);
+            seen
+        };
+        let mut id_by_part: Vec<Option<u32>> = vec![None; n_parts];
+        let mut clusters = Vec::new();
+        for (j, seed) in seeds.iter().enumerate() {
+            if sizes[j] == 0 {
+                continue;
+            }
+            let centroid = sums[j].map(|s| s / sizes[j] as f64);
+            let id = match seed.id {
+                Some(id) => id,
+                None => {
+                    let id = self.state.next_id;
+                    self.state.next_id += 1;
+                    if let Some(pid) = seed.parent {
+                        events.push(Event {
+                            kind: EventKind::Split,
+                            clusters: vec![pid, id],
+                            into: id,
+                        });
+                    }
+                    id
+                }
+            };
+            id_by_part[j] = Some(id);
+            clusters.push(Cluster {
+                id,
+                centroid,
+                seed_point: points[best[j].1],
+                voxels: sizes[j],
+            });
+        }
+        // A propagated seed that won no voxel (and was not merged): its cluster ends, absorbed
+        // by the nearest one.
+        let merged: Vec<u32> = events
+            .iter()
+            .filter(|e| e.kind == EventKind::Merge)
+            .flat_map(|e| e.clusters.clone())
+            .collect();
+        for (j, seed) in seeds.iter().enumerate() {
+            let Some(id) = seed
+                .id
+                .filter(|id| sizes[j] == 0 && !in_group[j] && !merged.contains(id))
+            else {
+                continue;
+            };
+            let into = (0..n_parts).filter(|&o| sizes[o] > 0).min_by(|&a, &b| {
+                distance2(&seed.position, &centres[a])
+                    .total_cmp(&distance2(&seed.position, &centres[b]))
+            });
+            if let Some(into) = into.and_then(|o| id_by_part[o]) {
+                let mut ids = vec![id, into];
+                ids.sort_unstable();
+                events.push(Event {
+                    kind: EventKind::Merge,
+                    clusters: ids,
+                    into,
+                });
+            }
+        }
+        let mut labels = vec![-1i32; points.len()];
+        for (row, &input) in input_of_row.iter().enumerate() {
+            if input != usize::MAX {
+                labels[input] = id_by_part[group_of_row[row] as usize].map_or(-1, |id| id as i32);
+            }
+        }
+        let unassigned = labels.iter().filter(|&&l| l < 0).count();
+        clusters.sort_by_key(|c| c.id);
+        self.state.live = clusters.iter().map(|c| (c.id, c.seed_point)).collect();
+        FrameResult {
+            labels,
+            clusters,
+            events: Vec::new(),
+            tips: 0,
+            k: 0,
+            components: 0,
+            unassigned,
+            timings: Timings::default(),
+        }
+    }
+}

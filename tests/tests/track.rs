@@ -1,0 +1,144 @@
+//! Temporally coherent segmentation of the committed fixtures (64 voxels of height, 20
+//! frames), scored against their ground truth.
+#![allow(clippy::unwrap_used, clippy::print_stdout)]
+
+use protseg_eval::{Apriori, Evaluator, MeanScores};
+use protseg_kwise::Method;
+use protseg_track::{Event, EventKind, Options, Tracker};
+use protseg_voxel::fixture::FixtureDir;
+
+struct Run {
+    mean: MeanScores,
+    events: Vec<(usize, Event)>,
+    labels: Vec<Vec<i32>>,
+}
+
+fn run(name: &str, options: Options, frames: usize) -> Run {
+    let fx = FixtureDir::open(&protseg_tests::fixtures_dir().join(name)).unwrap();
+    let m = &fx.manifest;
+    let apriori = m
+        .apriori
+        .iter()
+        .map(|(n, map)| {
+            let pairs: Vec<(&str, &str)> =
+                map.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
+            Apriori::new(n, &m.links, &pairs)
+        })
+        .collect();
+    let mut eval = Evaluator::new(apriori);
+    let mut tracker = Tracker::new(options);
+    let mut events = Vec::new();
+    let mut labels = Vec::new();
+    for (t, stem) in m.frames.iter().enumerate().take(frames) {
+        let frame = fx.read_frame(t).unwrap();
+        let points: Vec<[f64; 3]> = frame.points.iter().map(|p| p.map(f64::from)).collect();
+        let r = tracker.step(&points).unwrap();
+        assert_eq!(r.labels.len(), points.len());
+        // Every label is a cluster of the frame, and the sizes add up.
+        for c in &r.clusters {
+            assert_eq!(
+                r.labels.iter().filter(|&&l| l == c.id as i32).count(),
+                c.voxels
+            );
+        }
+        let assigned: usize = r.clusters.iter().map(|c| c.voxels).sum();
+        assert_eq!(assigned + r.unassigned, points.len());
+        eval.frame(stem, &r.labels, &frame.truth, m.visible_protrusions.get(t).copied());
+        events.extend(r.events.into_iter().map(|e| (t, e)));
+        labels.push(r.labels);
+    }
+    Run {
+        mean: eval.mean(),
+        events,
+        labels,
+    }
+}
+
+/// The paper reports consistency between 0.95 and 1 on motions where no parts touch; these
+/// three fixtures keep every protrusion visible in every frame.
+#[test]
+fn identities_hold_while_nothing_touches() {
+    for name in ["wave", "jumping-jack", "surf"] {
+        let r = run(name, Options::default(), usize::MAX);
+        let mean = r.mean.consistency.unwrap();
+        println!("{name}: consistency {mean:.3}, events {:?}", r.events);
+        assert!(mean >= 0.95, "{name}: mean consistency {mean}");
+        assert!(r.events.is_empty(), "{name}: {:?}", r.events);
+        // One cluster per visible protrusion plus the torso in every frame.
+        assert_eq!(r.mean.clusters_match_protrusions, Some(1.0), "{name}");
+    }
+}
+
+#[test]
+fn events_are_well_formed_and_ids_are_never_reused() {
+    let r = run("clap", Options::default(), usize::MAX);
+    let mut born = std::collections::BTreeSet::new();
+    for labels in &r.labels {
+        born.extend(labels.iter().copied().filter(|&l| l >= 0));
+    }
+    let mut dead = std::collections::BTreeSet::new();
+    for (_, e) in &r.events {
+        match e.kind {
+            EventKind::Merge => {
+                assert!(e.clusters.len() >= 2);
+                assert_eq!(e.into, *e.clusters.iter().min().unwrap(), "oldest id kept");
+                dead.extend(e.clusters.iter().copied().filter(|&c| c != e.into));
+            }
+            EventKind::Split => {
+                assert_eq!(e.clusters.len(), 2);
+                assert_eq!(e.into, e.clusters[1]);
+                assert!(!dead.contains(&e.into), "a split reused id {}", e.into);
+            }
+        }
+    }
+    // A merged id never comes back.
+    for (t, e) in &r.events {
+        if e.kind == EventKind::Merge {
+            for gone in e.clusters.iter().filter(|&&c| c != e.into) {
+                for labels in &r.labels[t + 1..] {
+                    assert!(!labels.contains(&(*gone as i32)), "id {gone} back after its merge");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn same_input_same_labels() {
+    let a = run("walk", Options::default(), 4);
+    let b = run("walk", Options::default(), 4);
+    assert_eq!(a.labels, b.labels);
+}
+
+/// The table of the track crate's docs: mean and minimum consistency per fixture for seeded
+/// k-means at persistence 1, 2, 3 and k-wise at 2.
+#[test]
+#[ignore = "a table for the docs: about two minutes"]
+fn consistency_table() {
+    let names = [
+        "walk", "wave", "jumping-jack", "clap", "arm-to-torso", "wake-up", "surf", "hand",
+        "quadruped",
+    ];
+    for name in names {
+        let mut row = format!("| {name} |");
+        for (method, persistence) in [
+            (Method::KMeans, 2),
+            (Method::KMeans, 1),
+            (Method::KMeans, 3),
+            (Method::KWise, 2),
+        ] {
+            let mut o = Options {
+                persistence,
+                ..Options::default()
+            };
+            o.cluster.method = method;
+            let m = run(name, o, usize::MAX).mean;
+            row += &format!(
+                " {:.3} ({:.3}) |",
+                m.consistency.unwrap(),
+                m.consistency_min.unwrap()
+            );
+        }
+        println!("{row}");
+    }
+}
