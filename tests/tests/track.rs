@@ -43,7 +43,12 @@ fn run(name: &str, options: Options, frames: usize) -> Run {
         }
         let assigned: usize = r.clusters.iter().map(|c| c.voxels).sum();
         assert_eq!(assigned + r.unassigned, points.len());
-        eval.frame(stem, &r.labels, &frame.truth, m.visible_protrusions.get(t).copied());
+        eval.frame(
+            stem,
+            &r.labels,
+            &frame.truth,
+            m.visible_protrusions.get(t).copied(),
+        );
         events.extend(r.events.into_iter().map(|e| (t, e)));
         labels.push(r.labels);
     }
@@ -96,7 +101,10 @@ fn events_are_well_formed_and_ids_are_never_reused() {
         if e.kind == EventKind::Merge {
             for gone in e.clusters.iter().filter(|&&c| c != e.into) {
                 for labels in &r.labels[t + 1..] {
-                    assert!(!labels.contains(&(*gone as i32)), "id {gone} back after its merge");
+                    assert!(
+                        !labels.contains(&(*gone as i32)),
+                        "id {gone} back after its merge"
+                    );
                 }
             }
         }
@@ -116,7 +124,14 @@ fn same_input_same_labels() {
 #[ignore = "a table for the docs: about two minutes"]
 fn consistency_table() {
     let names = [
-        "walk", "wave", "jumping-jack", "clap", "arm-to-torso", "wake-up", "surf", "hand",
+        "walk",
+        "wave",
+        "jumping-jack",
+        "clap",
+        "arm-to-torso",
+        "wake-up",
+        "surf",
+        "hand",
         "quadruped",
     ];
     for name in names {

@@ -81,14 +81,16 @@ pub enum Error {
 }
 
 impl Error {
-    pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
+    /// An I/O error on `path`.
+    pub fn io(path: &Path, source: std::io::Error) -> Self {
         Error::Io {
             path: path.to_path_buf(),
             source,
         }
     }
 
-    pub(crate) fn content(path: &Path, message: impl Into<String>) -> Self {
+    /// A file whose content is not what it must be.
+    pub fn content(path: &Path, message: impl Into<String>) -> Self {
         Error::Content {
             path: path.to_path_buf(),
             message: message.into(),

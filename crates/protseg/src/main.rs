@@ -16,14 +16,9 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Segment a sequence of frames into body parts with stable identities.
-    Segment {
-        /// A directory of frame files, a glob, or a manifest.json.
-        input: PathBuf,
-        /// Where the labels, trajectories, events and summary go.
-        #[arg(long)]
-        out: PathBuf,
-    },
+    /// Segment a sequence of frames into body parts with stable identities: DIR/labels/<stem>.npy,
+    /// DIR/trajectories.csv, DIR/events.json, DIR/summary.json.
+    Segment(SegmentArgs),
     /// The LLE embedding of one frame: DIR/embedding.npy ((N, D) float64, input order, unit
     /// covariance; NaN rows for points left out of the largest connected component) and
     /// DIR/eigenvalues.npy (the D selected eigenvalues of M).
@@ -56,14 +51,18 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
-    /// Score a segmentation against ground truth.
+    /// Score a segmentation against ground truth (METHOD.md 6): JSON with the scores of every
+    /// frame and their means, on stdout or in --out.
     Eval {
-        /// The output directory of `protseg segment`.
+        /// The output directory of `protseg segment` (its labels/ are read).
         #[arg(long)]
         pred: PathBuf,
-        /// A ground-truth sequence (a fixture directory).
+        /// A ground-truth sequence (a fixture directory: manifest.json, truth/).
         #[arg(long)]
         truth: PathBuf,
+        /// Write the JSON here instead of stdout.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Describe a frame file as one line of JSON: format, points, bounding box (and vertices,
     /// faces for a mesh; grid size for a grid).
@@ -82,10 +81,65 @@ enum Command {
     },
     /// Generate a synthetic walk, segment it, score it and draw it.
     Demo {
-        /// Where the outputs go.
+        /// Where the outputs go (must not hold a previous demo).
         #[arg(long, default_value = "protseg-demo")]
         out: PathBuf,
+        /// No progress on stderr.
+        #[arg(long)]
+        quiet: bool,
     },
+}
+
+/// The options of `protseg segment`; each can also be given in --config FILE.toml under the
+/// same name (a flag on the command line wins over the file).
+#[derive(Debug, clap::Args)]
+struct SegmentArgs {
+    /// A directory of frame files, a glob, or a manifest.json.
+    input: PathBuf,
+    /// Where the labels, trajectories, events and summary go.
+    #[arg(long)]
+    out: PathBuf,
+    /// Neighbours per point: a number, or "auto" for the largest of 10, 12, ..., 22 that gives
+    /// no anomalous neighbourhoods on the first frame (the paper's section 4.4.1) [default: auto]
+    #[arg(long)]
+    neighbors: Option<String>,
+    /// Dimension of the embedding (eigenvectors 1..D) unless --eigenvectors is given [default: 4]
+    #[arg(long)]
+    dims: Option<usize>,
+    /// Indices of the eigenvectors kept, 1 = the first after the constant one, e.g. 2,3,4.
+    #[arg(long, value_delimiter = ',')]
+    eigenvectors: Option<Vec<usize>>,
+    /// Regularisation of the reconstruction weights (scikit-learn's convention) [default: 0.001]
+    #[arg(long)]
+    reg: Option<f64>,
+    /// Voxel size for mesh input (input units).
+    #[arg(long)]
+    voxel_size: Option<f64>,
+    /// Seed of every random choice [default: 0]
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Clustering from the seeds: kmeans, kwise (the paper's k-wise clustering) or klines
+    /// [default: kmeans]
+    #[arg(long)]
+    clustering: Option<String>,
+    /// Seed propagation: append (the paper's) or extend (out-of-sample extension) [default: append]
+    #[arg(long)]
+    propagation: Option<String>,
+    /// Consecutive frames a merge or split must be seen in [default: 2]
+    #[arg(long)]
+    persistence: Option<usize>,
+    /// Worker threads [default: all cores]
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress on stderr.
+    #[arg(long)]
+    quiet: bool,
+    /// A TOML file with any of these options (kebab-case names, e.g. `neighbors = 16`).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Continue the interrupted run in --out from its last finished frame.
+    #[arg(long)]
+    resume: bool,
 }
 
 /// A failure and the exit status it maps to: 2 for bad input, 1 for anything else.
@@ -148,7 +202,7 @@ fn main() -> ExitCode {
             voxel_size,
             surface,
         } => commands::info(&file, voxel_size, surface),
-        Command::Segment { .. } => not_yet("segment"),
+        Command::Segment(args) => commands::segment(&args),
         Command::Embed {
             frame,
             out,
@@ -169,8 +223,8 @@ fn main() -> ExitCode {
             threads,
             quiet,
         }),
-        Command::Eval { .. } => not_yet("eval"),
-        Command::Demo { .. } => not_yet("demo"),
+        Command::Eval { pred, truth, out } => commands::eval(&pred, &truth, out.as_deref()),
+        Command::Demo { out, quiet } => commands::demo(&out, quiet),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -181,18 +235,22 @@ fn main() -> ExitCode {
     }
 }
 
-fn not_yet(name: &str) -> Result<(), Failure> {
-    Err(Failure {
-        status: 1,
-        message: format!(
-            "{name}: not implemented yet in protseg {}",
-            protseg::VERSION
-        ),
-    })
+impl From<protseg::segment::Error> for Failure {
+    fn from(e: protseg::segment::Error) -> Self {
+        use protseg::segment::Error as E;
+        match e {
+            E::Voxel(v) => v.into(),
+            E::Usage(m) => Failure::usage(m),
+            E::AllFailed(_) => Failure::other(e.to_string()),
+        }
+    }
 }
+
+mod run;
 
 mod commands {
     use super::Failure;
+    pub use super::run::{demo, eval, segment};
     use protseg::voxel::{npy, write_atomic};
     use std::path::PathBuf;
 
@@ -209,7 +267,7 @@ mod commands {
     }
 
     /// Sets the number of worker threads for the whole process.
-    fn set_threads(threads: Option<usize>) -> Result<(), Failure> {
+    pub fn set_threads(threads: Option<usize>) -> Result<(), Failure> {
         if let Some(t) = threads {
             if t == 0 {
                 return Err(Failure::usage("--threads must be at least 1"));

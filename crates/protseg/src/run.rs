@@ -1,0 +1,349 @@
+//! `protseg segment`, `protseg eval` and `protseg demo`.
+#![allow(clippy::print_stderr, clippy::print_stdout)]
+
+use super::{Failure, SegmentArgs};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use protseg::eval::{Apriori, Evaluator, FrameScores, MeanScores};
+use protseg::segment::{Clustering, Config, FrameSummary};
+use protseg::track::Propagation;
+use protseg::voxel::fixture::FixtureDir;
+use protseg::voxel::{npy, write_atomic};
+use serde::Deserialize;
+use std::io::IsTerminal;
+use std::path::Path;
+
+/// The options a `--config` file may hold: those of the command line, same names.
+#[derive(Debug, Default, Deserialize)]
+#[serde(rename_all = "kebab-case", deny_unknown_fields)]
+struct FileOptions {
+    neighbors: Option<toml::Value>,
+    dims: Option<usize>,
+    eigenvectors: Option<Vec<usize>>,
+    reg: Option<f64>,
+    voxel_size: Option<f64>,
+    seed: Option<u64>,
+    clustering: Option<String>,
+    propagation: Option<String>,
+    persistence: Option<usize>,
+    threads: Option<usize>,
+    quiet: Option<bool>,
+}
+
+fn parse_neighbors(text: &str) -> Result<Option<usize>, Failure> {
+    match text {
+        "auto" => Ok(None),
+        _ => text.parse().map(Some).map_err(|_| {
+            Failure::usage(format!(
+                "--neighbors '{text}' is neither a number nor 'auto'"
+            ))
+        }),
+    }
+}
+
+fn parse_clustering(text: &str) -> Result<Clustering, Failure> {
+    match text {
+        "kmeans" => Ok(Clustering::Kmeans),
+        "kwise" => Ok(Clustering::Kwise),
+        "klines" => Ok(Clustering::Klines),
+        _ => Err(Failure::usage(format!(
+            "--clustering '{text}': expected kmeans, kwise or klines"
+        ))),
+    }
+}
+
+fn parse_propagation(text: &str) -> Result<Propagation, Failure> {
+    match text {
+        "append" => Ok(Propagation::Append),
+        "extend" => Ok(Propagation::Extend),
+        _ => Err(Failure::usage(format!(
+            "--propagation '{text}': expected append or extend"
+        ))),
+    }
+}
+
+/// The configuration: defaults, then the file, then the command line.
+fn configure(args: &SegmentArgs) -> Result<(Config, Option<usize>, bool), Failure> {
+    let file = match &args.config {
+        None => FileOptions::default(),
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| Failure::usage(format!("{}: {e}", path.display())))?;
+            toml::from_str(&text).map_err(|e| {
+                Failure::usage(format!("{}: {}", path.display(), e.to_string().trim()))
+            })?
+        }
+    };
+    let mut c = Config::default();
+    if let Some(v) = &file.neighbors {
+        c.neighbors = match v {
+            toml::Value::Integer(n) if *n > 0 => Some(*n as usize),
+            toml::Value::String(s) => parse_neighbors(s)?,
+            other => {
+                return Err(Failure::usage(format!(
+                    "neighbors = {other:?}: expected a positive number or \"auto\""
+                )));
+            }
+        };
+    }
+    let string_or = |flag: &Option<String>, file: &Option<String>| flag.clone().or(file.clone());
+    if let Some(text) = &args.neighbors {
+        c.neighbors = parse_neighbors(text)?;
+    }
+    c.dims = args.dims.or(file.dims).unwrap_or(c.dims);
+    c.eigenvectors = args.eigenvectors.clone().or(file.eigenvectors);
+    c.reg = args.reg.or(file.reg).unwrap_or(c.reg);
+    c.voxel_size = args.voxel_size.or(file.voxel_size);
+    c.seed = args.seed.or(file.seed).unwrap_or(c.seed);
+    if let Some(text) = string_or(&args.clustering, &file.clustering) {
+        c.clustering = parse_clustering(&text)?;
+    }
+    if let Some(text) = string_or(&args.propagation, &file.propagation) {
+        c.propagation = parse_propagation(&text)?;
+    }
+    c.persistence = args
+        .persistence
+        .or(file.persistence)
+        .unwrap_or(c.persistence);
+    if c.persistence == 0 {
+        return Err(Failure::usage("--persistence must be at least 1"));
+    }
+    let threads = args.threads.or(file.threads);
+    let quiet = args.quiet || file.quiet.unwrap_or(false);
+    Ok((c, threads, quiet))
+}
+
+fn progress_bar(total: usize, quiet: bool, what: &str) -> ProgressBar {
+    let bar = ProgressBar::new(total as u64);
+    if quiet || !std::io::stderr().is_terminal() {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    if let Ok(style) = ProgressStyle::with_template(&format!(
+        "{what} [{{bar:30}}] {{pos}}/{{len}} frames, {{elapsed}} ({{eta}} left) {{msg}}"
+    )) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
+}
+
+fn frame_message(s: &FrameSummary) -> String {
+    match &s.error {
+        None => format!("frame {}: {} clusters", s.frame, s.clusters),
+        Some(e) => format!("frame {} failed: {e}", s.frame),
+    }
+}
+
+/// `protseg segment`.
+pub fn segment(args: &SegmentArgs) -> Result<(), Failure> {
+    let (config, threads, quiet) = configure(args)?;
+    super::commands::set_threads(threads)?;
+    let bar = progress_bar(0, quiet, "segment");
+    let outcome = protseg::segment::segment(
+        &args.input,
+        &args.out,
+        &config,
+        args.resume,
+        &mut |done, total, summary| {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+            bar.set_message(frame_message(summary));
+        },
+    )?;
+    bar.finish_and_clear();
+    if !quiet {
+        let failed: Vec<&FrameSummary> = outcome
+            .frames
+            .iter()
+            .filter(|f| f.error.is_some())
+            .collect();
+        for f in &failed {
+            eprintln!(
+                "protseg segment: frame {} skipped: {}",
+                f.frame,
+                f.error.as_deref().unwrap_or("")
+            );
+        }
+        eprintln!(
+            "protseg segment: {} frames ({} resumed, {} failed), {} merge/split events -> {}",
+            outcome.frames.len(),
+            outcome.resumed_from,
+            failed.len(),
+            outcome.events.len(),
+            args.out.display()
+        );
+    }
+    Ok(())
+}
+
+/// Scores the labels in `pred/labels` against the fixture at `truth`.
+fn score(pred: &Path, truth: &Path) -> Result<(Vec<FrameScores>, MeanScores), Failure> {
+    let fx = FixtureDir::open(truth)?;
+    let m = &fx.manifest;
+    let apriori = m
+        .apriori
+        .iter()
+        .map(|(name, map)| {
+            let pairs: Vec<(&str, &str)> =
+                map.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
+            Apriori::new(name, &m.links, &pairs)
+        })
+        .collect();
+    let mut evaluator = Evaluator::new(apriori);
+    for (t, stem) in m.frames.iter().enumerate() {
+        let truth_path = fx.truth_path(stem);
+        let truth = npy::read_labels(&truth_path)?;
+        let path = pred.join("labels").join(format!("{stem}.npy"));
+        if !path.exists() {
+            return Err(Failure::usage(format!(
+                "{}: missing (the ground truth has frame {stem})",
+                path.display()
+            )));
+        }
+        let labels = npy::read_labels(&path)?;
+        if labels.len() != truth.len() {
+            return Err(Failure::usage(format!(
+                "{}: {} labels for the {} voxels of {}",
+                path.display(),
+                labels.len(),
+                truth.len(),
+                truth_path.display()
+            )));
+        }
+        evaluator.frame(stem, &labels, &truth, m.visible_protrusions.get(t).copied());
+    }
+    Ok((evaluator.frames().to_vec(), evaluator.mean()))
+}
+
+/// `protseg eval`.
+pub fn eval(pred: &Path, truth: &Path, out: Option<&Path>) -> Result<(), Failure> {
+    let (frames, mean) = score(pred, truth)?;
+    let json = serde_json::json!({ "frames": frames, "mean": mean });
+    let mut text = serde_json::to_string_pretty(&json)
+        .map_err(|e| Failure::other(format!("cannot write the scores: {e}")))?;
+    text.push('\n');
+    match out {
+        None => print!("{text}"),
+        Some(path) => write_atomic(path, text.as_bytes())?,
+    }
+    Ok(())
+}
+
+/// `protseg demo`: a synthetic walk, segmented, scored and drawn.
+pub fn demo(out: &Path, quiet: bool) -> Result<(), Failure> {
+    use protseg::body::{Spec, generate};
+    if out.join("scores.json").exists() || out.join("segmentation").exists() {
+        return Err(Failure::usage(format!(
+            "{} holds a previous demo: remove it or pass another --out",
+            out.display()
+        )));
+    }
+    let mut spec = Spec::new("walk");
+    spec.height = 80;
+    spec.frames = Some(24);
+    if !quiet {
+        eprintln!(
+            "protseg demo: a synthetic walk, {} frames at {} voxels of height",
+            24, spec.height
+        );
+    }
+    let walk = generate(&spec).map_err(|e| Failure::other(e.to_string()))?;
+    let input = out.join("walk");
+    protseg::voxel::fixture::write_fixture(&input, &walk.manifest, &walk.frames)?;
+    let segmentation = out.join("segmentation");
+    let config = Config::default();
+    let bar = progress_bar(walk.frames.len(), quiet, "segment");
+    let outcome = protseg::segment::segment(
+        &input.join("frames"),
+        &segmentation,
+        &config,
+        false,
+        &mut |done, _, summary| {
+            bar.set_position(done as u64);
+            bar.set_message(frame_message(summary));
+        },
+    )?;
+    bar.finish_and_clear();
+    let (frames, mean) = score(&segmentation, &input)?;
+    let scores = out.join("scores.json");
+    let json = serde_json::json!({ "frames": frames, "mean": mean });
+    let text = serde_json::to_string_pretty(&json)
+        .map_err(|e| Failure::other(format!("cannot write the scores: {e}")))?;
+    write_atomic(&scores, format!("{text}\n").as_bytes())?;
+    let picture = out.join("demo.png");
+    draw(&walk, &segmentation, &picture)?;
+    let seconds: f64 = outcome
+        .frames
+        .iter()
+        .map(|f| {
+            let s = f.seconds;
+            s.choose_k + s.embed + s.tips + s.merge_split + s.cluster
+        })
+        .sum();
+    let show = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.3}"));
+    println!("input (fixture with ground truth): {}", input.display());
+    println!(
+        "segmentation:                      {}",
+        segmentation.display()
+    );
+    println!("scores:                            {}", scores.display());
+    println!("picture:                           {}", picture.display());
+    println!(
+        "{} frames, {} voxels per frame, {:.2} s per frame",
+        outcome.frames.len(),
+        outcome.frames.first().map_or(0, |f| f.voxels),
+        seconds / outcome.frames.len().max(1) as f64
+    );
+    println!(
+        "consistency mean {} (min {}), coarsening {}, limbs segmentation {}, purity {}, ARI {}",
+        show(mean.consistency),
+        show(mean.consistency_min),
+        show(mean.coarsening),
+        show(mean.segmentation.get("limbs").copied()),
+        show(mean.purity.get("limbs").copied()),
+        show(mean.ari.get("limbs").copied()),
+    );
+    println!(
+        "clusters {:.2} per frame for {} visible protrusions plus the torso; {} merge/split events",
+        mean.clusters,
+        show(mean.visible_protrusions),
+        outcome.events.len()
+    );
+    Ok(())
+}
+
+/// The first, middle and last frames of the demo, front and side, coloured by cluster id.
+fn draw(
+    walk: &protseg::body::Sequence,
+    segmentation: &Path,
+    picture: &Path,
+) -> Result<(), Failure> {
+    use protseg::render::{Camera, Image, View, Viewport, render};
+    let n = walk.frames.len();
+    let picks = [0, n / 2, n.saturating_sub(1)];
+    let mut rows = Vec::new();
+    for view in [View::FRONT, View::SIDE] {
+        let camera = Camera::new(view, 2);
+        let mut images = Vec::new();
+        for &t in &picks {
+            let stem = &walk.manifest.frames[t];
+            let labels =
+                npy::read_labels(&segmentation.join("labels").join(format!("{stem}.npy")))?;
+            let points: Vec<[f64; 3]> = walk.frames[t]
+                .points
+                .iter()
+                .map(|p| p.map(f64::from))
+                .collect();
+            let colours: Vec<_> = labels
+                .iter()
+                .map(|&l| protseg::voxel::palette::colour(l))
+                .collect();
+            let viewport = Viewport::fit(&camera, [points.as_slice()], 240, 320, 1.0);
+            images.push(render(&points, &colours, &camera, &viewport));
+        }
+        rows.push(Image::row(&images, 8));
+    }
+    let png = Image::column(&rows, 8)
+        .to_png()
+        .map_err(|e| Failure::other(e.to_string()))?;
+    write_atomic(picture, &png)?;
+    Ok(())
+}

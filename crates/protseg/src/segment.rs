@@ -1,0 +1,442 @@
+//! `protseg segment`: a whole sequence through the pipeline, frame by frame, with the outputs
+//! of the file contracts (`labels/<stem>.npy`, `trajectories.csv`, `events.json`,
+//! `summary.json`).
+//!
+//! Frames are streamed: one frame is in memory at a time, and the tracker carries only the
+//! live clusters. After each frame `progress.json` (the tracker's state and what the final
+//! files will hold) is replaced atomically, so an interrupted run can be continued with
+//! `resume`; the final files are written at the end, each atomically, and `progress.json` is
+//! then removed: a directory with `summary.json` holds a finished run.
+
+use protseg_kwise::Method;
+use protseg_lle::Params;
+use protseg_track::{Event, Options, Propagation, State, Tracker};
+use protseg_voxel::frame::ReadOptions;
+use protseg_voxel::mesh::Fill;
+use protseg_voxel::sequence::Sequence;
+use protseg_voxel::{npy, write_atomic};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// What can go wrong with a run.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// Unusable options or an output directory that holds something else.
+    #[error("{0}")]
+    Usage(String),
+    /// A file could not be read or written.
+    #[error(transparent)]
+    Voxel(#[from] protseg_voxel::Error),
+    /// Every frame failed.
+    #[error("no frame could be segmented; the first failure: {0}")]
+    AllFailed(String),
+}
+
+/// Every option of a run; the names are those of the command line and of the TOML
+/// configuration file (kebab-case).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", deny_unknown_fields, default)]
+pub struct Config {
+    /// Neighbours per point; `None` (`"auto"` on the command line) chooses k on the first
+    /// frame (METHOD.md 7).
+    pub neighbors: Option<usize>,
+    /// Dimension of the embedding: eigenvectors `1..=dims` unless `eigenvectors` is given.
+    pub dims: usize,
+    /// Indices of the eigenvectors kept, 1 = the first after the constant one.
+    pub eigenvectors: Option<Vec<usize>>,
+    /// Regularisation of the reconstruction weights.
+    pub reg: f64,
+    /// Voxel size for mesh input.
+    pub voxel_size: Option<f64>,
+    /// Seed of every random choice.
+    pub seed: u64,
+    /// Clustering from the seeds: `kmeans` (default), `kwise` (the paper's), `klines`.
+    pub clustering: Clustering,
+    /// Seed propagation: `append` (the paper's) or `extend` (out-of-sample extension).
+    pub propagation: Propagation,
+    /// Consecutive frames a merge or split must be seen in.
+    pub persistence: usize,
+}
+
+/// The clustering method, as named in options.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Clustering {
+    /// Seeded k-means in the embedding.
+    Kmeans,
+    /// k-wise hypergraph clustering (the paper's section 3.1).
+    Kwise,
+    /// k-lines.
+    Klines,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        let options = Options::default();
+        Config {
+            neighbors: None,
+            dims: options.lle.eigenvectors.len(),
+            eigenvectors: None,
+            reg: options.lle.reg,
+            voxel_size: None,
+            seed: 0,
+            clustering: Clustering::Kmeans,
+            propagation: options.propagation,
+            persistence: options.persistence,
+        }
+    }
+}
+
+impl Config {
+    /// The eigenvectors kept.
+    pub fn selection(&self) -> Vec<usize> {
+        self.eigenvectors
+            .clone()
+            .unwrap_or_else(|| (1..=self.dims).collect())
+    }
+
+    /// The tracker's options.
+    pub fn tracker_options(&self) -> Options {
+        let mut o = Options {
+            k: self.neighbors,
+            lle: Params {
+                eigenvectors: self.selection(),
+                reg: self.reg,
+                ..Params::default()
+            },
+            propagation: self.propagation,
+            persistence: self.persistence,
+            ..Options::default()
+        };
+        o.cluster.method = match self.clustering {
+            Clustering::Kmeans => Method::KMeans,
+            Clustering::Kwise => Method::KWise,
+            Clustering::Klines => Method::KLines,
+        };
+        o.cluster.seed = self.seed;
+        o
+    }
+
+    /// Checks what the type system does not.
+    pub fn validate(&self) -> Result<(), Error> {
+        if self.dims == 0 && self.eigenvectors.is_none() {
+            return Err(Error::Usage("--dims must be at least 1".into()));
+        }
+        if self.neighbors == Some(0) {
+            return Err(Error::Usage("--neighbors must be at least 1".into()));
+        }
+        if !(self.reg.is_finite() && self.reg > 0.0) {
+            return Err(Error::Usage(format!("--reg {} must be positive", self.reg)));
+        }
+        if let Some(v) = self.voxel_size.filter(|v| !(v.is_finite() && *v > 0.0)) {
+            return Err(Error::Usage(format!("--voxel-size {v} must be positive")));
+        }
+        Ok(())
+    }
+}
+
+/// One frame's line of `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrameSummary {
+    /// Position in the sequence.
+    pub index: usize,
+    /// File stem.
+    pub frame: String,
+    /// Input voxels.
+    pub voxels: usize,
+    /// Clusters.
+    pub clusters: usize,
+    /// Voxels labelled `-1`.
+    pub unassigned: usize,
+    /// Tips found.
+    pub tips: usize,
+    /// Neighbourhood size used.
+    pub k: usize,
+    /// Connected components of the neighbourhood graph.
+    pub components: usize,
+    /// Seconds per stage.
+    pub seconds: Seconds,
+    /// Why the frame failed (its labels are then all `-1` and the next frame is seeded from
+    /// the last good one).
+    pub error: Option<String>,
+}
+
+/// Seconds per stage of a frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Seconds {
+    /// Reading the frame file.
+    pub read: f64,
+    /// Choosing k.
+    pub choose_k: f64,
+    /// The embedding and seed placement.
+    pub embed: f64,
+    /// Tips.
+    pub tips: f64,
+    /// Merge and split.
+    pub merge_split: f64,
+    /// Clustering.
+    pub cluster: f64,
+    /// Writing the labels.
+    pub write: f64,
+}
+
+/// One row of `trajectories.csv`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrajectoryRow {
+    /// Frame index.
+    pub frame: usize,
+    /// Cluster id.
+    pub cluster: u32,
+    /// Mean of the cluster's voxels.
+    pub centroid: [f64; 3],
+    /// Its voxels.
+    pub voxels: usize,
+}
+
+/// An event with its frame, as written to `events.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrameEvent {
+    /// Frame index.
+    pub frame: usize,
+    /// The event.
+    #[serde(flatten)]
+    pub event: Event,
+}
+
+/// What `progress.json` holds: enough to continue an interrupted run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Progress {
+    config: Config,
+    input: PathBuf,
+    stems: Vec<String>,
+    state: State,
+    frames: Vec<FrameSummary>,
+    trajectories: Vec<TrajectoryRow>,
+    events: Vec<FrameEvent>,
+}
+
+/// The outcome of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// Per frame.
+    pub frames: Vec<FrameSummary>,
+    /// Events.
+    pub events: Vec<FrameEvent>,
+    /// Frames skipped because a previous run had finished them.
+    pub resumed_from: usize,
+}
+
+const PROGRESS: &str = "progress.json";
+const SUMMARY: &str = "summary.json";
+
+fn json_bytes<T: Serialize>(value: &T, path: &Path) -> Result<Vec<u8>, Error> {
+    let mut bytes = serde_json::to_vec_pretty(value)
+        .map_err(|e| protseg_voxel::Error::content(path, e.to_string()))?;
+    bytes.push(b'\n');
+    Ok(bytes)
+}
+
+/// Segments the sequence at `input` into `out`; `on_frame(done, total, summary)` is called
+/// after each frame. With `resume`, continues the run that `out/progress.json` records.
+pub fn segment(
+    input: &Path,
+    out: &Path,
+    config: &Config,
+    resume: bool,
+    on_frame: &mut dyn FnMut(usize, usize, &FrameSummary),
+) -> Result<Outcome, Error> {
+    config.validate()?;
+    let sequence = Sequence::open(input)?;
+    if sequence.is_empty() {
+        return Err(Error::Usage(format!(
+            "{}: no frame files found",
+            input.display()
+        )));
+    }
+    let mut progress = start(input, out, config, resume, &sequence)?;
+    let resumed_from = progress.frames.len();
+    std::fs::create_dir_all(out.join("labels")).map_err(|e| protseg_voxel::Error::io(out, e))?;
+    let mut tracker = Tracker::resume(config.tracker_options(), progress.state.clone());
+    let read_options = ReadOptions {
+        voxel_size: config.voxel_size,
+        fill: Fill::Solid,
+    };
+    let total = sequence.len();
+    for index in resumed_from..total {
+        let stem = sequence.stems[index].clone();
+        let clock = Instant::now();
+        let frame = sequence.read(index, &read_options)?;
+        let mut seconds = Seconds {
+            read: clock.elapsed().as_secs_f64(),
+            ..Seconds::default()
+        };
+        let mut summary = FrameSummary {
+            index,
+            frame: stem.clone(),
+            voxels: frame.points.len(),
+            clusters: 0,
+            unassigned: frame.points.len(),
+            tips: 0,
+            k: 0,
+            components: 0,
+            seconds,
+            error: None,
+        };
+        let labels = match tracker.step(&frame.points) {
+            Ok(r) => {
+                let t = r.timings;
+                seconds.choose_k = t.choose_k;
+                seconds.embed = t.embed;
+                seconds.tips = t.tips;
+                seconds.merge_split = t.merge_split;
+                seconds.cluster = t.cluster;
+                summary.clusters = r.clusters.len();
+                summary.unassigned = r.unassigned;
+                summary.tips = r.tips;
+                summary.k = r.k;
+                summary.components = r.components;
+                progress
+                    .trajectories
+                    .extend(r.clusters.iter().map(|c| TrajectoryRow {
+                        frame: index,
+                        cluster: c.id,
+                        centroid: c.centroid,
+                        voxels: c.voxels,
+                    }));
+                progress
+                    .events
+                    .extend(r.events.into_iter().map(|event| FrameEvent {
+                        frame: index,
+                        event,
+                    }));
+                r.labels
+            }
+            Err(e) => {
+                summary.error = Some(e.to_string());
+                vec![-1; frame.points.len()]
+            }
+        };
+        let clock = Instant::now();
+        npy::write_labels(&out.join("labels").join(format!("{stem}.npy")), &labels)?;
+        seconds.write = clock.elapsed().as_secs_f64();
+        summary.seconds = seconds;
+        on_frame(index + 1, total, &summary);
+        progress.frames.push(summary);
+        progress.state = tracker.state().clone();
+        let path = out.join(PROGRESS);
+        write_atomic(&path, &json_bytes(&progress, &path)?)?;
+    }
+    finish(out, &progress)?;
+    if let Some(first) = progress
+        .frames
+        .iter()
+        .all(|f| f.error.is_some())
+        .then(|| progress.frames[0].error.clone())
+        .flatten()
+    {
+        return Err(Error::AllFailed(first));
+    }
+    Ok(Outcome {
+        frames: progress.frames,
+        events: progress.events,
+        resumed_from,
+    })
+}
+
+/// The progress to continue from: empty for a new run (refusing a directory that holds
+/// another run), or the recorded one with `resume`.
+fn start(
+    input: &Path,
+    out: &Path,
+    config: &Config,
+    resume: bool,
+    sequence: &Sequence,
+) -> Result<Progress, Error> {
+    let progress_path = out.join(PROGRESS);
+    let fresh = Progress {
+        config: config.clone(),
+        input: input.to_path_buf(),
+        stems: sequence.stems.clone(),
+        state: State::default(),
+        frames: Vec::new(),
+        trajectories: Vec::new(),
+        events: Vec::new(),
+    };
+    let previous = out.join(SUMMARY).exists() || progress_path.exists();
+    if !resume {
+        if previous {
+            return Err(Error::Usage(format!(
+                "{} holds a previous run: pass --resume to continue it, or choose another --out",
+                out.display()
+            )));
+        }
+        return Ok(fresh);
+    }
+    if !progress_path.exists() {
+        if out.join(SUMMARY).exists() {
+            return Err(Error::Usage(format!(
+                "{}: the run there is finished (summary.json); nothing to resume",
+                out.display()
+            )));
+        }
+        return Ok(fresh);
+    }
+    let bytes = protseg_voxel::read_file(&progress_path)?;
+    let saved: Progress = serde_json::from_slice(&bytes)
+        .map_err(|e| protseg_voxel::Error::content(&progress_path, e.to_string()))?;
+    if saved.config != *config {
+        return Err(Error::Usage(format!(
+            "{}: the run was started with other options: {}",
+            progress_path.display(),
+            serde_json::to_string(&saved.config).unwrap_or_default()
+        )));
+    }
+    if saved.stems != sequence.stems {
+        return Err(Error::Usage(format!(
+            "{}: the run was started on another sequence ({} frames from {})",
+            progress_path.display(),
+            saved.stems.len(),
+            saved.input.display()
+        )));
+    }
+    Ok(saved)
+}
+
+/// Writes the final files and removes the progress record.
+fn finish(out: &Path, progress: &Progress) -> Result<(), Error> {
+    let mut csv = String::from("frame,cluster,x,y,z,voxels\n");
+    for r in &progress.trajectories {
+        let [x, y, z] = r.centroid;
+        csv += &format!("{},{},{x},{y},{z},{}\n", r.frame, r.cluster, r.voxels);
+    }
+    write_atomic(&out.join("trajectories.csv"), csv.as_bytes())?;
+    let path = out.join("events.json");
+    write_atomic(&path, &json_bytes(&progress.events, &path)?)?;
+    let failed = progress.frames.iter().filter(|f| f.error.is_some()).count();
+    let summary = serde_json::json!({
+        "tool": "protseg",
+        "version": crate::VERSION,
+        "input": progress.input,
+        "parameters": {
+            "config": progress.config,
+            "eigenvectors": progress.config.selection(),
+            "k": progress.state.k,
+        },
+        "frames": progress.frames,
+        "failed_frames": failed,
+        "events": progress.events.len(),
+        "seconds": progress.frames.iter().map(|f| {
+            let s = f.seconds;
+            s.read + s.choose_k + s.embed + s.tips + s.merge_split + s.cluster + s.write
+        }).sum::<f64>(),
+    });
+    let path = out.join(SUMMARY);
+    write_atomic(&path, &json_bytes(&summary, &path)?)?;
+    let progress_path = out.join(PROGRESS);
+    if progress_path.exists() {
+        std::fs::remove_file(&progress_path)
+            .map_err(|e| protseg_voxel::Error::io(&progress_path, e))?;
+    }
+    Ok(())
+}
