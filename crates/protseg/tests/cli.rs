@@ -1,0 +1,335 @@
+//! The `protseg` command as the file contracts describe it: segment, eval, demo, resume,
+//! configuration files and bad input.
+#![allow(clippy::unwrap_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn protseg(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_protseg"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("cli")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures")
+        .join(name)
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The first `n` frames of a fixture, as a directory of its own.
+fn first_frames(name: &str, n: usize, dir: &Path) -> PathBuf {
+    let frames = dir.join("frames");
+    std::fs::create_dir_all(&frames).unwrap();
+    let m = json(&fixture(name).join("manifest.json"));
+    for stem in m["frames"].as_array().unwrap().iter().take(n) {
+        let stem = stem.as_str().unwrap();
+        let from = fixture(name).join("frames").join(format!("{stem}.npy"));
+        std::fs::copy(from, frames.join(format!("{stem}.npy"))).unwrap();
+    }
+    frames
+}
+
+#[test]
+fn segment_then_eval_as_written_in_the_contracts() {
+    let dir = scratch("segment-eval");
+    let out = dir.join("out");
+    let input = fixture("wave").join("frames");
+    let o = protseg(&[
+        "segment",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let manifest = json(&fixture("wave").join("manifest.json"));
+    let stems = manifest["frames"].as_array().unwrap();
+    for stem in stems {
+        let p = out
+            .join("labels")
+            .join(format!("{}.npy", stem.as_str().unwrap()));
+        assert!(p.exists(), "{}", p.display());
+    }
+    let csv = std::fs::read_to_string(out.join("trajectories.csv")).unwrap();
+    assert!(csv.starts_with("frame,cluster,x,y,z,voxels\n"));
+    assert!(csv.lines().count() > stems.len());
+    assert!(json(&out.join("events.json")).is_array());
+    let summary = json(&out.join("summary.json"));
+    assert_eq!(summary["frames"].as_array().unwrap().len(), stems.len());
+    assert!(summary["version"].is_string());
+    assert!(summary["parameters"]["k"].is_u64());
+    assert!(!out.join("progress.json").exists());
+
+    let o = protseg(&[
+        "eval",
+        "--pred",
+        out.to_str().unwrap(),
+        "--truth",
+        fixture("wave").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let scores: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(scores["frames"].as_array().unwrap().len(), stems.len());
+    let first = &scores["frames"][0];
+    for key in [
+        "coarsening",
+        "consistency",
+        "clusters",
+        "unassigned",
+        "visible_protrusions",
+    ] {
+        assert!(!first[key].is_null(), "{key}");
+    }
+    assert!(first["segmentation"]["limbs"].is_f64());
+    assert!(first["purity"]["limbs"].is_f64());
+    // The paper's range for a motion where nothing touches (tests/tests/track.rs).
+    assert!(scores["mean"]["consistency"].as_f64().unwrap() >= 0.95);
+    assert!(scores["mean"]["consistency_min"].is_f64());
+
+    // A second run into the same directory is refused, nothing is overwritten.
+    let before = std::fs::read(out.join("summary.json")).unwrap();
+    let o = protseg(&[
+        "segment",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("previous run"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(out.join("summary.json")).unwrap(), before);
+    let o = protseg(&[
+        "segment",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--resume",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("finished"), "{}", stderr(&o));
+}
+
+fn files_of(out: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files = Vec::new();
+    for name in ["trajectories.csv", "events.json"] {
+        files.push((name.to_string(), std::fs::read(out.join(name)).unwrap()));
+    }
+    let mut labels: Vec<_> = std::fs::read_dir(out.join("labels"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    labels.sort();
+    for p in labels {
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        files.push((name, std::fs::read(p).unwrap()));
+    }
+    files
+}
+
+#[test]
+fn an_interrupted_run_resumes_to_the_same_outputs() {
+    let dir = scratch("resume");
+    let input = first_frames("clap", 6, &dir);
+    let whole = dir.join("whole");
+    let config = protseg::segment::Config::default();
+    protseg::segment::segment(&input, &whole, &config, false, &mut |_, _, _| {}).unwrap();
+
+    // Interrupted after the third frame: progress.json records it, no summary exists.
+    let cut = dir.join("cut");
+    let interrupted = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let _ = protseg::segment::segment(&input, &cut, &config, false, &mut |done, _, _| {
+            assert!(done < 4, "interrupted");
+        });
+    }));
+    assert!(interrupted.is_err());
+    assert!(cut.join("progress.json").exists());
+    assert!(!cut.join("summary.json").exists());
+    let o = protseg(&[
+        "segment",
+        input.to_str().unwrap(),
+        "--out",
+        cut.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "a new run over an interrupted one is refused"
+    );
+    let o = protseg(&[
+        "segment",
+        input.to_str().unwrap(),
+        "--out",
+        cut.to_str().unwrap(),
+        "--resume",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Compared by name and equality only: a failure must not print megabytes of bytes.
+    let (a, b) = (files_of(&cut), files_of(&whole));
+    assert_eq!(a.len(), b.len());
+    for ((name, x), (_, y)) in a.iter().zip(&b) {
+        assert!(x == y, "{name} differs after --resume");
+    }
+    let summary = json(&cut.join("summary.json"));
+    assert_eq!(summary["frames"].as_array().unwrap().len(), 6);
+}
+
+#[test]
+fn a_config_file_sets_every_option_and_flags_win() {
+    let dir = scratch("config");
+    let input = first_frames("walk", 2, &dir);
+    let config = dir.join("run.toml");
+    std::fs::write(
+        &config,
+        "neighbors = 14\ndims = 3\nseed = 7\nclustering = \"klines\"\npropagation = \"extend\"\npersistence = 3\nthreads = 1\nquiet = true\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = protseg(&[
+        "segment",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--config",
+        config.to_str().unwrap(),
+        "--dims",
+        "4",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(o.stderr.is_empty(), "quiet from the file: {}", stderr(&o));
+    let p = &json(&out.join("summary.json"))["parameters"];
+    assert_eq!(p["k"], 14);
+    assert_eq!(p["eigenvectors"], serde_json::json!([1, 2, 3, 4]));
+    assert_eq!(p["config"]["clustering"], "klines");
+    assert_eq!(p["config"]["propagation"], "extend");
+    assert_eq!(p["config"]["persistence"], 3);
+    assert_eq!(p["config"]["seed"], 7);
+
+    std::fs::write(&config, "neighbours = 14\n").unwrap();
+    let o = protseg(&[
+        "segment",
+        input.to_str().unwrap(),
+        "--out",
+        dir.join("other").to_str().unwrap(),
+        "--config",
+        config.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("run.toml"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("neighbours"), "{}", stderr(&o));
+}
+
+#[test]
+fn bad_input_is_a_clear_error() {
+    let dir = scratch("bad");
+    // A truncated frame file: status 2, the file named, earlier labels kept for --resume.
+    let input = first_frames("walk", 3, &dir);
+    let last = input.join("0002.npy");
+    let bytes = std::fs::read(&last).unwrap();
+    std::fs::write(&last, &bytes[..bytes.len() / 2]).unwrap();
+    let out = dir.join("out");
+    let o = protseg(&[
+        "segment",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("0002.npy"), "{}", stderr(&o));
+    assert!(out.join("labels/0001.npy").exists());
+    assert!(!out.join("summary.json").exists());
+
+    // An empty directory.
+    let empty = dir.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = protseg(&[
+        "segment",
+        empty.to_str().unwrap(),
+        "--out",
+        dir.join("o2").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+
+    // Frames too small to embed fail one by one; when all fail, status 1 and the reason.
+    let tiny = dir.join("tiny");
+    std::fs::create_dir_all(&tiny).unwrap();
+    for i in 0..2 {
+        std::fs::write(
+            tiny.join(format!("f{i}.xyz")),
+            "0 0 0\n1 0 0\n0 1 0\n1 1 1\n",
+        )
+        .unwrap();
+    }
+    let out = dir.join("o3");
+    let o = protseg(&[
+        "segment",
+        tiny.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("no frame could be segmented"),
+        "{}",
+        stderr(&o)
+    );
+    let summary = json(&out.join("summary.json"));
+    assert_eq!(summary["failed_frames"], 2);
+    assert!(summary["frames"][0]["error"].is_string());
+
+    // Labels that do not match the truth.
+    let o = protseg(&[
+        "eval",
+        "--pred",
+        out.to_str().unwrap(),
+        "--truth",
+        fixture("walk").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("missing") || stderr(&o).contains("labels for"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn demo_runs_with_no_input() {
+    let dir = scratch("demo");
+    let out = dir.join("demo");
+    let o = protseg(&["demo", "--out", out.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("consistency mean"), "{text}");
+    for f in [
+        "demo.png",
+        "scores.json",
+        "segmentation/summary.json",
+        "walk/manifest.json",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let o = protseg(&["demo", "--out", out.to_str().unwrap()]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "a second demo over the first is refused"
+    );
+}
