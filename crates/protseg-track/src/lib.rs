@@ -323,6 +323,15 @@ impl Tracker {
 
     /// Segments the next frame. On error the tracker is unchanged.
     pub fn step(&mut self, points: &[[f64; 3]]) -> Result<FrameResult, Error> {
+        let saved = self.state.clone();
+        let result = self.segment_frame(points);
+        if result.is_err() {
+            self.state = saved;
+        }
+        result
+    }
+
+    fn segment_frame(&mut self, points: &[[f64; 3]]) -> Result<FrameResult, Error> {
         if points.is_empty() {
             return Err(Error::Input("the frame has no points".into()));
         }
@@ -774,5 +783,39 @@ impl Tracker {
             unassigned,
             timings: Timings::default(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use protseg_body::{Spec, generate};
+
+    fn walk(frames: usize) -> Vec<Vec<[f64; 3]>> {
+        let mut spec = Spec::new("walk");
+        spec.height = 48;
+        spec.frames = Some(frames);
+        let seq = generate(&spec).expect("the walk generates");
+        seq.frames
+            .iter()
+            .map(|f| f.points.iter().map(|p| p.map(f64::from)).collect())
+            .collect()
+    }
+
+    #[test]
+    fn a_failed_frame_leaves_the_tracker_as_it_was() {
+        let frames = walk(2);
+        let mut tracker = Tracker::new(Options::default());
+        let first = tracker.step(&frames[0]).expect("frame 0 segments");
+        let before = tracker.state().clone();
+        let tiny = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        assert!(tracker.step(&tiny).is_err());
+        assert!(tracker.step(&[[f64::NAN, 0.0, 0.0]]).is_err());
+        assert!(tracker.step(&[]).is_err());
+        assert_eq!(tracker.state(), &before);
+        // The next good frame is seeded from the last good one: the same ids go on.
+        let next = tracker.step(&frames[1]).expect("frame 1 segments");
+        let ids = |r: &FrameResult| r.clusters.iter().map(|c| c.id).collect::<Vec<_>>();
+        assert_eq!(ids(&next), ids(&first));
     }
 }
