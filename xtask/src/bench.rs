@@ -24,7 +24,14 @@ fn median_seconds(runs: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64>
     Ok(times[runs / 2])
 }
 
-pub fn run() -> Result<ExitCode> {
+pub fn run(sections: &[String]) -> Result<ExitCode> {
+    const SECTIONS: [&str; 5] = ["io", "neighbours", "lle", "clustering", "pipeline"];
+    if let Some(bad) = sections.iter().find(|s| !SECTIONS.contains(&s.as_str())) {
+        bail!(
+            "unknown section '{bad}' (sections: {})",
+            SECTIONS.join(", ")
+        );
+    }
     if std::env::var_os("PROTSEG_BENCH_CHILD").is_none() {
         // Re-run optimised, whatever profile this binary was built with; with the ARPACK
         // backend when the system has libarpack.
@@ -37,6 +44,7 @@ pub fn run() -> Result<ExitCode> {
             args.extend(["--features", "arpack"]);
         }
         args.extend(["--", "bench"]);
+        args.extend(sections.iter().map(String::as_str));
         let status = Command::new(env!("CARGO"))
             .args(&args)
             .env("PROTSEG_BENCH_CHILD", "1")
@@ -52,10 +60,23 @@ pub fn run() -> Result<ExitCode> {
     println!(
         "protseg benchmarks (release profile; medians; 2-core machine figures vary by a few %)\n"
     );
-    io()?;
-    neighbours()?;
-    lle()?;
-    clustering()?;
+    let wanted = |name: &str| sections.is_empty() || sections.iter().any(|s| s == name);
+    if wanted("io") {
+        io()?;
+    }
+    if wanted("neighbours") {
+        neighbours()?;
+    }
+    let mut sklearn = Vec::new();
+    if wanted("lle") {
+        sklearn = lle()?;
+    }
+    if wanted("clustering") {
+        clustering()?;
+    }
+    if wanted("pipeline") {
+        pipeline(&sklearn)?;
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -219,7 +240,8 @@ fn sklearn_python() -> Option<std::path::PathBuf> {
 }
 
 /// The LLE of bodies of 15k, 50k and 100k voxels, stage by stage, next to scikit-learn.
-fn lle() -> Result<()> {
+/// Returns scikit-learn's seconds per frame size it measured (voxels, seconds).
+fn lle() -> Result<Vec<(usize, f64)>> {
     use protseg_lle::{EigenOptions, eigen, matrix, weights};
     let python = if std::env::var_os("PROTSEG_NO_SKLEARN").is_some() {
         None
@@ -238,6 +260,7 @@ fn lle() -> Result<()> {
     println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     let dir = std::env::temp_dir().join(format!("protseg-bench-lle-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
+    let mut sklearn = Vec::new();
     for (label, height) in [("15k", 114u32), ("50k", 170), ("100k", 215)] {
         let frames = walk(height, 2)?;
         let points = frames[0].as_slice();
@@ -319,7 +342,10 @@ fn lle() -> Result<()> {
                     .context("running scikit-learn")?;
                 let text = String::from_utf8_lossy(&out.stdout);
                 match text.trim().parse::<f64>() {
-                    Ok(s) => (format!("{s:.2} s"), format!("{:.0}x", s / total)),
+                    Ok(s) => {
+                        sklearn.push((n, s));
+                        (format!("{s:.2} s"), format!("{:.0}x", s / total))
+                    }
                     Err(_) => ("failed".to_string(), "-".to_string()),
                 }
             }
@@ -332,6 +358,65 @@ fn lle() -> Result<()> {
         );
     }
     std::fs::remove_dir_all(&dir).ok();
+    Ok(sklearn)
+}
+
+/// The whole per-frame pipeline (`protseg segment`'s tracker with its defaults: k from the
+/// data, eigenvectors 1..4, seeded k-means) on walk frames, and a 60-frame sequence; next to
+/// scikit-learn's LLE alone on the same frame when the LLE section measured it.
+fn pipeline(sklearn: &[(usize, f64)]) -> Result<()> {
+    use protseg_track::{Options, Tracker};
+    println!(
+        "\nWhole pipeline per frame (choose k on the first frame, embed, tips, merge/split, cluster), walk"
+    );
+    println!(
+        "| voxels | first frame | later frames (mean of 2) | embed | tips | merge/split | cluster | scikit-learn LLE alone |"
+    );
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
+    for height in [114u32, 170, 215] {
+        let frames = walk(height, 3)?;
+        let mut tracker = Tracker::new(Options::default());
+        let t = Instant::now();
+        tracker.step(&frames[0])?;
+        let first = t.elapsed().as_secs_f64();
+        let mut later = 0.0;
+        let mut stages = [0.0f64; 4];
+        for f in &frames[1..] {
+            let t = Instant::now();
+            let r = tracker.step(f)?;
+            later += t.elapsed().as_secs_f64() / 2.0;
+            let s = r.timings;
+            for (slot, x) in stages
+                .iter_mut()
+                .zip([s.embed, s.tips, s.merge_split, s.cluster])
+            {
+                *slot += x / 2.0;
+            }
+        }
+        let n = frames[0].len();
+        let sk = sklearn
+            .iter()
+            .find(|(m, _)| *m == n)
+            .map_or("(not measured in this run)".to_string(), |(_, s)| {
+                format!("{s:.2} s")
+            });
+        println!(
+            "| {n} | {first:.2} s | {later:.2} s | {:.2} s | {:.2} s | {:.2} s | {:.2} s | {sk} |",
+            stages[0], stages[1], stages[2], stages[3]
+        );
+    }
+    let frames = walk(114, 60)?;
+    let mut tracker = Tracker::new(Options::default());
+    let t = Instant::now();
+    for f in &frames {
+        tracker.step(f)?;
+    }
+    let seconds = t.elapsed().as_secs_f64();
+    println!(
+        "\n60-frame walk at {} voxels per frame: {seconds:.1} s, {:.2} frames per second",
+        frames[0].len(),
+        frames.len() as f64 / seconds
+    );
     Ok(())
 }
 

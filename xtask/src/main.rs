@@ -30,7 +30,10 @@ enum Task {
         dir: PathBuf,
     },
     /// Benchmarks of every stage against references.
-    Bench,
+    Bench {
+        /// Sections to run (io, neighbours, lle, clustering, pipeline); default: all.
+        sections: Vec<String>,
+    },
     /// (Used by `bench`.) Embed one walk frame and print the peak memory.
     #[command(hide = true)]
     BenchEmbedPeak {
@@ -53,7 +56,7 @@ fn main() -> ExitCode {
     let result = match cli.task {
         Task::Fixtures(args) => fixtures::run(*args),
         Task::IoSamples { dir } => samples::run(&dir).map(|()| ExitCode::SUCCESS),
-        Task::Bench => bench::run(),
+        Task::Bench { sections } => bench::run(&sections),
         Task::BenchEmbedPeak { height } => bench::embed_peak(height),
     };
     match result {

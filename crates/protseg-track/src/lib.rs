@@ -21,6 +21,8 @@
 //!   that already holds a nearer tip, is a branch without a seed: it seeds a new cluster, a
 //!   *split*, with an id never used before. Both must be seen for
 //!   [`Options::persistence`] consecutive frames, because tips flicker on coarse frames.
+//! - A part takes the identity of the oldest seed that ends up inside it (the clustering can
+//!   carry a part away from the seed it started from when a contact changes the embedding).
 //! - Clustering from the seeds: seeded k-means by default, k-wise behind
 //!   [`protseg_kwise::Method::KWise`] (see below).
 //!
@@ -30,15 +32,15 @@
 //!
 //! | fixture | k-means, persistence 2 | k-means, 1 | k-means, 3 | k-wise, 2 |
 //! | --- | --- | --- | --- | --- |
-//! | walk | 0.822 (0.634) | 0.448 | 0.908 | 0.847 |
-//! | wave | 0.981 (0.965) | 0.981 | 0.981 | 0.076 |
-//! | jumping-jack | 0.966 (0.946) | 0.966 | 0.966 | 0.332 |
-//! | clap | 0.892 (0.649) | 0.752 | 0.931 | 0.696 |
-//! | arm-to-torso | 0.919 (0.608) | 0.862 | 0.930 | 0.322 |
-//! | wake-up | 0.717 (0.527) | 0.614 | 0.757 | 0.571 |
-//! | surf | 0.991 (0.988) | 0.991 | 0.991 | 0.128 |
-//! | hand | 0.716 (0.262) | 0.632 | 0.702 | 0.089 |
-//! | quadruped | 0.689 (0.595) | 0.435 | 0.659 | 0.507 |
+//! | walk | 0.863 (0.715) | 0.632 (0.272) | 0.908 (0.792) | 0.730 (0.500) |
+//! | wave | 0.981 (0.965) | 0.981 (0.965) | 0.981 (0.965) | 0.160 (0.003) |
+//! | jumping-jack | 0.966 (0.946) | 0.966 (0.946) | 0.966 (0.946) | 0.565 (0.238) |
+//! | clap | 0.918 (0.773) | 0.848 (0.448) | 0.931 (0.842) | 0.723 (0.144) |
+//! | arm-to-torso | 0.919 (0.608) | 0.891 (0.630) | 0.930 (0.610) | 0.590 (0.122) |
+//! | wake-up | 0.707 (0.244) | 0.653 (0.206) | 0.721 (0.587) | 0.736 (0.607) |
+//! | surf | 0.991 (0.988) | 0.991 (0.988) | 0.991 (0.988) | 0.213 (0.137) |
+//! | hand | 0.679 (0.256) | 0.637 (0.223) | 0.701 (0.252) | 0.083 (0.000) |
+//! | quadruped | 0.702 (0.582) | 0.522 (0.272) | 0.646 (0.549) | 0.583 (0.417) |
 //!
 //! A frame that fails (too few points, a solver that does not converge) returns its error and
 //! leaves the tracker as it was, so the next good frame is seeded from the last good one.
@@ -120,10 +122,11 @@ impl Default for Options {
     ///
     /// Clustering by seeded k-means, with k-wise behind [`Method::KWise`]: seeded from the
     /// propagated 3-D centroids, k-wise's spectral step lets the clusters wander from frame to
-    /// frame (mean consistency 0.08 on `wave`, 0.33 on `jumping-jack`, 0.13 on `surf` against
-    /// 0.98, 0.97 and 0.99 for seeded k-means: the table in the crate docs). A persistence of two frames: one frame of
-    /// evidence makes spurious merges of flickering tips (walk: 0.45 mean consistency at 1,
-    /// 0.82 at 2, 0.91 at 3), three misses the clap.
+    /// frame (mean consistency 0.16 on `wave`, 0.57 on `jumping-jack`, 0.21 on `surf` against
+    /// 0.98, 0.97 and 0.99 for seeded k-means: the table in the crate docs). A persistence of
+    /// two frames: one frame of evidence makes spurious merges and splits of flickering tips
+    /// (walk: mean consistency 0.63 at 1, 0.86 at 2, 0.91 at 3); three acts later on a
+    /// contact than the two frames a user would accept.
     fn default() -> Self {
         Options {
             k: None,
@@ -292,6 +295,59 @@ fn distance2(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }
 
+/// The seeds reordered so that `seeds[p]` names part `p`: a part takes the identity of the
+/// oldest seed that lies inside it, because the clustering may
+/// carry a part away from the seed it started from (when the embedding changes with a
+/// contact, a torso started at the chest can end on the head). Parts that hold no seed keep
+/// their own, or any seed left over. Only a permutation: nothing is merged or split here.
+#[allow(clippy::needless_range_loop)] // parts and seeds are matched by index
+fn follow_seeds(cloud: &Cloud, part_of_row: &[u32], seeds: Vec<Seed>) -> Vec<Seed> {
+    let m = seeds.len();
+    let inside: Vec<usize> = seeds
+        .iter()
+        .map(|s| {
+            let row = (0..cloud.len())
+                .min_by(|&a, &b| {
+                    distance2(cloud.point(a), &s.position)
+                        .total_cmp(&distance2(cloud.point(b), &s.position))
+                })
+                .unwrap_or(0);
+            part_of_row[row] as usize
+        })
+        .collect();
+    let mut seed_of_part: Vec<Option<usize>> = vec![None; m];
+    let mut taken = vec![false; m];
+    let age = |j: usize| seeds[j].id.unwrap_or(u32::MAX);
+    for p in 0..m {
+        let oldest = (0..m)
+            .filter(|&j| inside[j] == p)
+            .min_by_key(|&j| (age(j), j));
+        if let Some(j) = oldest {
+            seed_of_part[p] = Some(j);
+            taken[j] = true;
+        }
+    }
+    for p in 0..m {
+        if seed_of_part[p].is_none() {
+            let j = if taken[p] {
+                (0..m).find(|&j| !taken[j])
+            } else {
+                Some(p)
+            };
+            if let Some(j) = j {
+                seed_of_part[p] = Some(j);
+                taken[j] = true;
+            }
+        }
+    }
+    let mut slots: Vec<Option<Seed>> = seeds.into_iter().map(Some).collect();
+    seed_of_part
+        .into_iter()
+        .map(|j| j.and_then(|j| slots[j].take()))
+        .collect::<Option<Vec<Seed>>>()
+        .unwrap_or_default()
+}
+
 fn positions_of(seeds: &[Seed]) -> Vec<Vec<f64>> {
     seeds.iter().map(|s| s.position.clone()).collect()
 }
@@ -411,6 +467,7 @@ impl Tracker {
                 .collect()
         };
         let mut parts = cluster(&cloud, &positions_of(&seeds), &self.options.cluster)?;
+        seeds = follow_seeds(&cloud, &parts.labels, seeds);
         timings.cluster = clock.elapsed().as_secs_f64();
 
         let clock = Instant::now();
@@ -423,6 +480,7 @@ impl Tracker {
                 seeds.extend(splits);
                 let again = Instant::now();
                 parts = cluster(&cloud, &positions_of(&seeds), &self.options.cluster)?;
+                seeds = follow_seeds(&cloud, &parts.labels, seeds);
                 recluster = again.elapsed().as_secs_f64();
                 timings.cluster += recluster;
             }
