@@ -12,11 +12,13 @@
 //! | branch terminations, k-wise clustering | [`kwise`] |
 //! | propagation, merge and split | [`track`] |
 //! | scores | [`eval`] |
+//! | competing methods (EM, ISOMAP) | [`baselines`] |
 //! | synthetic bodies with ground truth | [`body`] |
 //! | pictures | [`render`] |
 //!
 //! The `protseg` binary is the command line over them; see `protseg --help`.
 
+pub use protseg_baselines as baselines;
 pub use protseg_body as body;
 pub use protseg_eval as eval;
 pub use protseg_graph as graph;

@@ -128,6 +128,11 @@ struct SegmentArgs {
     /// Consecutive frames a merge or split must be seen in [default: 2]
     #[arg(long)]
     persistence: Option<usize>,
+    /// The method: lle-kwise (the paper's), or the competing em (time-consistent Gaussian
+    /// mixture in 3-D) and isomap (time-consistent ISOMAP with seeded k-means), both started
+    /// from lle-kwise's first frame [default: lle-kwise]
+    #[arg(long)]
+    method: Option<String>,
     /// Worker threads [default: all cores]
     #[arg(long)]
     threads: Option<usize>,

@@ -4,7 +4,7 @@
 use super::{Failure, SegmentArgs};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use protseg::eval::{Apriori, Evaluator, FrameScores, MeanScores};
-use protseg::segment::{Clustering, Config, FrameSummary};
+use protseg::segment::{Clustering, Config, FrameSummary, SegmentMethod};
 use protseg::track::Propagation;
 use protseg::voxel::fixture::FixtureDir;
 use protseg::voxel::{npy, write_atomic};
@@ -25,6 +25,7 @@ struct FileOptions {
     clustering: Option<String>,
     propagation: Option<String>,
     persistence: Option<usize>,
+    method: Option<String>,
     threads: Option<usize>,
     quiet: Option<bool>,
 }
@@ -47,6 +48,17 @@ fn parse_clustering(text: &str) -> Result<Clustering, Failure> {
         "klines" => Ok(Clustering::Klines),
         _ => Err(Failure::usage(format!(
             "--clustering '{text}': expected kmeans, kwise or klines"
+        ))),
+    }
+}
+
+fn parse_method(text: &str) -> Result<SegmentMethod, Failure> {
+    match text {
+        "lle-kwise" => Ok(SegmentMethod::LleKwise),
+        "em" => Ok(SegmentMethod::Em),
+        "isomap" => Ok(SegmentMethod::Isomap),
+        _ => Err(Failure::usage(format!(
+            "--method '{text}': expected lle-kwise, em or isomap"
         ))),
     }
 }
@@ -99,6 +111,9 @@ fn configure(args: &SegmentArgs) -> Result<(Config, Option<usize>, bool), Failur
     }
     if let Some(text) = string_or(&args.propagation, &file.propagation) {
         c.propagation = parse_propagation(&text)?;
+    }
+    if let Some(text) = string_or(&args.method, &file.method) {
+        c.method = parse_method(&text)?;
     }
     c.persistence = args
         .persistence

@@ -8,6 +8,7 @@
 //! `resume`; the final files are written at the end, each atomically, and `progress.json` is
 //! then removed: a directory with `summary.json` holds a finished run.
 
+use protseg_baselines::{EmTracker, IsomapTracker};
 use protseg_kwise::Method;
 use protseg_lle::Params;
 use protseg_track::{Event, Options, Propagation, State, Tracker};
@@ -57,6 +58,29 @@ pub struct Config {
     pub propagation: Propagation,
     /// Consecutive frames a merge or split must be seen in.
     pub persistence: usize,
+    /// The method: `lle-kwise` (ours), or the competing `em` and `isomap`.
+    pub method: SegmentMethod,
+}
+
+/// The segmentation method, as named in options.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SegmentMethod {
+    /// LLE, tips, clustering from propagated seeds, merge and split (the paper's method).
+    #[default]
+    LleKwise,
+    /// Time-consistent EM of a 3-D Gaussian mixture, started from our first frame.
+    Em,
+    /// Time-consistent ISOMAP with seeded k-means, started from our first frame's seeds.
+    Isomap,
+}
+
+/// A competing method's state between frames.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum Baseline {
+    Em(EmTracker),
+    Isomap(IsomapTracker),
 }
 
 /// The clustering method, as named in options.
@@ -84,6 +108,7 @@ impl Default for Config {
             clustering: Clustering::Kmeans,
             propagation: options.propagation,
             persistence: options.persistence,
+            method: SegmentMethod::default(),
         }
     }
 }
@@ -177,6 +202,8 @@ pub struct Seconds {
     pub merge_split: f64,
     /// Clustering.
     pub cluster: f64,
+    /// A competing method's whole step (EM or ISOMAP and its k-means).
+    pub method: f64,
     /// Writing the labels.
     pub write: f64,
 }
@@ -211,6 +238,8 @@ struct Progress {
     input: PathBuf,
     stems: Vec<String>,
     state: State,
+    #[serde(default)]
+    baseline: Option<Baseline>,
     frames: Vec<FrameSummary>,
     trajectories: Vec<TrajectoryRow>,
     events: Vec<FrameEvent>,
@@ -283,37 +312,67 @@ pub fn segment(
             seconds,
             error: None,
         };
-        let labels = match tracker.step(&frame.points) {
-            Ok(r) => {
-                let t = r.timings;
-                seconds.choose_k = t.choose_k;
-                seconds.embed = t.embed;
-                seconds.tips = t.tips;
-                seconds.merge_split = t.merge_split;
-                seconds.cluster = t.cluster;
-                summary.clusters = r.clusters.len();
-                summary.unassigned = r.unassigned;
-                summary.tips = r.tips;
-                summary.k = r.k;
-                summary.components = r.components;
-                progress
-                    .trajectories
-                    .extend(r.clusters.iter().map(|c| TrajectoryRow {
+        let clock = Instant::now();
+        let labels: Result<Vec<i32>, String> = if config.method == SegmentMethod::LleKwise {
+            tracker
+                .step(&frame.points)
+                .map(|r| {
+                    let t = r.timings;
+                    seconds.choose_k = t.choose_k;
+                    seconds.embed = t.embed;
+                    seconds.tips = t.tips;
+                    seconds.merge_split = t.merge_split;
+                    seconds.cluster = t.cluster;
+                    summary.tips = r.tips;
+                    summary.k = r.k;
+                    summary.components = r.components;
+                    progress
+                        .events
+                        .extend(r.events.into_iter().map(|event| FrameEvent {
+                            frame: index,
+                            event,
+                        }));
+                    r.labels
+                })
+                .map_err(|e| e.to_string())
+        } else {
+            let step = match progress.baseline.as_mut() {
+                Some(Baseline::Em(em)) => em.step(&frame.points).map_err(|e| e.to_string()),
+                Some(Baseline::Isomap(iso)) => iso.step(&frame.points).map_err(|e| e.to_string()),
+                // The first good frame: ours, and the competing method started from it.
+                None => match tracker.step(&frame.points) {
+                    Err(e) => Err(e.to_string()),
+                    Ok(r) => {
+                        summary.k = r.k;
+                        start_baseline(config, &frame.points, &r)
+                            .map(|(baseline, labels)| {
+                                progress.baseline = Some(baseline);
+                                labels
+                            })
+                            .map_err(|e| e.to_string())
+                    }
+                },
+            };
+            seconds.method = clock.elapsed().as_secs_f64();
+            step
+        };
+        let labels = match labels {
+            Ok(labels) => {
+                let clusters = clusters_of(&frame.points, &labels);
+                summary.clusters = clusters.len();
+                summary.unassigned = labels.iter().filter(|&&l| l < 0).count();
+                progress.trajectories.extend(clusters.into_iter().map(
+                    |(cluster, centroid, voxels)| TrajectoryRow {
                         frame: index,
-                        cluster: c.id,
-                        centroid: c.centroid,
-                        voxels: c.voxels,
-                    }));
-                progress
-                    .events
-                    .extend(r.events.into_iter().map(|event| FrameEvent {
-                        frame: index,
-                        event,
-                    }));
-                r.labels
+                        cluster,
+                        centroid,
+                        voxels,
+                    },
+                ));
+                labels
             }
             Err(e) => {
-                summary.error = Some(e.to_string());
+                summary.error = Some(e);
                 vec![-1; frame.points.len()]
             }
         };
@@ -344,6 +403,43 @@ pub fn segment(
     })
 }
 
+/// A competing method started from our segmentation `r` of the first good frame, and its
+/// labels of that frame.
+fn start_baseline(
+    config: &Config,
+    points: &[[f64; 3]],
+    r: &protseg_track::FrameResult,
+) -> Result<(Baseline, Vec<i32>), protseg_baselines::Error> {
+    if config.method == SegmentMethod::Em {
+        let em = EmTracker::start(points, &r.labels)?;
+        let labels = em.labels(points)?;
+        return Ok((Baseline::Em(em), labels));
+    }
+    let seeds = r.clusters.iter().map(|c| (c.id, c.seed_point)).collect();
+    let mut iso = IsomapTracker::new(seeds, r.k, config.selection().len(), config.seed);
+    let labels = iso.step(points)?;
+    Ok((Baseline::Isomap(iso), labels))
+}
+
+/// Each cluster's id, mean and size, by ascending id.
+fn clusters_of(points: &[[f64; 3]], labels: &[i32]) -> Vec<(u32, [f64; 3], usize)> {
+    let mut by_id: std::collections::BTreeMap<u32, ([f64; 3], usize)> = Default::default();
+    for (p, &l) in points.iter().zip(labels) {
+        if l < 0 {
+            continue;
+        }
+        let slot = by_id.entry(l as u32).or_insert(([0.0; 3], 0));
+        for (s, x) in slot.0.iter_mut().zip(p) {
+            *s += x;
+        }
+        slot.1 += 1;
+    }
+    by_id
+        .into_iter()
+        .map(|(id, (sum, n))| (id, sum.map(|s| s / n as f64), n))
+        .collect()
+}
+
 /// The progress to continue from: empty for a new run (refusing a directory that holds
 /// another run), or the recorded one with `resume`.
 fn start(
@@ -359,6 +455,7 @@ fn start(
         input: input.to_path_buf(),
         stems: sequence.stems.clone(),
         state: State::default(),
+        baseline: None,
         frames: Vec::new(),
         trajectories: Vec::new(),
         events: Vec::new(),
@@ -428,7 +525,7 @@ fn finish(out: &Path, progress: &Progress) -> Result<(), Error> {
         "events": progress.events.len(),
         "seconds": progress.frames.iter().map(|f| {
             let s = f.seconds;
-            s.read + s.choose_k + s.embed + s.tips + s.merge_split + s.cluster + s.write
+            s.read + s.choose_k + s.embed + s.tips + s.merge_split + s.cluster + s.method + s.write
         }).sum::<f64>(),
     });
     let path = out.join(SUMMARY);

@@ -333,3 +333,39 @@ fn demo_runs_with_no_input() {
         "a second demo over the first is refused"
     );
 }
+
+#[test]
+fn the_competing_methods_write_the_same_outputs() {
+    let dir = scratch("methods");
+    let input = first_frames("wave", 3, &dir);
+    for method in ["em", "isomap"] {
+        let out = dir.join(method);
+        let o = protseg(&[
+            "segment",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--method",
+            method,
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{method}: {}", stderr(&o));
+        let summary = json(&out.join("summary.json"));
+        assert_eq!(summary["parameters"]["config"]["method"], method);
+        assert_eq!(summary["failed_frames"], 0, "{method}");
+        for stem in ["0000", "0001", "0002"] {
+            assert!(out.join(format!("labels/{stem}.npy")).exists());
+        }
+        let csv = std::fs::read_to_string(out.join("trajectories.csv")).unwrap();
+        assert!(csv.lines().count() > 3, "{method}");
+    }
+    let o = protseg(&[
+        "segment",
+        input.to_str().unwrap(),
+        "--out",
+        dir.join("bad").to_str().unwrap(),
+        "--method",
+        "gmm",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}
