@@ -54,15 +54,19 @@ enum Command {
     /// Score a segmentation against ground truth (METHOD.md 6): JSON with the scores of every
     /// frame and their means, on stdout or in --out.
     Eval {
-        /// The output directory of `protseg segment` (its labels/ are read).
-        #[arg(long)]
-        pred: PathBuf,
+        /// The output directory of `protseg segment` (its labels/ are read); repeat to compare
+        /// several segmentations of the same sequence.
+        #[arg(long, required = true)]
+        pred: Vec<PathBuf>,
         /// A ground-truth sequence (a fixture directory: manifest.json, truth/).
         #[arg(long)]
         truth: PathBuf,
         /// Write the JSON here instead of stdout.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Draw the scores over time to this PNG, one line per --pred.
+        #[arg(long)]
+        plot: Option<PathBuf>,
     },
     /// Describe a frame file as one line of JSON: format, points, bounding box (and vertices,
     /// faces for a mesh; grid size for a grid).
@@ -228,7 +232,12 @@ fn main() -> ExitCode {
             threads,
             quiet,
         }),
-        Command::Eval { pred, truth, out } => commands::eval(&pred, &truth, out.as_deref()),
+        Command::Eval {
+            pred,
+            truth,
+            out,
+            plot,
+        } => commands::eval(&pred, &truth, out.as_deref(), plot.as_deref()),
         Command::Demo { out, quiet } => commands::demo(&out, quiet),
     };
     match result {
@@ -251,6 +260,7 @@ impl From<protseg::segment::Error> for Failure {
     }
 }
 
+mod plot;
 mod run;
 
 mod commands {

@@ -10,7 +10,7 @@ use protseg::voxel::fixture::FixtureDir;
 use protseg::voxel::{npy, write_atomic};
 use serde::Deserialize;
 use std::io::IsTerminal;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The options a `--config` file may hold: those of the command line, same names.
 #[derive(Debug, Default, Deserialize)]
@@ -228,13 +228,60 @@ fn score(pred: &Path, truth: &Path) -> Result<(Vec<FrameScores>, MeanScores), Fa
     Ok((evaluator.frames().to_vec(), evaluator.mean()))
 }
 
-/// `protseg eval`.
-pub fn eval(pred: &Path, truth: &Path, out: Option<&Path>) -> Result<(), Failure> {
-    let (frames, mean) = score(pred, truth)?;
-    let json = serde_json::json!({ "frames": frames, "mean": mean });
+/// A segmentation's name in plots: its method (from its summary), or its directory's name
+/// when several share a method.
+fn run_name(pred: &Path) -> String {
+    let method = std::fs::read(pred.join("summary.json"))
+        .ok()
+        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+        .and_then(|v| {
+            v["parameters"]["config"]["method"]
+                .as_str()
+                .map(String::from)
+        });
+    method.unwrap_or_else(|| {
+        pred.file_name()
+            .map_or("segmentation".into(), |n| n.to_string_lossy().into_owned())
+    })
+}
+
+/// `protseg eval`: one segmentation gives the contract's object; several give
+/// `{"runs": [{"pred": DIR, "frames": ..., "mean": ...}, ...]}`.
+pub fn eval(
+    preds: &[PathBuf],
+    truth: &Path,
+    out: Option<&Path>,
+    plot: Option<&Path>,
+) -> Result<(), Failure> {
+    let mut runs = Vec::new();
+    for pred in preds {
+        let (frames, mean) = score(pred, truth)?;
+        runs.push((pred.clone(), frames, mean));
+    }
+    let json = match runs.as_slice() {
+        [(_, frames, mean)] => serde_json::json!({ "frames": frames, "mean": mean }),
+        _ => serde_json::json!({ "runs": runs.iter().map(|(p, f, m)| serde_json::json!({
+            "pred": p, "frames": f, "mean": m,
+        })).collect::<Vec<_>>() }),
+    };
     let mut text = serde_json::to_string_pretty(&json)
         .map_err(|e| Failure::other(format!("cannot write the scores: {e}")))?;
     text.push('\n');
+    if let Some(path) = plot {
+        let mut names: Vec<String> = runs.iter().map(|(p, _, _)| run_name(p)).collect();
+        let unique = names.iter().collect::<std::collections::HashSet<_>>().len() == names.len();
+        if !unique {
+            names = runs
+                .iter()
+                .map(|(p, _, _)| p.display().to_string())
+                .collect();
+        }
+        let series: Vec<(String, Vec<FrameScores>)> = names
+            .into_iter()
+            .zip(runs.iter().map(|(_, f, _)| f.clone()))
+            .collect();
+        super::plot::scores(&series, path)?;
+    }
     match out {
         None => print!("{text}"),
         Some(path) => write_atomic(path, text.as_bytes())?,

@@ -104,6 +104,24 @@ fn segment_then_eval_as_written_in_the_contracts() {
     assert!(scores["mean"]["consistency"].as_f64().unwrap() >= 0.95);
     assert!(scores["mean"]["consistency_min"].is_f64());
 
+    // Several segmentations at once, drawn.
+    let png = dir.join("scores.png");
+    let o = protseg(&[
+        "eval",
+        "--pred",
+        out.to_str().unwrap(),
+        "--pred",
+        out.to_str().unwrap(),
+        "--truth",
+        fixture("wave").to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let both: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(both["runs"].as_array().unwrap().len(), 2);
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+
     // A second run into the same directory is refused, nothing is overwritten.
     let before = std::fs::read(out.join("summary.json")).unwrap();
     let o = protseg(&[
