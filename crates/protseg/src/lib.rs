@@ -28,6 +28,7 @@ pub use protseg_render as render;
 pub use protseg_track as track;
 pub use protseg_voxel as voxel;
 
+pub mod report;
 pub mod segment;
 
 /// The version of the tool, written into every summary.

@@ -260,7 +260,6 @@ impl From<protseg::segment::Error> for Failure {
     }
 }
 
-mod plot;
 mod run;
 
 mod commands {

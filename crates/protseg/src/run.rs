@@ -3,10 +3,9 @@
 
 use super::{Failure, SegmentArgs};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use protseg::eval::{Apriori, Evaluator, FrameScores, MeanScores};
+use protseg::eval::FrameScores;
 use protseg::segment::{Clustering, Config, FrameSummary, SegmentMethod};
 use protseg::track::Propagation;
-use protseg::voxel::fixture::FixtureDir;
 use protseg::voxel::{npy, write_atomic};
 use serde::Deserialize;
 use std::io::IsTerminal;
@@ -147,6 +146,14 @@ fn frame_message(s: &FrameSummary) -> String {
     }
 }
 
+fn report_failure(e: protseg::report::Error) -> Failure {
+    match e {
+        protseg::report::Error::Voxel(v) => v.into(),
+        protseg::report::Error::Mismatch(m) => Failure::usage(m),
+        protseg::report::Error::Plot(m) => Failure::other(m),
+    }
+}
+
 /// `protseg segment`.
 pub fn segment(args: &SegmentArgs) -> Result<(), Failure> {
     let (config, threads, quiet) = configure(args)?;
@@ -189,45 +196,6 @@ pub fn segment(args: &SegmentArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Scores the labels in `pred/labels` against the fixture at `truth`.
-fn score(pred: &Path, truth: &Path) -> Result<(Vec<FrameScores>, MeanScores), Failure> {
-    let fx = FixtureDir::open(truth)?;
-    let m = &fx.manifest;
-    let apriori = m
-        .apriori
-        .iter()
-        .map(|(name, map)| {
-            let pairs: Vec<(&str, &str)> =
-                map.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
-            Apriori::new(name, &m.links, &pairs)
-        })
-        .collect();
-    let mut evaluator = Evaluator::new(apriori);
-    for (t, stem) in m.frames.iter().enumerate() {
-        let truth_path = fx.truth_path(stem);
-        let truth = npy::read_labels(&truth_path)?;
-        let path = pred.join("labels").join(format!("{stem}.npy"));
-        if !path.exists() {
-            return Err(Failure::usage(format!(
-                "{}: missing (the ground truth has frame {stem})",
-                path.display()
-            )));
-        }
-        let labels = npy::read_labels(&path)?;
-        if labels.len() != truth.len() {
-            return Err(Failure::usage(format!(
-                "{}: {} labels for the {} voxels of {}",
-                path.display(),
-                labels.len(),
-                truth.len(),
-                truth_path.display()
-            )));
-        }
-        evaluator.frame(stem, &labels, &truth, m.visible_protrusions.get(t).copied());
-    }
-    Ok((evaluator.frames().to_vec(), evaluator.mean()))
-}
-
 /// A segmentation's name in plots: its method (from its summary), or its directory's name
 /// when several share a method.
 fn run_name(pred: &Path) -> String {
@@ -255,7 +223,7 @@ pub fn eval(
 ) -> Result<(), Failure> {
     let mut runs = Vec::new();
     for pred in preds {
-        let (frames, mean) = score(pred, truth)?;
+        let (frames, mean) = protseg::report::score(pred, truth).map_err(report_failure)?;
         runs.push((pred.clone(), frames, mean));
     }
     let json = match runs.as_slice() {
@@ -280,7 +248,7 @@ pub fn eval(
             .into_iter()
             .zip(runs.iter().map(|(_, f, _)| f.clone()))
             .collect();
-        super::plot::scores(&series, path)?;
+        protseg::report::plot_scores(&series, path).map_err(report_failure)?;
     }
     match out {
         None => print!("{text}"),
@@ -324,7 +292,7 @@ pub fn demo(out: &Path, quiet: bool) -> Result<(), Failure> {
         },
     )?;
     bar.finish_and_clear();
-    let (frames, mean) = score(&segmentation, &input)?;
+    let (frames, mean) = protseg::report::score(&segmentation, &input).map_err(report_failure)?;
     let scores = out.join("scores.json");
     let json = serde_json::json!({ "frames": frames, "mean": mean });
     let text = serde_json::to_string_pretty(&json)

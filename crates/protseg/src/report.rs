@@ -1,11 +1,66 @@
-//! `protseg eval --plot`: the scores over time, one line per segmentation, as the paper's
-//! figures draw them.
+//! Scores of segmentations on disk and their pictures: what `protseg eval` and `cargo xtask
+//! experiments` report.
 
-use super::Failure;
 use plotters::prelude::*;
-use protseg::eval::FrameScores;
-use protseg::render::Image;
+use protseg_eval::{Apriori, Evaluator, FrameScores, MeanScores};
+use protseg_render::Image;
+use protseg_voxel::fixture::FixtureDir;
+use protseg_voxel::npy;
 use std::path::Path;
+
+/// What can go wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be read or written.
+    #[error(transparent)]
+    Voxel(#[from] protseg_voxel::Error),
+    /// Labels that do not match the ground truth.
+    #[error("{0}")]
+    Mismatch(String),
+    /// The picture could not be drawn.
+    #[error("{0}")]
+    Plot(String),
+}
+
+/// Scores the labels in `pred/labels` (a `protseg segment` output) against the fixture at
+/// `truth` (METHOD.md 6), frame by frame.
+pub fn score(pred: &Path, truth: &Path) -> Result<(Vec<FrameScores>, MeanScores), Error> {
+    let fx = FixtureDir::open(truth)?;
+    let m = &fx.manifest;
+    let apriori = m
+        .apriori
+        .iter()
+        .map(|(name, map)| {
+            let pairs: Vec<(&str, &str)> =
+                map.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
+            Apriori::new(name, &m.links, &pairs)
+        })
+        .collect();
+    let mut evaluator = Evaluator::new(apriori);
+    for (t, stem) in m.frames.iter().enumerate() {
+        let truth_path = fx.truth_path(stem);
+        let truth = npy::read_labels(&truth_path)?;
+        let path = pred.join("labels").join(format!("{stem}.npy"));
+        if !path.exists() {
+            return Err(Error::Mismatch(format!(
+                "{}: missing (the ground truth has frame {stem})",
+                path.display()
+            )));
+        }
+        let labels = npy::read_labels(&path)?;
+        if labels.len() != truth.len() {
+            return Err(Error::Mismatch(format!(
+                "{}: {} labels for the {} voxels of {}",
+                path.display(),
+                labels.len(),
+                truth.len(),
+                truth_path.display()
+            )));
+        }
+        evaluator.frame(stem, &labels, &truth, m.visible_protrusions.get(t).copied());
+    }
+    Ok((evaluator.frames().to_vec(), evaluator.mean()))
+}
 
 /// The bundled font (DejaVu Sans, its licence beside it in `assets/`): pictures need no
 /// system fonts.
@@ -23,15 +78,15 @@ const PANELS: [(&str, Pick); 4] = [
     ("purity (limbs)", |s| s.purity.get("limbs").copied()),
 ];
 
-fn failure(e: impl std::fmt::Display) -> Failure {
-    Failure::other(format!("drawing the plot: {e}"))
+fn failure(e: impl std::fmt::Display) -> Error {
+    Error::Plot(format!("drawing the plot: {e}"))
 }
 
 /// Draws `runs` (a name and the scores of each frame) to a PNG at `path`.
-pub fn scores(runs: &[(String, Vec<FrameScores>)], path: &Path) -> Result<(), Failure> {
+pub fn plot_scores(runs: &[(String, Vec<FrameScores>)], path: &Path) -> Result<(), Error> {
     // Registering twice in one process is harmless; a bad font is a bug of ours.
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
-        .map_err(|_| Failure::other("the bundled font does not load"))?;
+        .map_err(|_| Error::Plot("the bundled font does not load".into()))?;
     let (width, height) = (1200u32, 800u32);
     let mut buffer = vec![0u8; (width * height * 3) as usize];
     let frames = runs.iter().map(|(_, f)| f.len()).max().unwrap_or(1).max(2);
@@ -90,6 +145,6 @@ pub fn scores(runs: &[(String, Vec<FrameScores>)], path: &Path) -> Result<(), Fa
         pixels: buffer.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(),
     };
     let png = image.to_png().map_err(failure)?;
-    protseg::voxel::write_atomic(path, &png)?;
+    protseg_voxel::write_atomic(path, &png)?;
     Ok(())
 }
