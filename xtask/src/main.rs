@@ -2,6 +2,7 @@
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 mod bench;
+mod experiments;
 mod fixtures;
 mod samples;
 
@@ -29,6 +30,8 @@ enum Task {
         /// Where the samples go.
         dir: PathBuf,
     },
+    /// The paper's experiments on our fixtures: docs/results.md and its plots.
+    Experiments(experiments::Args),
     /// Benchmarks of every stage against references.
     Bench {
         /// Sections to run (io, neighbours, lle, clustering, pipeline); default: all.
@@ -57,6 +60,7 @@ fn main() -> ExitCode {
         Task::Fixtures(args) => fixtures::run(*args),
         Task::IoSamples { dir } => samples::run(&dir).map(|()| ExitCode::SUCCESS),
         Task::Bench { sections } => bench::run(&sections),
+        Task::Experiments(args) => experiments::run_all(&args).map(|()| ExitCode::SUCCESS),
         Task::BenchEmbedPeak { height } => bench::embed_peak(height),
     };
     match result {
