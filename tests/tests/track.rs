@@ -16,15 +16,7 @@ struct Run {
 fn run(name: &str, options: Options, frames: usize) -> Run {
     let fx = FixtureDir::open(&protseg_tests::fixtures_dir().join(name)).unwrap();
     let m = &fx.manifest;
-    let apriori = m
-        .apriori
-        .iter()
-        .map(|(n, map)| {
-            let pairs: Vec<(&str, &str)> =
-                map.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
-            Apriori::new(n, &m.links, &pairs)
-        })
-        .collect();
+    let apriori = Apriori::all(&m.links, &m.apriori);
     let mut eval = Evaluator::new(apriori);
     let mut tracker = Tracker::new(options);
     let mut events = Vec::new();

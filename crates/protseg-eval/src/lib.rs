@@ -70,6 +70,22 @@ impl Apriori {
         }
     }
 
+    /// Every segmentation of a fixture manifest's `apriori` (name to link name to segment
+    /// name), in name order.
+    pub fn all(
+        links: &[String],
+        apriori: &BTreeMap<String, BTreeMap<String, String>>,
+    ) -> Vec<Apriori> {
+        apriori
+            .iter()
+            .map(|(name, map)| {
+                let pairs: Vec<(&str, &str)> =
+                    map.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
+                Apriori::new(name, links, &pairs)
+            })
+            .collect()
+    }
+
     /// The segment of each voxel, given its link id.
     pub fn groups(&self, truth: &[i32]) -> Vec<i32> {
         truth

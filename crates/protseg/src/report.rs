@@ -27,15 +27,7 @@ pub enum Error {
 pub fn score(pred: &Path, truth: &Path) -> Result<(Vec<FrameScores>, MeanScores), Error> {
     let fx = FixtureDir::open(truth)?;
     let m = &fx.manifest;
-    let apriori = m
-        .apriori
-        .iter()
-        .map(|(name, map)| {
-            let pairs: Vec<(&str, &str)> =
-                map.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
-            Apriori::new(name, &m.links, &pairs)
-        })
-        .collect();
+    let apriori = Apriori::all(&m.links, &m.apriori);
     let mut evaluator = Evaluator::new(apriori);
     for (t, stem) in m.frames.iter().enumerate() {
         let truth_path = fx.truth_path(stem);
