@@ -3,7 +3,7 @@
 //!
 //! - [`EmTracker`]: a Gaussian mixture in 3-D fitted by EM ([`em`]), each frame's fit started
 //!   from the previous frame's means, covariances and weights.
-//! - [`IsomapTracker`]: geodesic k-NN distances and classical MDS ([`isomap`]), then k-means
+//! - [`IsomapTracker`]: geodesic k-NN distances and classical MDS ([`mod@isomap`]), then k-means
 //!   in the embedding seeded from the previous frame's 3-D centroids, propagated by appending
 //!   them to the frame as our method does.
 //!
