@@ -530,25 +530,39 @@ impl Tracker {
             return Ok(Vec::new());
         }
         let dims = embedding.dims;
-        // The embedded input points, for out-of-sample placement.
-        let mut reference = Vec::new();
-        let mut rows = Vec::new();
-        for (i, row) in embedding.row_of.iter().enumerate().take(points.len()) {
-            if let Some(r) = row {
-                reference.push(points[i]);
-                rows.extend_from_slice(embedding.row(*r as usize));
-            }
-        }
-        let k = params.k.min(reference.len());
-        let mut out = Vec::with_capacity(previous.len());
-        for (j, p) in previous.iter().enumerate() {
-            let appended = embedding.row_of.get(points.len() + j).copied().flatten();
-            match appended {
-                Some(r) if self.options.propagation == Propagation::Append => {
-                    out.push(embedding.row(r as usize).to_vec());
+        let append = self.options.propagation == Propagation::Append;
+        let appended = |j: usize| {
+            let row = embedding.row_of.get(points.len() + j).copied().flatten();
+            row.filter(|_| append)
+        };
+        // Extension for every seed not appended (or appended outside the largest component),
+        // in one search over the embedded input points.
+        let missing: Vec<usize> = (0..previous.len())
+            .filter(|&j| appended(j).is_none())
+            .collect();
+        let mut placed = Vec::new();
+        if !missing.is_empty() {
+            let mut reference = Vec::new();
+            let mut rows = Vec::new();
+            for (i, row) in embedding.row_of.iter().enumerate().take(points.len()) {
+                if let Some(r) = row {
+                    reference.push(points[i]);
+                    rows.extend_from_slice(embedding.row(*r as usize));
                 }
-                // Extension, or an appended seed that fell outside the largest component.
-                _ => out.push(extend(&reference, &rows, dims, &[*p], k, params.reg)?),
+            }
+            let new: Vec<[f64; 3]> = missing.iter().map(|&j| previous[j]).collect();
+            let k = params.k.min(reference.len());
+            placed = extend(&reference, &rows, dims, &new, k, params.reg)?;
+        }
+        let mut out = Vec::with_capacity(previous.len());
+        let mut next = 0;
+        for j in 0..previous.len() {
+            match appended(j) {
+                Some(r) => out.push(embedding.row(r as usize).to_vec()),
+                None => {
+                    out.push(placed[next * dims..(next + 1) * dims].to_vec());
+                    next += 1;
+                }
             }
         }
         Ok(out)
