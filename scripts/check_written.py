@@ -1,4 +1,4 @@
-"""Reads the files protseg writes with NumPy, plyfile and binvox, and checks their contents.
+"""Reads the files protseg writes with NumPy, plyfile, binvox and meshio, and checks their contents.
 
 Usage: cargo xtask io-samples DIR && python scripts/check_written.py DIR
 """
@@ -8,6 +8,7 @@ import pathlib
 import sys
 
 import binvox
+import meshio
 import numpy as np
 import plyfile
 
@@ -48,8 +49,40 @@ def main(d: pathlib.Path) -> int:
     assert centres.shape == expected.shape, ("cells.binvox", centres.shape, expected.shape)
     assert np.allclose(key(centres), key(expected), atol=1e-9 * max(1.0, np.abs(expected).max())), "cells.binvox"
 
-    print(f"numpy, plyfile and binvox read back all {6} files written by protseg")
+    check_ellipsoids(d, want["ellipsoids"])
+
+    print(f"numpy, plyfile, binvox and meshio read back all {8} files written by protseg")
     return 0
+
+
+def check_ellipsoids(d: pathlib.Path, ellipsoids: list) -> None:
+    """The ellipsoid meshes, as OBJ and PLY: same vertices and faces, every vertex on its
+    ellipsoid's surface, every surface closed and oriented outward, the PLY colours the
+    cluster's."""
+    obj = meshio.read(d / "ellipsoids.obj")
+    ply = meshio.read(d / "ellipsoids.ply")
+    faces_obj = np.concatenate([c.data for c in obj.cells if c.type == "triangle"])
+    faces_ply = np.concatenate([c.data for c in ply.cells if c.type == "triangle"])
+    assert np.array_equal(obj.points, ply.points), "ellipsoids: OBJ and PLY vertices"
+    assert np.array_equal(faces_obj, faces_ply), "ellipsoids: OBJ and PLY faces"
+    plyv = plyfile.PlyData.read(d / "ellipsoids.ply")["vertex"]
+    rgb = np.stack([plyv["red"], plyv["green"], plyv["blue"]], axis=1)
+    start = 0
+    for e in ellipsoids:
+        n, t = e["vertices"], e["triangles"]
+        v = obj.points[start : start + n]
+        axes = np.array(e["axes"])  # rows are the axes
+        local = (v - np.array(e["centre"])) @ axes.T / np.array(e["semi_axes"])
+        assert np.allclose((local**2).sum(axis=1), 1.0, atol=1e-9), (e["name"], "vertices off the surface")
+        f = faces_obj[(faces_obj >= start).all(axis=1) & (faces_obj < start + n).all(axis=1)] - start
+        assert len(f) == t, (e["name"], "faces")
+        a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+        volume = np.einsum("ij,ij->i", a - e["centre"], np.cross(b - e["centre"], c - e["centre"])).sum() / 6
+        exact = 4 / 3 * np.pi * np.prod(e["semi_axes"])
+        assert 0.9 * exact < volume <= exact, (e["name"], "volume", volume, exact)
+        assert (rgb[start : start + n] == e["colour"]).all(), (e["name"], "colour")
+        start += n
+    assert start == len(obj.points), "ellipsoids: vertex count"
 
 
 if __name__ == "__main__":

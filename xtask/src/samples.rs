@@ -26,6 +26,34 @@ pub fn run(dir: &Path) -> Result<()> {
     write::labelled_ply(&dir.join("labelled.ply"), &points, &frame.truth)?;
     write::cells_binvox(&dir.join("cells.binvox"), &frame.points, pitch)?;
     npy::write_points(&dir.join("cells.npy"), &frame.points)?;
+    // The stick model of the ground truth, its ellipsoids as meshes.
+    let model = protseg_model::Model::recover(&points, &frame.truth, pitch)?;
+    let meshes: Vec<_> = model
+        .parts
+        .iter()
+        .map(|p| {
+            let colour = protseg_voxel::palette::colour(p.id as i32);
+            (format!("cluster_{}", p.id), colour, p.ellipsoid.mesh(2))
+        })
+        .collect();
+    write::meshes_obj(&dir.join("ellipsoids.obj"), &meshes)?;
+    write::meshes_ply(&dir.join("ellipsoids.ply"), &meshes)?;
+    let ellipsoids: Vec<_> = model
+        .parts
+        .iter()
+        .zip(&meshes)
+        .map(|(p, (name, colour, mesh))| {
+            json!({
+                "name": name,
+                "colour": colour,
+                "centre": p.ellipsoid.centre,
+                "axes": p.ellipsoid.axes,
+                "semi_axes": p.ellipsoid.semi_axes,
+                "vertices": mesh.vertices.len(),
+                "triangles": mesh.triangles.len(),
+            })
+        })
+        .collect();
     let palette: Vec<_> = (0..24).map(protseg_voxel::palette::colour).collect();
     let expected = json!({
         "points": points,
@@ -34,6 +62,7 @@ pub fn run(dir: &Path) -> Result<()> {
         "pitch": pitch,
         "palette": palette,
         "unassigned": protseg_voxel::palette::UNASSIGNED,
+        "ellipsoids": ellipsoids,
     });
     std::fs::write(dir.join("expected.json"), serde_json::to_vec(&expected)?)?;
     println!("wrote samples of every writer to {}", dir.display());

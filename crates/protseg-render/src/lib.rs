@@ -1,4 +1,5 @@
-//! Pictures of voxel sets: orthographic splats with simple shading, coloured by label, as PNG.
+//! Pictures of voxel sets: orthographic splats with simple shading, coloured by label, as PNG
+//! stills or GIF animations, with lines and discs to draw trajectories and stick models over.
 //!
 //! No GPU and no display: every voxel is drawn as a small square into a depth buffer, and the
 //! depth buffer's slope gives a normal for Lambertian shading, which is enough to read a body's
@@ -23,6 +24,20 @@ pub enum Error {
     /// The PNG encoder failed.
     #[error("PNG encoding failed: {0}")]
     Png(#[from] png::EncodingError),
+    /// The GIF encoder failed.
+    #[error("GIF encoding failed: {0}")]
+    Gif(#[from] gif::EncodingError),
+    /// GIF frames are at most 65535 pixels on a side.
+    #[error("{0} pixels is too large for a GIF frame")]
+    TooLarge(u32),
+    /// Every frame of an animation has the same size.
+    #[error("an animation frame is {got:?} pixels, the animation {expected:?}")]
+    FrameSize {
+        /// The animation's size.
+        expected: (u32, u32),
+        /// The frame's.
+        got: (u32, u32),
+    },
 }
 
 /// Where the camera looks from: azimuth around the up axis and elevation above the horizon,
@@ -52,6 +67,30 @@ impl View {
         azimuth: 0.0,
         elevation: 90.0,
     };
+}
+
+impl std::str::FromStr for View {
+    type Err = String;
+
+    /// `front`, `side`, `top`, or `AZIMUTH,ELEVATION` in degrees (e.g. `30,15`).
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        match text {
+            "front" => return Ok(View::FRONT),
+            "side" => return Ok(View::SIDE),
+            "top" => return Ok(View::TOP),
+            _ => {}
+        }
+        let bad = || format!("view '{text}': expected front, side, top or AZIMUTH,ELEVATION");
+        let (a, e) = text.split_once(',').ok_or_else(bad)?;
+        let (azimuth, elevation): (f64, f64) = (
+            a.trim().parse().map_err(|_| bad())?,
+            e.trim().parse().map_err(|_| bad())?,
+        );
+        if !(azimuth.is_finite() && elevation.is_finite() && elevation.abs() <= 90.0) {
+            return Err(bad());
+        }
+        Ok(View { azimuth, elevation })
+    }
 }
 
 type V3 = [f64; 3];
@@ -145,7 +184,19 @@ impl Viewport {
                 hi = [hi[0].max(x), hi[1].max(y)];
             }
         }
-        if !lo[0].is_finite() {
+        Viewport::bounding(lo, hi, width, height, point_size)
+    }
+
+    /// The viewport that shows the screen rectangle from `lo` to `hi` in a `width` x `height`
+    /// picture with a 5% margin, centred (the unit square when the rectangle is empty).
+    pub fn bounding(
+        mut lo: [f64; 2],
+        mut hi: [f64; 2],
+        width: u32,
+        height: u32,
+        point_size: f64,
+    ) -> Self {
+        if !(lo[0].is_finite() && hi[0].is_finite()) {
             lo = [0.0, 0.0];
             hi = [1.0, 1.0];
         }
@@ -171,6 +222,15 @@ impl Viewport {
             height,
             point_size,
         }
+    }
+
+    /// The pixel (column, row from the top, fractional) where `camera` shows world point `p`.
+    pub fn pixel(&self, camera: &Camera, p: V3) -> [f64; 2] {
+        let (x, y, _) = camera.project(p);
+        [
+            (x - self.min[0]) * self.scale,
+            self.height as f64 - (y - self.min[1]) * self.scale,
+        ]
     }
 
     /// The screen point at the centre of the picture.
@@ -244,6 +304,42 @@ impl Image {
         out
     }
 
+    /// Paints a filled disc of `radius` pixels centred at pixel `centre`.
+    pub fn disc(&mut self, centre: [f64; 2], radius: f64, colour: Rgb) {
+        let r2 = radius * radius;
+        let y0 = (centre[1] - radius).floor().max(0.0) as u32;
+        let y1 = ((centre[1] + radius).ceil().max(0.0) as u32).min(self.height);
+        let x0 = (centre[0] - radius).floor().max(0.0) as u32;
+        let x1 = ((centre[0] + radius).ceil().max(0.0) as u32).min(self.width);
+        for y in y0..y1 {
+            for x in x0..x1 {
+                let (dx, dy) = (x as f64 + 0.5 - centre[0], y as f64 + 0.5 - centre[1]);
+                if dx * dx + dy * dy <= r2 {
+                    self.pixels[(y * self.width + x) as usize] = colour;
+                }
+            }
+        }
+    }
+
+    /// Paints a segment `width` pixels thick (round ends) between pixels `a` and `b`.
+    pub fn line(&mut self, a: [f64; 2], b: [f64; 2], width: f64, colour: Rgb) {
+        let length = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+        if !length.is_finite() {
+            return;
+        }
+        // Discs at most a quarter of the width apart leave no gaps.
+        let steps = (length / (0.25 * width).max(0.25)).ceil().min(1e5) as usize;
+        for i in 0..=steps {
+            let t = if steps == 0 {
+                0.0
+            } else {
+                i as f64 / steps as f64
+            };
+            let p = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+            self.disc(p, width / 2.0, colour);
+        }
+    }
+
     /// The picture as PNG bytes (8-bit RGB).
     pub fn to_png(&self) -> Result<Vec<u8>, Error> {
         let mut bytes = Vec::new();
@@ -255,6 +351,52 @@ impl Image {
             writer.write_image_data(self.pixels.as_flattened())?;
         }
         Ok(bytes)
+    }
+}
+
+/// An animated GIF being built in memory, one [`Image`] per frame, looping forever.
+pub struct Animation {
+    encoder: gif::Encoder<Vec<u8>>,
+    size: (u16, u16),
+    delay: u16,
+}
+
+impl Animation {
+    /// An animation of `width` x `height` frames shown `fps` times a second (GIF counts
+    /// delays in hundredths of a second, so the rate is rounded to one of 100 / n).
+    pub fn new(width: u32, height: u32, fps: f64) -> Result<Self, Error> {
+        let size = (
+            u16::try_from(width).map_err(|_| Error::TooLarge(width))?,
+            u16::try_from(height).map_err(|_| Error::TooLarge(height))?,
+        );
+        let mut encoder = gif::Encoder::new(Vec::new(), size.0, size.1, &[])?;
+        encoder.set_repeat(gif::Repeat::Infinite)?;
+        let delay = (100.0 / fps.max(0.01)).round().clamp(1.0, 65535.0) as u16;
+        Ok(Animation {
+            encoder,
+            size,
+            delay,
+        })
+    }
+
+    /// Appends a frame, reduced to its own 256-colour palette (NeuQuant).
+    pub fn push(&mut self, image: &Image) -> Result<(), Error> {
+        if (image.width, image.height) != (self.size.0 as u32, self.size.1 as u32) {
+            return Err(Error::FrameSize {
+                expected: (self.size.0 as u32, self.size.1 as u32),
+                got: (image.width, image.height),
+            });
+        }
+        let mut frame =
+            gif::Frame::from_rgb_speed(self.size.0, self.size.1, image.pixels.as_flattened(), 10);
+        frame.delay = self.delay;
+        self.encoder.write_frame(&frame)?;
+        Ok(())
+    }
+
+    /// The GIF file's bytes.
+    pub fn finish(self) -> Result<Vec<u8>, Error> {
+        Ok(self.encoder.into_inner()?)
     }
 }
 
@@ -340,6 +482,34 @@ mod tests {
         assert!((z_up.0 - y_up.0).abs() < 1e-12);
         assert!((z_up.1 - y_up.1).abs() < 1e-12);
         assert!((z_up.2 - y_up.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn lines_discs_and_an_animation() {
+        let mut img = Image::blank(20, 10);
+        img.line([2.0, 5.0], [18.0, 5.0], 2.0, [0, 0, 0]);
+        assert_eq!(img.pixels[5 * 20 + 10], [0, 0, 0]);
+        assert_eq!(img.pixels[20 + 10], BACKGROUND);
+        img.disc([100.0, -50.0], 3.0, [0, 0, 0]); // off the picture: nothing, no panic
+        let mut gif = Animation::new(20, 10, 10.0).unwrap();
+        gif.push(&img).unwrap();
+        gif.push(&Image::blank(20, 10)).unwrap();
+        assert!(matches!(
+            gif.push(&Image::blank(2, 2)),
+            Err(Error::FrameSize { .. })
+        ));
+        let bytes = gif.finish().unwrap();
+        assert!(bytes.starts_with(b"GIF89a") && bytes.ends_with(b";"));
+    }
+
+    #[test]
+    fn views_by_name_or_angles() {
+        assert_eq!("side".parse::<View>(), Ok(View::SIDE));
+        let v: View = "30, -15".parse().unwrap();
+        assert_eq!((v.azimuth, v.elevation), (30.0, -15.0));
+        for bad in ["", "back", "30", "a,b", "0,91", "nan,0"] {
+            assert!(bad.parse::<View>().is_err(), "{bad}");
+        }
     }
 
     #[test]

@@ -7,7 +7,8 @@
 //! the bytes that follow before anything is allocated.
 
 use crate::ParseError;
-use crate::palette;
+use crate::mesh::Mesh;
+use crate::palette::{self, Rgb};
 
 /// What a PLY file holds, as far as protseg is concerned.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -450,6 +451,34 @@ pub fn encode_labelled_points(points: &[[f64; 3]], labels: &[i32]) -> Vec<u8> {
         }
         out.extend_from_slice(&l.to_le_bytes());
         out.extend_from_slice(&palette::colour(l));
+    }
+    out
+}
+
+/// A triangle mesh as binary little-endian PLY: `double` coordinates, `red green blue` per
+/// vertex (`colours`, one per vertex), and the faces as `vertex_indices` lists.
+pub fn encode_mesh(mesh: &Mesh, colours: &[Rgb]) -> Vec<u8> {
+    assert_eq!(mesh.vertices.len(), colours.len(), "one colour per vertex");
+    let header = format!(
+        "ply\nformat binary_little_endian 1.0\ncomment written by protseg {}\nelement vertex {}\nproperty double x\nproperty double y\nproperty double z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nelement face {}\nproperty list uchar int vertex_indices\nend_header\n",
+        env!("CARGO_PKG_VERSION"),
+        mesh.vertices.len(),
+        mesh.triangles.len()
+    );
+    let mut out =
+        Vec::with_capacity(header.len() + mesh.vertices.len() * 27 + mesh.triangles.len() * 13);
+    out.extend_from_slice(header.as_bytes());
+    for (p, c) in mesh.vertices.iter().zip(colours) {
+        for x in p {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
+        out.extend_from_slice(c);
+    }
+    for t in &mesh.triangles {
+        out.push(3);
+        for &i in t {
+            out.extend_from_slice(&(i as i32).to_le_bytes());
+        }
     }
     out
 }

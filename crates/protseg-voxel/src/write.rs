@@ -1,6 +1,8 @@
-//! Writers for what users take to other tools: labels, labelled point clouds, coordinates and
-//! grids. Every file is written atomically (temporary name, then rename).
+//! Writers for what users take to other tools: labels, labelled point clouds, coordinates,
+//! grids and triangle meshes. Every file is written atomically (temporary name, then rename).
 
+use crate::mesh::Mesh;
+use crate::palette::Rgb;
 use crate::{Error, binvox, npy, ply, write_atomic};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -57,4 +59,61 @@ pub fn cells_binvox(path: &Path, cells: &[[i32; 3]], pitch: f64) -> Result<(), E
         return Err(Error::content(path, "no cells to write"));
     }
     write_atomic(path, &binvox::encode(cells, pitch))
+}
+
+/// Named, coloured triangle meshes in one Wavefront OBJ file: one `o` object per mesh, its
+/// colour as a comment (OBJ has no colour without a material library), faces with 1-based
+/// indices, counter-clockwise seen from outside.
+pub fn meshes_obj(path: &Path, meshes: &[(String, Rgb, Mesh)]) -> Result<(), Error> {
+    let mut out = format!("# written by protseg {}\n", env!("CARGO_PKG_VERSION"));
+    let mut base = 1usize;
+    for (name, colour, mesh) in meshes {
+        check_mesh(path, mesh)?;
+        let _ = writeln!(
+            out,
+            "o {name}\n# colour {} {} {}",
+            colour[0], colour[1], colour[2]
+        );
+        for v in &mesh.vertices {
+            let _ = writeln!(out, "v {} {} {}", v[0], v[1], v[2]);
+        }
+        for t in &mesh.triangles {
+            let [a, b, c] = t.map(|i| i as usize + base);
+            let _ = writeln!(out, "f {a} {b} {c}");
+        }
+        base += mesh.vertices.len();
+    }
+    write_atomic(path, out.as_bytes())
+}
+
+/// Coloured triangle meshes in one binary PLY file (`double` coordinates, per-vertex `red
+/// green blue`, faces as `vertex_indices`).
+pub fn meshes_ply(path: &Path, meshes: &[(String, Rgb, Mesh)]) -> Result<(), Error> {
+    let mut all = Mesh::default();
+    let mut colours = Vec::new();
+    for (_, colour, mesh) in meshes {
+        check_mesh(path, mesh)?;
+        let base = u32::try_from(all.vertices.len())
+            .map_err(|_| Error::content(path, "too many vertices for PLY's int indices"))?;
+        all.vertices.extend_from_slice(&mesh.vertices);
+        all.triangles
+            .extend(mesh.triangles.iter().map(|t| t.map(|i| i + base)));
+        colours.extend(std::iter::repeat_n(*colour, mesh.vertices.len()));
+    }
+    write_atomic(path, &ply::encode_mesh(&all, &colours))
+}
+
+/// Refuses meshes with non-finite vertices or triangles that index past the vertices.
+fn check_mesh(path: &Path, mesh: &Mesh) -> Result<(), Error> {
+    if mesh.vertices.iter().flatten().any(|x| !x.is_finite()) {
+        return Err(Error::content(path, "a mesh vertex is not finite"));
+    }
+    let n = mesh.vertices.len();
+    if mesh.triangles.iter().flatten().any(|&i| i as usize >= n) {
+        return Err(Error::content(
+            path,
+            "a triangle indexes past the mesh's vertices",
+        ));
+    }
+    Ok(())
 }

@@ -14,6 +14,7 @@
 //! | scores | [`eval`] |
 //! | competing methods (EM, ISOMAP) | [`baselines`] |
 //! | synthetic bodies with ground truth | [`body`] |
+//! | stick models: ellipsoids, joints | [`model`] |
 //! | pictures | [`render`] |
 //!
 //! The `protseg` binary is the command line over them; see `protseg --help`.
@@ -24,10 +25,12 @@ pub use protseg_eval as eval;
 pub use protseg_graph as graph;
 pub use protseg_kwise as kwise;
 pub use protseg_lle as lle;
+pub use protseg_model as model;
 pub use protseg_render as render;
 pub use protseg_track as track;
 pub use protseg_voxel as voxel;
 
+pub mod pictures;
 pub mod report;
 pub mod segment;
 

@@ -83,6 +83,10 @@ enum Command {
         #[arg(long)]
         surface: bool,
     },
+    /// Draw a finished segmentation: one PNG per frame (--out) and/or a GIF (--gif), voxels
+    /// coloured by cluster id (the same colour for the same id in every frame), optionally
+    /// with centroid trajectories and the stick model drawn over them.
+    Render(RenderArgs),
     /// Generate a synthetic walk, segment it, score it and draw it.
     Demo {
         /// Where the outputs go (must not hold a previous demo).
@@ -149,6 +153,53 @@ struct SegmentArgs {
     /// Continue the interrupted run in --out from its last finished frame.
     #[arg(long)]
     resume: bool,
+    /// Also recover the stick model of every frame: DIR/model.json (per cluster id the moment
+    /// ellipsoid and its main-axis stick; joints between clusters that touch) and the
+    /// ellipsoids as meshes, DIR/ellipsoids/<stem>.obj and .ply.
+    #[arg(long)]
+    model: bool,
+}
+
+/// The options of `protseg render`.
+#[derive(Debug, clap::Args)]
+struct RenderArgs {
+    /// The output directory of `protseg segment`.
+    dir: PathBuf,
+    /// A directory for one <stem>.png per frame.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// An animated GIF of the whole sequence.
+    #[arg(long)]
+    gif: Option<PathBuf>,
+    /// The frames, if not where the run read them (summary.json's "input").
+    #[arg(long)]
+    input: Option<PathBuf>,
+    /// The camera: front, side, top, or AZIMUTH,ELEVATION in degrees (azimuth 0 looks at the
+    /// body's front, 90 at its left side).
+    #[arg(long, default_value = "front")]
+    view: String,
+    /// The axis that points up: x, y, z, or auto (a fixture manifest's "up"; y for meshes;
+    /// otherwise the longest axis of the first frame).
+    #[arg(long, default_value = "auto")]
+    up: String,
+    /// Picture width, pixels.
+    #[arg(long, default_value_t = 480)]
+    width: u32,
+    /// Picture height, pixels.
+    #[arg(long, default_value_t = 480)]
+    height: u32,
+    /// Draw each cluster's centroid trajectory (trajectories.csv) up to the frame.
+    #[arg(long)]
+    trajectories: bool,
+    /// Draw the stick model: sticks and joints (model.json, from `segment --model`).
+    #[arg(long)]
+    model: bool,
+    /// Frames per second of the GIF.
+    #[arg(long, default_value_t = 10.0)]
+    fps: f64,
+    /// No progress on stderr.
+    #[arg(long)]
+    quiet: bool,
 }
 
 /// A failure and the exit status it maps to: 2 for bad input, 1 for anything else.
@@ -238,6 +289,7 @@ fn main() -> ExitCode {
             out,
             plot,
         } => commands::eval(&pred, &truth, out.as_deref(), plot.as_deref()),
+        Command::Render(args) => commands::render(&args),
         Command::Demo { out, quiet } => commands::demo(&out, quiet),
     };
     match result {
@@ -264,7 +316,7 @@ mod run;
 
 mod commands {
     use super::Failure;
-    pub use super::run::{demo, eval, segment};
+    pub use super::run::{demo, eval, render, segment};
     use protseg::voxel::{npy, write_atomic};
     use std::path::PathBuf;
 

@@ -1,7 +1,7 @@
-//! `protseg segment`, `protseg eval` and `protseg demo`.
+//! `protseg segment`, `protseg eval`, `protseg render` and `protseg demo`.
 #![allow(clippy::print_stderr, clippy::print_stdout)]
 
-use super::{Failure, SegmentArgs};
+use super::{Failure, RenderArgs, SegmentArgs};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use protseg::eval::FrameScores;
 use protseg::segment::{Clustering, Config, FrameSummary, SegmentMethod};
@@ -27,6 +27,7 @@ struct FileOptions {
     method: Option<String>,
     threads: Option<usize>,
     quiet: Option<bool>,
+    model: Option<bool>,
 }
 
 fn parse_neighbors(text: &str) -> Result<Option<usize>, Failure> {
@@ -114,6 +115,7 @@ fn configure(args: &SegmentArgs) -> Result<(Config, Option<usize>, bool), Failur
     if let Some(text) = string_or(&args.method, &file.method) {
         c.method = parse_method(&text)?;
     }
+    c.model = args.model || file.model.unwrap_or(false);
     c.persistence = args
         .persistence
         .or(file.persistence)
@@ -337,6 +339,67 @@ pub fn demo(out: &Path, quiet: bool) -> Result<(), Failure> {
         show(mean.visible_protrusions),
         outcome.events.len()
     );
+    Ok(())
+}
+
+/// `protseg render`.
+pub fn render(args: &RenderArgs) -> Result<(), Failure> {
+    if !(args.fps.is_finite() && args.fps > 0.0) {
+        return Err(Failure::usage(format!(
+            "--fps {} must be positive",
+            args.fps
+        )));
+    }
+    if args.width == 0 || args.height == 0 {
+        return Err(Failure::usage("--width and --height must be at least 1"));
+    }
+    let up = match args.up.as_str() {
+        "auto" => None,
+        "x" => Some(0),
+        "y" => Some(1),
+        "z" => Some(2),
+        other => {
+            return Err(Failure::usage(format!(
+                "--up '{other}': expected x, y, z or auto"
+            )));
+        }
+    };
+    let options = protseg::pictures::Options {
+        input: args.input.clone(),
+        view: args.view.parse().map_err(Failure::usage)?,
+        up,
+        width: args.width,
+        height: args.height,
+        trajectories: args.trajectories,
+        model: args.model,
+        png: args.out.clone(),
+        gif: args.gif.clone(),
+        fps: args.fps,
+    };
+    if options.png.is_none() && options.gif.is_none() {
+        return Err(Failure::usage(
+            "nothing to write: give --out PNGDIR and/or --gif FILE",
+        ));
+    }
+    let bar = progress_bar(0, args.quiet, "render");
+    let done = protseg::pictures::render_run(&args.dir, &options, &mut |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })?;
+    bar.finish_and_clear();
+    if !args.quiet {
+        let axis = ["x", "y", "z"][done.up];
+        eprintln!(
+            "protseg render: {} frames drawn with {axis} up",
+            done.frames
+        );
+        if let Some(png) = &args.out {
+            eprintln!("  PNG: {}", png.display());
+        }
+        if let Some(gif) = &args.gif {
+            eprintln!("  GIF: {}", gif.display());
+        }
+    }
     Ok(())
 }
 

@@ -1,6 +1,7 @@
 //! `protseg segment`: a whole sequence through the pipeline, frame by frame, with the outputs
 //! of the file contracts (`labels/<stem>.npy`, `trajectories.csv`, `events.json`,
-//! `summary.json`).
+//! `summary.json`), and with `model` the stick model of every frame (`model.json`, and the
+//! ellipsoids as meshes in `ellipsoids/<stem>.obj` and `.ply`).
 //!
 //! Frames are streamed: one frame is in memory at a time, and the tracker carries only the
 //! live clusters. After each frame `progress.json` (the tracker's state and what the final
@@ -11,11 +12,12 @@
 use protseg_baselines::{EmTracker, IsomapTracker};
 use protseg_kwise::Method;
 use protseg_lle::Params;
+use protseg_model::Model;
 use protseg_track::{Event, Options, Propagation, State, Tracker};
 use protseg_voxel::frame::ReadOptions;
 use protseg_voxel::mesh::Fill;
 use protseg_voxel::sequence::Sequence;
-use protseg_voxel::{npy, write_atomic};
+use protseg_voxel::{npy, palette, write, write_atomic};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -60,6 +62,8 @@ pub struct Config {
     pub persistence: usize,
     /// The method: `lle-kwise` (ours), or the competing `em` and `isomap`.
     pub method: SegmentMethod,
+    /// Recover the stick model of every frame (METHOD.md 8).
+    pub model: bool,
 }
 
 /// The segmentation method, as named in options.
@@ -109,6 +113,7 @@ impl Default for Config {
             propagation: options.propagation,
             persistence: options.persistence,
             method: SegmentMethod::default(),
+            model: false,
         }
     }
 }
@@ -231,6 +236,22 @@ pub struct FrameEvent {
     pub event: Event,
 }
 
+/// One frame of `model.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrameModel {
+    /// Frame index.
+    pub index: usize,
+    /// File stem.
+    pub frame: String,
+    /// The voxel edge the contacts were found with (the median nearest-neighbour distance).
+    pub pitch: Option<f64>,
+    /// Parts, joints and contacts.
+    #[serde(flatten)]
+    pub model: Model,
+    /// Why there is no model (a failed frame, or too few voxels).
+    pub error: Option<String>,
+}
+
 /// What `progress.json` holds: enough to continue an interrupted run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct Progress {
@@ -243,6 +264,8 @@ struct Progress {
     frames: Vec<FrameSummary>,
     trajectories: Vec<TrajectoryRow>,
     events: Vec<FrameEvent>,
+    #[serde(default)]
+    models: Vec<FrameModel>,
 }
 
 /// The outcome of a run.
@@ -258,6 +281,8 @@ pub struct Outcome {
 
 const PROGRESS: &str = "progress.json";
 const SUMMARY: &str = "summary.json";
+/// The stick models' file in a run's directory.
+pub const MODEL: &str = "model.json";
 
 fn json_bytes<T: Serialize>(value: &T, path: &Path) -> Result<Vec<u8>, Error> {
     let mut bytes = serde_json::to_vec_pretty(value)
@@ -378,6 +403,19 @@ pub fn segment(
         };
         let clock = Instant::now();
         npy::write_labels(&out.join("labels").join(format!("{stem}.npy")), &labels)?;
+        if config.model {
+            let model = frame_model(
+                index,
+                &stem,
+                &frame.points,
+                &labels,
+                summary.error.is_some(),
+            );
+            if model.error.is_none() {
+                write_ellipsoids(&out.join("ellipsoids"), &stem, &model.model)?;
+            }
+            progress.models.push(model);
+        }
         seconds.write = clock.elapsed().as_secs_f64();
         summary.seconds = seconds;
         on_frame(index + 1, total, &summary);
@@ -401,6 +439,55 @@ pub fn segment(
         events: progress.events,
         resumed_from,
     })
+}
+
+/// The stick model of a frame (empty, with the reason, when there is none).
+fn frame_model(
+    index: usize,
+    stem: &str,
+    points: &[[f64; 3]],
+    labels: &[i32],
+    failed: bool,
+) -> FrameModel {
+    let mut out = FrameModel {
+        index,
+        frame: stem.to_string(),
+        pitch: None,
+        model: Model::default(),
+        error: failed.then(|| "the frame was not segmented".to_string()),
+    };
+    if failed {
+        return out;
+    }
+    let recovered = protseg_model::pitch(points).and_then(|pitch| {
+        out.pitch = Some(pitch);
+        Model::recover(points, labels, pitch)
+    });
+    match recovered {
+        Ok(model) => out.model = model,
+        Err(e) => out.error = Some(e.to_string()),
+    }
+    out
+}
+
+/// Writes a frame's ellipsoids as `DIR/<stem>.obj` and `DIR/<stem>.ply`, one object per
+/// cluster (`cluster_<id>`) in the cluster's palette colour.
+fn write_ellipsoids(dir: &Path, stem: &str, model: &Model) -> Result<(), Error> {
+    std::fs::create_dir_all(dir).map_err(|e| protseg_voxel::Error::io(dir, e))?;
+    let meshes: Vec<_> = model
+        .parts
+        .iter()
+        .map(|p| {
+            (
+                format!("cluster_{}", p.id),
+                palette::colour(p.id as i32),
+                p.ellipsoid.mesh(2),
+            )
+        })
+        .collect();
+    write::meshes_obj(&dir.join(format!("{stem}.obj")), &meshes)?;
+    write::meshes_ply(&dir.join(format!("{stem}.ply")), &meshes)?;
+    Ok(())
 }
 
 /// A competing method started from our segmentation `r` of the first good frame, and its
@@ -452,13 +539,15 @@ fn start(
     let progress_path = out.join(PROGRESS);
     let fresh = Progress {
         config: config.clone(),
-        input: input.to_path_buf(),
+        // Absolute, so that `protseg render` finds the frames from anywhere.
+        input: std::fs::canonicalize(input).unwrap_or_else(|_| input.to_path_buf()),
         stems: sequence.stems.clone(),
         state: State::default(),
         baseline: None,
         frames: Vec::new(),
         trajectories: Vec::new(),
         events: Vec::new(),
+        models: Vec::new(),
     };
     let previous = out.join(SUMMARY).exists() || progress_path.exists();
     if !resume {
@@ -510,6 +599,15 @@ fn finish(out: &Path, progress: &Progress) -> Result<(), Error> {
     write_atomic(&out.join("trajectories.csv"), csv.as_bytes())?;
     let path = out.join("events.json");
     write_atomic(&path, &json_bytes(&progress.events, &path)?)?;
+    if progress.config.model {
+        let path = out.join(MODEL);
+        let model = serde_json::json!({
+            "tool": "protseg",
+            "version": crate::VERSION,
+            "frames": progress.models,
+        });
+        write_atomic(&path, &json_bytes(&model, &path)?)?;
+    }
     let failed = progress.frames.iter().filter(|f| f.error.is_some()).count();
     let summary = serde_json::json!({
         "tool": "protseg",

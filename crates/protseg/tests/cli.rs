@@ -146,17 +146,19 @@ fn segment_then_eval_as_written_in_the_contracts() {
 
 fn files_of(out: &Path) -> Vec<(String, Vec<u8>)> {
     let mut files = Vec::new();
-    for name in ["trajectories.csv", "events.json"] {
+    for name in ["trajectories.csv", "events.json", "model.json"] {
         files.push((name.to_string(), std::fs::read(out.join(name)).unwrap()));
     }
-    let mut labels: Vec<_> = std::fs::read_dir(out.join("labels"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    labels.sort();
-    for p in labels {
-        let name = p.file_name().unwrap().to_string_lossy().into_owned();
-        files.push((name, std::fs::read(p).unwrap()));
+    for dir in ["labels", "ellipsoids"] {
+        let mut paths: Vec<_> = std::fs::read_dir(out.join(dir))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        paths.sort();
+        for p in paths {
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            files.push((format!("{dir}/{name}"), std::fs::read(p).unwrap()));
+        }
     }
     files
 }
@@ -166,7 +168,10 @@ fn an_interrupted_run_resumes_to_the_same_outputs() {
     let dir = scratch("resume");
     let input = first_frames("clap", 6, &dir);
     let whole = dir.join("whole");
-    let config = protseg::segment::Config::default();
+    let config = protseg::segment::Config {
+        model: true,
+        ..Default::default()
+    };
     protseg::segment::segment(&input, &whole, &config, false, &mut |_, _, _| {}).unwrap();
 
     // Interrupted after the third frame: progress.json records it, no summary exists.
@@ -197,6 +202,7 @@ fn an_interrupted_run_resumes_to_the_same_outputs() {
         cut.to_str().unwrap(),
         "--resume",
         "--quiet",
+        "--model",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     // Compared by name and equality only: a failure must not print megabytes of bytes.
@@ -216,7 +222,7 @@ fn a_config_file_sets_every_option_and_flags_win() {
     let config = dir.join("run.toml");
     std::fs::write(
         &config,
-        "neighbors = 14\ndims = 3\nseed = 7\nclustering = \"klines\"\npropagation = \"extend\"\npersistence = 3\nthreads = 1\nquiet = true\n",
+        "neighbors = 14\ndims = 3\nseed = 7\nclustering = \"klines\"\npropagation = \"extend\"\npersistence = 3\nthreads = 1\nquiet = true\nmodel = true\n",
     )
     .unwrap();
     let out = dir.join("out");
@@ -239,6 +245,8 @@ fn a_config_file_sets_every_option_and_flags_win() {
     assert_eq!(p["config"]["propagation"], "extend");
     assert_eq!(p["config"]["persistence"], 3);
     assert_eq!(p["config"]["seed"], 7);
+    assert_eq!(p["config"]["model"], true);
+    assert!(out.join("model.json").exists());
 
     std::fs::write(&config, "neighbours = 14\n").unwrap();
     let o = protseg(&[
@@ -386,4 +394,118 @@ fn the_competing_methods_write_the_same_outputs() {
         "gmm",
     ]);
     assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn render_draws_every_frame_and_an_animation_without_overwriting() {
+    let dir = scratch("render");
+    let input = first_frames("walk", 4, &dir);
+    let out = dir.join("out");
+    let o = protseg(&[
+        "segment",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--model",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let model = json(&out.join("model.json"));
+    let frames = model["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 4);
+    for f in frames {
+        let parts = f["parts"].as_array().unwrap().len();
+        assert!(parts >= 2, "{f}");
+        assert_eq!(
+            f["joints"].as_array().unwrap().len(),
+            parts - 1,
+            "one tree: {f}"
+        );
+        let stem = f["frame"].as_str().unwrap();
+        let mesh =
+            protseg::voxel::frame::read_mesh(&out.join("ellipsoids").join(format!("{stem}.obj")))
+                .unwrap();
+        assert_eq!(mesh.triangles.len(), 320 * parts);
+        let ply =
+            protseg::voxel::frame::read_mesh(&out.join("ellipsoids").join(format!("{stem}.ply")))
+                .unwrap();
+        assert_eq!(ply, mesh);
+    }
+
+    let pngs = dir.join("png");
+    let gif = dir.join("walk.gif");
+    let args = [
+        "render",
+        out.to_str().unwrap(),
+        "--out",
+        pngs.to_str().unwrap(),
+        "--gif",
+        gif.to_str().unwrap(),
+        "--view",
+        "30,20",
+        "--trajectories",
+        "--model",
+        "--width",
+        "200",
+        "--height",
+        "160",
+        "--quiet",
+    ];
+    let o = protseg(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut names: Vec<_> = std::fs::read_dir(&pngs)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["0000.png", "0001.png", "0002.png", "0003.png"]);
+    let png = std::fs::read(pngs.join("0000.png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG"));
+    assert_eq!(u32::from_be_bytes(png[16..20].try_into().unwrap()), 200);
+    let bytes = std::fs::read(&gif).unwrap();
+    assert!(bytes.starts_with(b"GIF89a"));
+    assert_eq!(u16::from_le_bytes([bytes[6], bytes[7]]), 200);
+
+    // Nothing is overwritten.
+    let o = protseg(&args);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("exists"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&gif).unwrap(), bytes);
+
+    // A run without --model has no stick model to draw; bad views and axes are refused.
+    let plain = dir.join("plain");
+    let o = protseg(&[
+        "segment",
+        input.to_str().unwrap(),
+        "--out",
+        plain.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let other = dir.join("other.gif");
+    for (extra, message) in [
+        (vec!["--model"], "--model"),
+        (vec!["--view", "back"], "view"),
+        (vec!["--up", "w"], "--up"),
+    ] {
+        let mut a = vec![
+            "render",
+            plain.to_str().unwrap(),
+            "--gif",
+            other.to_str().unwrap(),
+        ];
+        a.extend(extra);
+        let o = protseg(&a);
+        assert_eq!(o.status.code(), Some(2), "{a:?}");
+        assert!(stderr(&o).contains(message), "{a:?}: {}", stderr(&o));
+    }
+    assert!(!other.exists());
+    let o = protseg(&[
+        "render",
+        dir.to_str().unwrap(),
+        "--gif",
+        other.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("summary.json"), "{}", stderr(&o));
 }

@@ -1,0 +1,352 @@
+//! `protseg render`: pictures of a finished `protseg segment` run, one PNG per frame and
+//! optionally a GIF of the whole sequence.
+//!
+//! Each frame's voxels are read again from the run's input (or `input`), coloured by cluster
+//! id through the fixed palette (the same id has the same colour in every frame) and splatted
+//! through one camera and one viewport for the whole sequence, so that the body moves in the
+//! picture as it moved in space. Centroid trajectories (from `trajectories.csv`) and the stick
+//! model (from `model.json`) are drawn over the voxels, not hidden by them.
+
+use crate::segment::{FrameModel, MODEL};
+use protseg_render::{Animation, Camera, View, Viewport, render};
+use protseg_voxel::fixture::Manifest;
+use protseg_voxel::frame::ReadOptions;
+use protseg_voxel::mesh::Fill;
+use protseg_voxel::sequence::Sequence;
+use protseg_voxel::{Error, npy, palette, read_file, write_atomic};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// What to draw, and where.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// The frames: the run's recorded input when `None`.
+    pub input: Option<PathBuf>,
+    /// The camera's direction.
+    pub view: View,
+    /// The world axis that points up (0, 1, 2); `None` chooses with [`up_axis`].
+    pub up: Option<usize>,
+    /// Picture width, pixels.
+    pub width: u32,
+    /// Picture height, pixels.
+    pub height: u32,
+    /// Draw each cluster's centroid trajectory up to the frame.
+    pub trajectories: bool,
+    /// Draw the stick model (needs a run made with `--model`).
+    pub model: bool,
+    /// A directory for one `<stem>.png` per frame.
+    pub png: Option<PathBuf>,
+    /// A GIF of the whole sequence.
+    pub gif: Option<PathBuf>,
+    /// Frames per second of the GIF.
+    pub fps: f64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            input: None,
+            view: View::FRONT,
+            up: None,
+            width: 480,
+            height: 480,
+            trajectories: false,
+            model: false,
+            png: None,
+            gif: None,
+            fps: 10.0,
+        }
+    }
+}
+
+/// What was drawn.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rendered {
+    /// Frames drawn.
+    pub frames: usize,
+    /// The up axis used.
+    pub up: usize,
+    /// The files written.
+    pub written: Vec<PathBuf>,
+}
+
+/// The axis that points up when none is given: the fixture manifest's `up` next to the input
+/// when there is one; `y` for meshes (the convention of OBJ, PLY and OFF); otherwise the axis
+/// along which `points` (the first frame) extend furthest.
+pub fn up_axis(input: &Path, points: &[[f64; 3]], is_mesh: bool) -> usize {
+    let candidates = [
+        input.to_path_buf(),
+        input.join("manifest.json"),
+        input
+            .parent()
+            .map(|p| p.join("manifest.json"))
+            .unwrap_or_default(),
+    ];
+    for path in candidates
+        .iter()
+        .filter(|p| p.ends_with("manifest.json") && p.is_file())
+    {
+        let up = read_file(path)
+            .ok()
+            .and_then(|b| serde_json::from_slice::<Manifest>(&b).ok())
+            .and_then(|m| m.up);
+        match up.as_deref() {
+            Some("x") => return 0,
+            Some("y") => return 1,
+            Some("z") => return 2,
+            _ => {}
+        }
+    }
+    if is_mesh {
+        return 1;
+    }
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    (0..3)
+        .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
+        .unwrap_or(2)
+}
+
+/// The recorded facts of a finished run that drawing needs.
+struct Run {
+    input: PathBuf,
+    voxel_size: Option<f64>,
+    stems: Vec<String>,
+}
+
+fn read_run(dir: &Path) -> Result<Run, Error> {
+    let path = dir.join("summary.json");
+    if !path.is_file() {
+        return Err(Error::content(
+            dir,
+            "not a finished `protseg segment` run (no summary.json)",
+        ));
+    }
+    let summary: serde_json::Value = serde_json::from_slice(&read_file(&path)?)
+        .map_err(|e| Error::content(&path, e.to_string()))?;
+    let input = summary["input"]
+        .as_str()
+        .ok_or_else(|| Error::content(&path, "no \"input\""))?;
+    let stems = summary["frames"]
+        .as_array()
+        .ok_or_else(|| Error::content(&path, "no \"frames\""))?
+        .iter()
+        .map(|f| f["frame"].as_str().map(str::to_string))
+        .collect::<Option<Vec<_>>>()
+        .ok_or_else(|| Error::content(&path, "a frame without its \"frame\" stem"))?;
+    Ok(Run {
+        input: PathBuf::from(input),
+        voxel_size: summary["parameters"]["config"]["voxel-size"].as_f64(),
+        stems,
+    })
+}
+
+/// Per cluster id, its centroid at each frame index.
+type Trajectories = BTreeMap<u32, Vec<(usize, [f64; 3])>>;
+
+fn read_trajectories(path: &Path) -> Result<Trajectories, Error> {
+    let text =
+        String::from_utf8(read_file(path)?).map_err(|_| Error::content(path, "not UTF-8 text"))?;
+    let mut out = Trajectories::new();
+    for (n, line) in text.lines().enumerate().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let bad = || {
+            Error::content(
+                path,
+                format!("line {}: expected frame,cluster,x,y,z,voxels", n + 1),
+            )
+        };
+        if f.len() != 6 {
+            return Err(bad());
+        }
+        let frame: usize = f[0].parse().map_err(|_| bad())?;
+        let cluster: u32 = f[1].parse().map_err(|_| bad())?;
+        let mut c = [0.0; 3];
+        for (x, s) in c.iter_mut().zip(&f[2..5]) {
+            *x = s.parse().map_err(|_| bad())?;
+        }
+        out.entry(cluster).or_default().push((frame, c));
+    }
+    Ok(out)
+}
+
+fn read_models(path: &Path) -> Result<Vec<FrameModel>, Error> {
+    if !path.is_file() {
+        return Err(Error::content(
+            path,
+            "no stick model: segment with --model to draw one",
+        ));
+    }
+    let value: serde_json::Value = serde_json::from_slice(&read_file(path)?)
+        .map_err(|e| Error::content(path, e.to_string()))?;
+    serde_json::from_value(value["frames"].clone()).map_err(|e| Error::content(path, e.to_string()))
+}
+
+/// A colour darkened by `factor` (0 black, 1 unchanged).
+fn darker(c: [u8; 3], factor: f64) -> [u8; 3] {
+    c.map(|v| (v as f64 * factor).round() as u8)
+}
+
+/// Draws the run in `dir` as `options` asks; `on_frame(done, total)` after each frame.
+///
+/// Refuses to overwrite: a PNG or GIF that already exists is an error before anything is
+/// drawn.
+pub fn render_run(
+    dir: &Path,
+    options: &Options,
+    on_frame: &mut dyn FnMut(usize, usize),
+) -> Result<Rendered, Error> {
+    if options.png.is_none() && options.gif.is_none() {
+        return Err(Error::content(
+            dir,
+            "nothing to write: give a PNG directory or a GIF file",
+        ));
+    }
+    let run = read_run(dir)?;
+    let input = options.input.clone().unwrap_or(run.input);
+    let sequence = Sequence::open(&input)?;
+    let index_of: BTreeMap<&str, usize> = sequence
+        .stems
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (s.as_str(), i))
+        .collect();
+    let frames: Vec<usize> = run
+        .stems
+        .iter()
+        .map(|s| {
+            index_of.get(s.as_str()).copied().ok_or_else(|| {
+                Error::content(&input, format!("frame {s} of the run is not in this input"))
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    let mut targets: Vec<PathBuf> = Vec::new();
+    if let Some(png) = &options.png {
+        targets.extend(run.stems.iter().map(|s| png.join(format!("{s}.png"))));
+    }
+    targets.extend(options.gif.iter().cloned());
+    if let Some(existing) = targets.iter().find(|p| p.exists()) {
+        return Err(Error::content(
+            existing,
+            "exists already: choose another output (nothing is overwritten)",
+        ));
+    }
+    let trajectories = if options.trajectories {
+        read_trajectories(&dir.join("trajectories.csv"))?
+    } else {
+        Trajectories::new()
+    };
+    let models = if options.model {
+        read_models(&dir.join(MODEL))?
+    } else {
+        Vec::new()
+    };
+    let read_options = ReadOptions {
+        voxel_size: run.voxel_size,
+        fill: Fill::Solid,
+    };
+    // First pass: the up axis, the voxel size and one viewport for every frame.
+    let first = sequence.read(frames[0], &read_options)?;
+    let up = options
+        .up
+        .unwrap_or_else(|| up_axis(&input, &first.points, first.format.is_mesh()));
+    let point_size = protseg_model::pitch(&first.points)
+        .unwrap_or(1.0)
+        .max(1e-12);
+    let camera = Camera::new(options.view, up);
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for &i in &frames {
+        let frame = sequence.read(i, &read_options)?;
+        for p in frame.points {
+            let (x, y, _) = camera.project(p);
+            lo = [lo[0].min(x), lo[1].min(y)];
+            hi = [hi[0].max(x), hi[1].max(y)];
+        }
+    }
+    let viewport = Viewport::bounding(lo, hi, options.width, options.height, point_size);
+    if let Some(png) = &options.png {
+        std::fs::create_dir_all(png).map_err(|e| Error::io(png, e))?;
+    }
+    let mut animation = match &options.gif {
+        Some(path) => Some(
+            Animation::new(options.width, options.height, options.fps)
+                .map_err(|e| Error::content(path, e.to_string()))?,
+        ),
+        None => None,
+    };
+    let mut written = Vec::new();
+    for (t, (&i, stem)) in frames.iter().zip(&run.stems).enumerate() {
+        let frame = sequence.read(i, &read_options)?;
+        let labels_path = dir.join("labels").join(format!("{stem}.npy"));
+        let labels = npy::read_labels(&labels_path)?;
+        if labels.len() != frame.points.len() {
+            return Err(Error::content(
+                &labels_path,
+                format!(
+                    "{} labels for the {} voxels of frame {stem}: is this the run's input?",
+                    labels.len(),
+                    frame.points.len()
+                ),
+            ));
+        }
+        let colours: Vec<_> = labels.iter().map(|&l| palette::colour(l)).collect();
+        let mut image = render(&frame.points, &colours, &camera, &viewport);
+        let pixel = |p: [f64; 3]| viewport.pixel(&camera, p);
+        for (&id, path) in &trajectories {
+            let colour = darker(palette::colour(id as i32), 0.6);
+            let seen: Vec<_> = path.iter().filter(|(f, _)| *f <= t).collect();
+            for pair in seen.windows(2) {
+                image.line(pixel(pair[0].1), pixel(pair[1].1), 2.0, colour);
+            }
+            if let Some((_, c)) = seen.last().filter(|(f, _)| *f == t) {
+                image.disc(pixel(*c), 3.5, colour);
+            }
+        }
+        if let Some(model) = models.iter().find(|m| m.index == t) {
+            for part in &model.model.parts {
+                image.line(
+                    pixel(part.stick[0]),
+                    pixel(part.stick[1]),
+                    3.0,
+                    [30, 30, 30],
+                );
+            }
+            for joint in &model.model.joints {
+                image.disc(pixel(joint.position), 4.5, [30, 30, 30]);
+                image.disc(pixel(joint.position), 3.0, [255, 255, 255]);
+            }
+        }
+        if let Some(png) = &options.png {
+            let path = png.join(format!("{stem}.png"));
+            let bytes = image
+                .to_png()
+                .map_err(|e| Error::content(&path, e.to_string()))?;
+            write_atomic(&path, &bytes)?;
+            written.push(path);
+        }
+        if let (Some(a), Some(path)) = (animation.as_mut(), &options.gif) {
+            a.push(&image)
+                .map_err(|e| Error::content(path, e.to_string()))?;
+        }
+        on_frame(t + 1, frames.len());
+    }
+    if let (Some(a), Some(path)) = (animation, &options.gif) {
+        let bytes = a
+            .finish()
+            .map_err(|e| Error::content(path, e.to_string()))?;
+        write_atomic(path, &bytes)?;
+        written.push(path.clone());
+    }
+    Ok(Rendered {
+        frames: frames.len(),
+        up,
+        written,
+    })
+}
