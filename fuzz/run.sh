@@ -13,11 +13,10 @@ run() {
     || { echo "$1: FAILED, see fuzz/corpus/$1.log"; return 1; }
 }
 status=0
-for pair in "npy ply" "text obj" "off binvox"; do
+for pair in "npy ply" "text obj" "off binvox" "ssd"; do
   set -- $pair
   run "$1" & a=$!
-  run "$2" & b=$!
+  if [ $# -gt 1 ]; then run "$2" & b=$!; wait $b || status=1; fi
   wait $a || status=1
-  wait $b || status=1
 done
 exit $status

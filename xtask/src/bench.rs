@@ -25,7 +25,14 @@ fn median_seconds(runs: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64>
 }
 
 pub fn run(sections: &[String]) -> Result<ExitCode> {
-    const SECTIONS: [&str; 5] = ["io", "neighbours", "lle", "clustering", "pipeline"];
+    const SECTIONS: [&str; 6] = [
+        "io",
+        "neighbours",
+        "lle",
+        "clustering",
+        "pipeline",
+        "render",
+    ];
     if let Some(bad) = sections.iter().find(|s| !SECTIONS.contains(&s.as_str())) {
         bail!(
             "unknown section '{bad}' (sections: {})",
@@ -76,6 +83,9 @@ pub fn run(sections: &[String]) -> Result<ExitCode> {
     }
     if wanted("pipeline") {
         pipeline(&sklearn)?;
+    }
+    if wanted("render") {
+        render()?;
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -554,5 +564,123 @@ fn clustering() -> Result<()> {
             time(Method::KLines)?
         );
     }
+    Ok(())
+}
+
+/// `protseg render` on a 200-frame, 50k-voxel run (PNG per frame and a GIF, with the
+/// trajectories and the stick model drawn), next to segmenting frames of the same sequence.
+fn render() -> Result<()> {
+    use protseg::pictures::{Options, render_run};
+    use protseg::segment::{Config, segment};
+    let dir = std::env::temp_dir().join(format!("protseg-bench-render-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let frames_dir = dir.join("frames");
+    std::fs::create_dir_all(&frames_dir)?;
+    // Twenty distinct frames of a 170-voxel-high walk (about 50k voxels), written 200 times.
+    let mut spec = Spec::new("walk");
+    spec.height = 170;
+    spec.frames = Some(20);
+    let walk = generate(&spec)?;
+    for t in 0..200 {
+        npy::write_points(
+            &frames_dir.join(format!("{t:04}.npy")),
+            &walk.frames[t % 20].points,
+        )?;
+    }
+    // Segmenting the first three frames, with the stick model: the per-frame time of the later
+    // two is what the other 197 would cost.
+    let first = dir.join("first");
+    std::fs::create_dir_all(first.join("frames"))?;
+    for t in 0..3 {
+        let name = format!("{t:04}.npy");
+        std::fs::copy(frames_dir.join(&name), first.join("frames").join(&name))?;
+    }
+    let config = Config {
+        model: true,
+        ..Config::default()
+    };
+    let run = dir.join("run3");
+    let outcome = segment(
+        &first.join("frames"),
+        &run,
+        &config,
+        false,
+        &mut |_, _, _| {},
+    )?;
+    let per_frame: f64 = outcome.frames[1..]
+        .iter()
+        .map(|f| {
+            let s = f.seconds;
+            s.read + s.choose_k + s.embed + s.tips + s.merge_split + s.cluster + s.write
+        })
+        .sum::<f64>()
+        / 2.0;
+    // A 200-frame run directory: labels for every frame, the three frames' models and
+    // trajectories repeated.
+    let run200 = dir.join("run200");
+    std::fs::create_dir_all(run200.join("labels"))?;
+    let model: serde_json::Value = serde_json::from_slice(&std::fs::read(run.join("model.json"))?)?;
+    let mut frames = Vec::new();
+    let mut models = Vec::new();
+    let mut csv = String::from("frame,cluster,x,y,z,voxels\n");
+    let trajectories = std::fs::read_to_string(run.join("trajectories.csv"))?;
+    for t in 0..200usize {
+        // Frames 3 to 19 were not segmented: their ground truth stands in for labels.
+        let labels = match t % 20 {
+            u @ 0..3 => npy::read_labels(&run.join("labels").join(format!("{u:04}.npy")))?,
+            u => walk.frames[u].truth.clone(),
+        };
+        npy::write_labels(&run200.join("labels").join(format!("{t:04}.npy")), &labels)?;
+        frames.push(serde_json::json!({"frame": format!("{t:04}")}));
+        let mut m = model["frames"][t % 3].clone();
+        m["index"] = serde_json::json!(t);
+        models.push(m);
+        for line in trajectories.lines().skip(1) {
+            if let Some((f, rest)) = line.split_once(',')
+                && f.parse::<usize>().ok() == Some(t % 3)
+            {
+                csv += &format!("{t},{rest}\n");
+            }
+        }
+    }
+    std::fs::write(run200.join("trajectories.csv"), csv)?;
+    std::fs::write(
+        run200.join("model.json"),
+        serde_json::to_vec(&serde_json::json!({"frames": models}))?,
+    )?;
+    std::fs::write(
+        run200.join("summary.json"),
+        serde_json::to_vec(&serde_json::json!({
+            "input": frames_dir,
+            "parameters": {"config": {}},
+            "frames": frames,
+        }))?,
+    )?;
+    let options = Options {
+        trajectories: true,
+        model: true,
+        png: Some(dir.join("png")),
+        gif: Some(dir.join("walk.gif")),
+        ..Options::default()
+    };
+    let t = Instant::now();
+    render_run(&run200, &options, &mut |_, _| {})?;
+    let seconds = t.elapsed().as_secs_f64();
+    let gif_mb = std::fs::metadata(dir.join("walk.gif"))?.len() as f64 / 1e6;
+    println!(
+        "\nRendering 200 frames of {} voxels (480 x 480 PNG per frame and a GIF of {gif_mb:.1} MB, trajectories and sticks drawn)",
+        walk.frames[0].points.len()
+    );
+    println!(
+        "| render, whole sequence | per frame | segmenting, per later frame (same sequence) | segmenting 200 frames at that rate | render / segment |"
+    );
+    println!("| --- | --- | --- | --- | --- |");
+    println!(
+        "| {seconds:.1} s | {:.3} s | {per_frame:.2} s | {:.0} s | {:.4} |",
+        seconds / 200.0,
+        per_frame * 200.0,
+        seconds / (per_frame * 200.0)
+    );
+    std::fs::remove_dir_all(&dir)?;
     Ok(())
 }

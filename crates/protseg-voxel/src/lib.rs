@@ -31,6 +31,7 @@ pub mod off;
 pub mod palette;
 pub mod ply;
 pub mod sequence;
+pub mod ssd;
 pub mod text;
 pub mod write;
 

@@ -58,9 +58,16 @@ enum Command {
         /// several segmentations of the same sequence.
         #[arg(long, required = true)]
         pred: Vec<PathBuf>,
-        /// A ground-truth sequence (a fixture directory: manifest.json, truth/).
+        /// The ground truth: a fixture directory (manifest.json, truth/), or the mesh sequence
+        /// the run voxelised when its vertices correspond from frame to frame (each vertex
+        /// labelled by its nearest voxel; scored by vertex consistency).
         #[arg(long)]
         truth: PathBuf,
+        /// With mesh ground truth: a skinning decomposition's bone weights (SSD text file);
+        /// each voxel's truth is the heaviest bone of its nearest vertex, and the scores of a
+        /// fixture are computed against it.
+        #[arg(long)]
+        bones: Option<PathBuf>,
         /// Write the JSON here instead of stdout.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -286,9 +293,16 @@ fn main() -> ExitCode {
         Command::Eval {
             pred,
             truth,
+            bones,
             out,
             plot,
-        } => commands::eval(&pred, &truth, out.as_deref(), plot.as_deref()),
+        } => commands::eval(
+            &pred,
+            &truth,
+            bones.as_deref(),
+            out.as_deref(),
+            plot.as_deref(),
+        ),
         Command::Render(args) => commands::render(&args),
         Command::Demo { out, quiet } => commands::demo(&out, quiet),
     };

@@ -113,40 +113,6 @@ pub fn up_axis(input: &Path, points: &[[f64; 3]], is_mesh: bool) -> usize {
         .unwrap_or(2)
 }
 
-/// The recorded facts of a finished run that drawing needs.
-struct Run {
-    input: PathBuf,
-    voxel_size: Option<f64>,
-    stems: Vec<String>,
-}
-
-fn read_run(dir: &Path) -> Result<Run, Error> {
-    let path = dir.join("summary.json");
-    if !path.is_file() {
-        return Err(Error::content(
-            dir,
-            "not a finished `protseg segment` run (no summary.json)",
-        ));
-    }
-    let summary: serde_json::Value = serde_json::from_slice(&read_file(&path)?)
-        .map_err(|e| Error::content(&path, e.to_string()))?;
-    let input = summary["input"]
-        .as_str()
-        .ok_or_else(|| Error::content(&path, "no \"input\""))?;
-    let stems = summary["frames"]
-        .as_array()
-        .ok_or_else(|| Error::content(&path, "no \"frames\""))?
-        .iter()
-        .map(|f| f["frame"].as_str().map(str::to_string))
-        .collect::<Option<Vec<_>>>()
-        .ok_or_else(|| Error::content(&path, "a frame without its \"frame\" stem"))?;
-    Ok(Run {
-        input: PathBuf::from(input),
-        voxel_size: summary["parameters"]["config"]["voxel-size"].as_f64(),
-        stems,
-    })
-}
-
 /// Per cluster id, its centroid at each frame index.
 type Trajectories = BTreeMap<u32, Vec<(usize, [f64; 3])>>;
 
@@ -208,7 +174,7 @@ pub fn render_run(
             "nothing to write: give a PNG directory or a GIF file",
         ));
     }
-    let run = read_run(dir)?;
+    let run = crate::segment::recorded(dir)?;
     let input = options.input.clone().unwrap_or(run.input);
     let sequence = Sequence::open(&input)?;
     let index_of: BTreeMap<&str, usize> = sequence

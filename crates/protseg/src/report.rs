@@ -2,10 +2,15 @@
 //! experiments` report.
 
 use plotters::prelude::*;
-use protseg_eval::{Apriori, Evaluator, FrameScores, MeanScores};
+use protseg_eval::{Apriori, Evaluator, FrameScores, MeanScores, vertex_consistency};
 use protseg_render::Image;
 use protseg_voxel::fixture::FixtureDir;
+use protseg_voxel::frame::ReadOptions;
+use protseg_voxel::mesh::Fill;
 use protseg_voxel::npy;
+use protseg_voxel::sequence::Sequence;
+use protseg_voxel::ssd::read_bone_labels;
+use serde::Serialize;
 use std::path::Path;
 
 /// What can go wrong.
@@ -52,6 +57,140 @@ pub fn score(pred: &Path, truth: &Path) -> Result<(Vec<FrameScores>, MeanScores)
         evaluator.frame(stem, &labels, &truth, m.visible_protrusions.get(t).copied());
     }
     Ok((evaluator.frames().to_vec(), evaluator.mean()))
+}
+
+/// One frame's scores against a mesh sequence with vertex correspondence.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MeshFrameScores {
+    /// File stem.
+    pub frame: String,
+    /// The fraction of mesh vertices whose label (that of the voxel nearest to the vertex) is
+    /// their label of frame 0.
+    pub vertex_consistency: Option<f64>,
+    /// With bone labels: the scores of METHOD.md 6, each voxel's truth the bone of its nearest
+    /// vertex.
+    pub bones: Option<FrameScores>,
+}
+
+/// The means of [`MeshFrameScores`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MeshMeanScores {
+    /// Mean over the frames after the first.
+    pub vertex_consistency: Option<f64>,
+    /// Its lowest frame.
+    pub vertex_consistency_min: Option<f64>,
+    /// With bone labels: the means of the scores.
+    pub bones: Option<MeanScores>,
+}
+
+/// Scores the labels in `pred/labels` against the mesh sequence `truth` (the meshes the run
+/// voxelised, vertex `i` the same point of the body in every frame), and with `bones` (an
+/// SSD weights file) against the bone of largest weight of each voxel's nearest vertex.
+pub fn score_meshes(
+    pred: &Path,
+    truth: &Path,
+    bones: Option<&Path>,
+) -> Result<(Vec<MeshFrameScores>, MeshMeanScores), Error> {
+    let run = crate::segment::recorded(pred)?;
+    let voxel_size = run.voxel_size.ok_or_else(|| {
+        Error::Mismatch(format!(
+            "{}: the run has no --voxel-size, so it was not made from meshes",
+            pred.display()
+        ))
+    })?;
+    let sequence = Sequence::open(truth)?;
+    if sequence.stems != run.stems {
+        return Err(Error::Mismatch(format!(
+            "{}: {} frames, the run in {} has {}",
+            truth.display(),
+            sequence.len(),
+            pred.display(),
+            run.stems.len()
+        )));
+    }
+    let bone_labels = bones.map(read_bone_labels).transpose()?;
+    let mut evaluator = bone_labels.as_ref().map(|b| {
+        let links: Vec<String> = (0..b.bones).map(|i| format!("bone {i}")).collect();
+        let map: Vec<(&str, &str)> = links.iter().map(|l| (l.as_str(), l.as_str())).collect();
+        Evaluator::new(vec![Apriori::new("bones", &links, &map)])
+    });
+    let options = ReadOptions {
+        voxel_size: Some(voxel_size),
+        fill: Fill::Solid,
+    };
+    let mut first: Option<Vec<i32>> = None;
+    let mut frames = Vec::new();
+    for (t, stem) in sequence.stems.iter().enumerate() {
+        let frame = sequence.read(t, &options)?;
+        let Some(mesh) = &frame.mesh else {
+            return Err(Error::Mismatch(format!(
+                "{}: not a mesh, so there is no vertex correspondence",
+                sequence.paths[t].display()
+            )));
+        };
+        let path = pred.join("labels").join(format!("{stem}.npy"));
+        let labels = npy::read_labels(&path)?;
+        if labels.len() != frame.points.len() {
+            return Err(Error::Mismatch(format!(
+                "{}: {} labels for the {} voxels of {} at voxel size {voxel_size}",
+                path.display(),
+                labels.len(),
+                frame.points.len(),
+                sequence.paths[t].display()
+            )));
+        }
+        let vertex_labels: Vec<i32> = mesh
+            .voxels
+            .vertex_cell
+            .iter()
+            .map(|&c| labels[c as usize])
+            .collect();
+        let reference = first.get_or_insert_with(|| vertex_labels.clone());
+        if reference.len() != vertex_labels.len() {
+            return Err(Error::Mismatch(format!(
+                "{}: {} vertices, frame 0 has {}: no vertex correspondence",
+                sequence.paths[t].display(),
+                vertex_labels.len(),
+                reference.len()
+            )));
+        }
+        let vertex_consistency = vertex_consistency(reference, &vertex_labels);
+        let mut scores = None;
+        if let (Some(e), Some(b)) = (evaluator.as_mut(), &bone_labels) {
+            if b.labels.len() != mesh.mesh.vertices.len() {
+                return Err(Error::Mismatch(format!(
+                    "bone weights for {} vertices, {} has {}",
+                    b.labels.len(),
+                    sequence.paths[t].display(),
+                    mesh.mesh.vertices.len()
+                )));
+            }
+            let nearest = protseg_graph::knn_between(&mesh.mesh.vertices, &frame.points, 1)
+                .map_err(|e| Error::Mismatch(e.to_string()))?;
+            let truth: Vec<i32> = (0..frame.points.len())
+                .map(|i| b.labels[nearest.of(i)[0] as usize])
+                .collect();
+            e.frame(stem, &labels, &truth, None);
+            scores = e.frames().last().cloned();
+        }
+        frames.push(MeshFrameScores {
+            frame: stem.clone(),
+            vertex_consistency,
+            bones: scores,
+        });
+    }
+    let later: Vec<f64> = frames
+        .iter()
+        .skip(1)
+        .filter_map(|f| f.vertex_consistency)
+        .collect();
+    let mean = MeshMeanScores {
+        vertex_consistency: (!later.is_empty())
+            .then(|| later.iter().sum::<f64>() / later.len() as f64),
+        vertex_consistency_min: later.iter().copied().reduce(f64::min),
+        bones: evaluator.map(|e| e.mean()),
+    };
+    Ok((frames, mean))
 }
 
 /// The bundled font (DejaVu Sans, its licence beside it in `assets/`): pictures need no

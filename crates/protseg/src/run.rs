@@ -220,9 +220,18 @@ fn run_name(pred: &Path) -> String {
 pub fn eval(
     preds: &[PathBuf],
     truth: &Path,
+    bones: Option<&Path>,
     out: Option<&Path>,
     plot: Option<&Path>,
 ) -> Result<(), Failure> {
+    if !truth.join("manifest.json").exists() {
+        return eval_meshes(preds, truth, bones, out, plot);
+    }
+    if bones.is_some() {
+        return Err(Failure::usage(
+            "--bones is for mesh ground truth; a fixture has its own labels",
+        ));
+    }
     let mut runs = Vec::new();
     for pred in preds {
         let (frames, mean) = protseg::report::score(pred, truth).map_err(report_failure)?;
@@ -252,11 +261,56 @@ pub fn eval(
             .collect();
         protseg::report::plot_scores(&series, path).map_err(report_failure)?;
     }
+    emit(&text, out)
+}
+
+fn emit(text: &str, out: Option<&Path>) -> Result<(), Failure> {
     match out {
         None => print!("{text}"),
         Some(path) => write_atomic(path, text.as_bytes())?,
     }
     Ok(())
+}
+
+/// `protseg eval` against a mesh sequence with vertex correspondence.
+fn eval_meshes(
+    preds: &[PathBuf],
+    truth: &Path,
+    bones: Option<&Path>,
+    out: Option<&Path>,
+    plot: Option<&Path>,
+) -> Result<(), Failure> {
+    let mut runs = Vec::new();
+    for pred in preds {
+        let (frames, mean) =
+            protseg::report::score_meshes(pred, truth, bones).map_err(report_failure)?;
+        runs.push((pred.clone(), frames, mean));
+    }
+    if let Some(path) = plot {
+        if bones.is_none() {
+            return Err(Failure::usage(
+                "--plot draws the scores against labels: with mesh ground truth give --bones",
+            ));
+        }
+        let series: Vec<(String, Vec<FrameScores>)> = runs
+            .iter()
+            .map(|(p, f, _)| {
+                let scores = f.iter().filter_map(|s| s.bones.clone()).collect();
+                (run_name(p), scores)
+            })
+            .collect();
+        protseg::report::plot_scores(&series, path).map_err(report_failure)?;
+    }
+    let json = match runs.as_slice() {
+        [(_, frames, mean)] => serde_json::json!({ "frames": frames, "mean": mean }),
+        _ => serde_json::json!({ "runs": runs.iter().map(|(p, f, m)| serde_json::json!({
+            "pred": p, "frames": f, "mean": m,
+        })).collect::<Vec<_>>() }),
+    };
+    let mut text = serde_json::to_string_pretty(&json)
+        .map_err(|e| Failure::other(format!("cannot write the scores: {e}")))?;
+    text.push('\n');
+    emit(&text, out)
 }
 
 /// `protseg demo`: a synthetic walk, segmented, scored and drawn.

@@ -589,6 +589,46 @@ fn start(
     Ok(saved)
 }
 
+/// What `summary.json` records of a finished run that later commands need.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recorded {
+    /// The input the run read (absolute when it could be made so).
+    pub input: PathBuf,
+    /// The voxel size mesh frames were voxelised at.
+    pub voxel_size: Option<f64>,
+    /// The frame stems, in order.
+    pub stems: Vec<String>,
+}
+
+/// Reads `DIR/summary.json` of a finished run.
+pub fn recorded(dir: &Path) -> Result<Recorded, protseg_voxel::Error> {
+    use protseg_voxel::Error as E;
+    let path = dir.join(SUMMARY);
+    if !path.is_file() {
+        return Err(E::content(
+            dir,
+            "not a finished `protseg segment` run (no summary.json)",
+        ));
+    }
+    let summary: serde_json::Value = serde_json::from_slice(&protseg_voxel::read_file(&path)?)
+        .map_err(|e| E::content(&path, e.to_string()))?;
+    let input = summary["input"]
+        .as_str()
+        .ok_or_else(|| E::content(&path, "no \"input\""))?;
+    let stems = summary["frames"]
+        .as_array()
+        .ok_or_else(|| E::content(&path, "no \"frames\""))?
+        .iter()
+        .map(|f| f["frame"].as_str().map(str::to_string))
+        .collect::<Option<Vec<_>>>()
+        .ok_or_else(|| E::content(&path, "a frame without its \"frame\" stem"))?;
+    Ok(Recorded {
+        input: PathBuf::from(input),
+        voxel_size: summary["parameters"]["config"]["voxel-size"].as_f64(),
+        stems,
+    })
+}
+
 /// Writes the final files and removes the progress record.
 fn finish(out: &Path, progress: &Progress) -> Result<(), Error> {
     let mut csv = String::from("frame,cluster,x,y,z,voxels\n");
