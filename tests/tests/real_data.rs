@@ -62,3 +62,49 @@ fn horse_open_mesh_voxelises_by_majority_of_axes() {
         mesh.mesh.volume()
     );
 }
+
+/// The first frames of crane, segmented by `protseg segment` and scored by vertex
+/// consistency. The move is slow and nothing touches in these frames, where the method keeps
+/// identities (consistency near 1 in the paper): nearly every vertex keeps its cluster.
+#[test]
+fn crane_keeps_its_vertices_in_their_clusters() {
+    let Some(data) = shared_data() else { return };
+    let input = data.join("crane").join("mesh_000[0-4].obj");
+    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("crane-first-frames");
+    let _ = std::fs::remove_dir_all(&out);
+    let config = protseg::segment::Config {
+        voxel_size: Some(0.025),
+        model: true,
+        ..Default::default()
+    };
+    let outcome =
+        protseg::segment::segment(&input, &out, &config, false, &mut |_, _, _| {}).unwrap();
+    assert_eq!(outcome.frames.len(), 5);
+    assert!(outcome.frames.iter().all(|f| f.error.is_none()));
+    // The torso and four limbs at the least (at 72 voxels of height the head may stay in
+    // the torso's branch, as METHOD.md 9 says).
+    assert!(
+        outcome.frames.iter().all(|f| f.clusters >= 5),
+        "{:?}",
+        outcome.frames
+    );
+    let (frames, mean) = protseg::report::score_meshes(&out, &input, None).unwrap();
+    assert_eq!(frames[0].vertex_consistency, Some(1.0));
+    let worst = mean.vertex_consistency_min.unwrap();
+    assert!(worst >= 0.9, "vertex consistency falls to {worst}");
+}
+
+/// The horse's skinning decomposition: one heaviest bone per vertex, all ten bones used.
+#[test]
+fn horse_bone_labels_cover_every_vertex_and_bone() {
+    let Some(data) = shared_data() else { return };
+    let path = data.join("horse-gallop").join("ssd-10-bones.txt");
+    let bones = protseg_voxel::ssd::read_bone_labels(&path).unwrap();
+    assert_eq!(bones.labels.len(), 8431);
+    assert_eq!(bones.bones, 10);
+    for b in 0..10 {
+        assert!(bones.labels.contains(&b), "bone {b} is nobody's heaviest");
+    }
+    // Vertex 0's weights are 7: 0.847, 1: 0.092, 0: 0.052, 5: 0.008.
+    assert_eq!(bones.labels[0], 7);
+}

@@ -156,6 +156,9 @@ pub fn run_all(args: &Args) -> Result<()> {
         near_one.join(", ")
     )?;
 
+    // Real data (section 4.1).
+    real_data(&mut md, &plots, args.quick)?;
+
     // Topology changes (section 4.5): scores over time.
     let topology: Vec<&str> = if args.quick {
         vec!["clap"]
@@ -200,7 +203,9 @@ pub fn run_all(args: &Args) -> Result<()> {
         )?;
         corrupted(&mut md)?;
         sensitivity(&mut md, &fixtures)?;
+        resolution(&mut md)?;
     }
+    figures(&mut md, &plots, &fixtures, !args.quick)?;
     writeln!(
         md,
         "\nThe whole run took {:.0} s on this machine.",
@@ -349,5 +354,252 @@ fn sensitivity(md: &mut String, fixtures: &Path) -> Result<()> {
             *md += "\n";
         }
     }
+    Ok(())
+}
+
+/// Resolution (section 4.4, figure 13): the walk at several heights with k x s held constant
+/// (k proportional to the height), beside the automatic k.
+fn resolution(md: &mut String) -> Result<()> {
+    writeln!(
+        md,
+        "\n## Resolution with k x s constant\n\nThe walk (20 frames) at several voxel heights; k is 16 at 64 voxels and scales with the height so that the neighbourhood's size in the body stays the same (the paper's figure 13), beside k chosen from the data.\n"
+    )?;
+    *md += "| height | voxels (frame 0) | k (k x s constant) | consistency | purity (limbs) | automatic k | consistency | purity (limbs) |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    for height in [48u32, 64, 96, 128] {
+        let mut spec = Spec::new("walk");
+        spec.height = height;
+        spec.frames = Some(20);
+        let seq = generate(&spec)?;
+        let dir = scratch().join("fixtures").join(format!("walk-h{height}"));
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir)?;
+        }
+        write_fixture(&dir, &seq.manifest, &seq.frames)?;
+        let k = (2.0 * (8.0 * height as f64 / 64.0).round()) as usize;
+        let fixed = Config {
+            neighbors: Some(k),
+            ..Config::default()
+        };
+        let (_, a) = run(&dir, &fixed, &format!("walk-h{height}-k{k}"))?;
+        let auto_tag = format!("walk-h{height}-auto");
+        let (_, b) = run(&dir, &Config::default(), &auto_tag)?;
+        let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(
+            scratch().join("runs").join(&auto_tag).join("summary.json"),
+        )?)?;
+        let limbs = |m: &MeanScores| m.purity.get("limbs").copied();
+        writeln!(
+            md,
+            "| {height} | {} | {k} | {} | {} | {} | {} | {} |",
+            seq.frames[0].points.len(),
+            cell(a.consistency),
+            cell(limbs(&a)),
+            summary["parameters"]["k"],
+            cell(b.consistency),
+            cell(limbs(&b)),
+        )?;
+    }
+    Ok(())
+}
+
+/// The pictures users look at first: walk's embedding with its tips and clusters, and
+/// segmentation with centroid trajectories for our method and EM side by side.
+fn figures(md: &mut String, plots: &Path, fixtures: &Path, large_motion: bool) -> Result<()> {
+    use protseg::kwise::{Cloud, find_tips};
+    use protseg::pictures::{Options as Draw, Scene};
+    use protseg::render::{Camera, Image, View, Viewport, render, scatter};
+    use protseg::track::{Options, Tracker};
+    use protseg_voxel::fixture::FixtureDir;
+    use protseg_voxel::palette::colour;
+
+    writeln!(md, "## Pictures\n")?;
+    let fx = FixtureDir::open(&fixtures.join("walk"))?;
+    let frame = fx.read_frame(0)?;
+    let points: Vec<[f64; 3]> = frame.points.iter().map(|p| p.map(f64::from)).collect();
+    let options = Options::default();
+    let r = Tracker::new(options.clone()).step(&points)?;
+    let params = protseg::lle::Params {
+        k: r.k,
+        ..options.lle.clone()
+    };
+    let e = protseg::lle::embed(&points, &params)?;
+    let cloud = Cloud::new(&e.coords, e.dims)?;
+    let branches = find_tips(&cloud, &options.tips)?;
+    let mut input_of_row = vec![0usize; e.len()];
+    for (i, row) in e.row_of.iter().enumerate() {
+        if let Some(r) = row {
+            input_of_row[*r as usize] = i;
+        }
+    }
+    let row_colours: Vec<_> = input_of_row.iter().map(|&i| colour(r.labels[i])).collect();
+    let tips: Vec<usize> = branches.tips.iter().map(|t| t.point).collect();
+    let mut panels = Vec::new();
+    let camera = Camera::new(View::FRONT, 2);
+    let viewport = Viewport::fit(&camera, [points.as_slice()], 300, 360, 1.0);
+    let colours: Vec<_> = r.labels.iter().map(|&l| colour(l)).collect();
+    let mut body = render(&points, &colours, &camera, &viewport);
+    for &t in &tips {
+        let p = viewport.pixel(&camera, points[input_of_row[t]]);
+        body.disc(p, 6.0, [0, 0, 0]);
+        body.disc(p, 4.0, colours[input_of_row[t]]);
+    }
+    panels.push(body);
+    for (a, b) in [(0usize, 1usize), (2, 3)]
+        .into_iter()
+        .filter(|&(_, b)| b < e.dims)
+    {
+        let xy: Vec<[f64; 2]> = (0..e.len()).map(|i| [e.row(i)[a], e.row(i)[b]]).collect();
+        panels.push(scatter(&xy, &row_colours, &tips, 360, 360));
+    }
+    let png = Image::row(&panels, 12)
+        .to_png()
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    protseg_voxel::write_atomic(&plots.join("embedding-walk.png"), &png)?;
+    writeln!(
+        md,
+        "![walk, frame 0: the body coloured by cluster with the tips ringed; the embedding's coordinates 1-2 and 3-4 with the same colours and tips](results/embedding-walk.png)\n\n\
+         Walk, frame 0 (k = {}, eigenvectors {:?}): {} tips, {} clusters. Left, the body from the front with the tips ringed; middle and right, the LLE embedding projected on its coordinates 1-2 and 3-4: each protrusion is a thin branch and each tip the end of one.\n",
+        r.k,
+        params.eigenvectors,
+        tips.len(),
+        r.clusters.len()
+    )?;
+
+    let mut pairs = vec![("walk", "walk")];
+    if large_motion {
+        pairs.push(("jumping-jack, every 4th frame", "jumping-jack-every-4th"));
+    }
+    for (title, tag) in pairs {
+        let draw = Draw {
+            trajectories: true,
+            view: View {
+                azimuth: 60.0,
+                elevation: 20.0,
+            },
+            width: 320,
+            height: 400,
+            ..Draw::default()
+        };
+        let mut images = Vec::new();
+        for label in ["lle-kwise", "em"] {
+            let scene = Scene::open(
+                &scratch().join("runs").join(format!("{tag}-{label}")),
+                &draw,
+            )?;
+            images.push(scene.draw(scene.len() - 1)?);
+        }
+        let png = Image::row(&images, 12)
+            .to_png()
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        protseg_voxel::write_atomic(&plots.join(format!("trajectories-{tag}.png")), &png)?;
+        writeln!(
+            md,
+            "![{title}: last frame and centroid trajectories, ours left, EM right](results/trajectories-{tag}.png)\n\n\
+             {title}: the last frame with every cluster's centroid trajectory, our method (left) and EM (right).\n"
+        )?;
+    }
+    Ok(())
+}
+
+/// Real data (the paper's section 4.1): crane, scored by vertex consistency, and
+/// horse-gallop, also scored against the heaviest bone of a skinning decomposition.
+fn real_data(md: &mut String, plots: &Path, quick: bool) -> Result<()> {
+    use protseg::report::{plot_series, score_meshes};
+    writeln!(md, "## Real data\n")?;
+    let data = crate::workspace_root()
+        .join("..")
+        .join("shared")
+        .join("data");
+    if !data.join("crane").is_dir() || !data.join("horse-gallop").is_dir() {
+        eprintln!(
+            "experiments: NOTICE: {} not found, the real-data experiments are skipped",
+            data.display()
+        );
+        writeln!(md, "Skipped: `../shared/data` was not found.\n")?;
+        return Ok(());
+    }
+    writeln!(
+        md,
+        "Vertex consistency: each mesh vertex takes the label of its nearest voxel; the fraction of vertices whose label is the one of frame 0 (mean over the later frames, and its lowest frame). Against the bone labels each voxel's truth is the heaviest bone of its nearest vertex.{}\n",
+        if quick {
+            " `--quick`: the first 5 frames of each only."
+        } else {
+            ""
+        }
+    )?;
+    *md += "| sequence | method | voxels (frame 0) | vertex consistency | min | consistency (bones) | segmentation (bones) | purity (bones) | ARI (bones) | clusters | seconds |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    let cases = [
+        // 1.81 m tall: 100 voxels of height.
+        (
+            "crane",
+            0.018,
+            if quick { "mesh_000[0-4].obj" } else { "*.obj" },
+            None,
+        ),
+        // 1.35 m tall and 2.1 m long: 67 and 105 voxels.
+        (
+            "horse-gallop",
+            0.02,
+            if quick { "000[1-5].obj" } else { "*.obj" },
+            Some("ssd-10-bones.txt"),
+        ),
+    ];
+    let mut pictures = String::new();
+    for (name, pitch, pattern, bones) in cases {
+        let input = data.join(name).join(pattern);
+        let bones = bones.map(|b| data.join(name).join(b));
+        let mut series = Vec::new();
+        for (method, label) in METHODS {
+            let out = scratch().join("runs").join(format!("{name}-{label}"));
+            if out.exists() {
+                std::fs::remove_dir_all(&out)?;
+            }
+            let config = Config {
+                method,
+                voxel_size: Some(pitch),
+                ..Config::default()
+            };
+            let clock = Instant::now();
+            let outcome = segment(&input, &out, &config, false, &mut |_, _, _| {})
+                .with_context(|| format!("segmenting {}", input.display()))?;
+            let seconds = clock.elapsed().as_secs_f64();
+            let (frames, mean) = score_meshes(&out, &input, bones.as_deref())?;
+            let b = mean.bones.as_ref();
+            let pick = |m: Option<&std::collections::BTreeMap<String, f64>>| {
+                cell(m.and_then(|m| m.get("bones").copied()))
+            };
+            writeln!(
+                md,
+                "| {name} | {label} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {seconds:.0} |",
+                outcome.frames[0].voxels,
+                cell(mean.vertex_consistency),
+                cell(mean.vertex_consistency_min),
+                cell(b.and_then(|b| b.consistency)),
+                pick(b.map(|b| &b.segmentation)),
+                pick(b.map(|b| &b.purity)),
+                pick(b.map(|b| &b.ari)),
+                outcome
+                    .frames
+                    .iter()
+                    .map(|f| f.clusters as f64)
+                    .sum::<f64>()
+                    / outcome.frames.len() as f64,
+            )?;
+            series.push((
+                label.to_string(),
+                frames.iter().map(|f| f.vertex_consistency).collect(),
+            ));
+        }
+        plot_series(
+            &format!("{name}: vertex consistency"),
+            &series,
+            &plots.join(format!("real-{name}.png")),
+        )?;
+        writeln!(
+            pictures,
+            "\n![{name}: vertex consistency over time, all methods](results/real-{name}.png)\n"
+        )?;
+        eprintln!("experiments: {name} done");
+    }
+    *md += &pictures;
     Ok(())
 }

@@ -354,6 +354,47 @@ impl Image {
     }
 }
 
+/// A scatter plot of 2-D points, one colour each, the same scale on both axes, filling a
+/// `width` x `height` picture with a 5% margin; the points in `marked` are drawn on top as
+/// larger black-ringed discs.
+pub fn scatter(
+    points: &[[f64; 2]],
+    colours: &[Rgb],
+    marked: &[usize],
+    width: u32,
+    height: u32,
+) -> Image {
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for p in points
+        .iter()
+        .filter(|p| p[0].is_finite() && p[1].is_finite())
+    {
+        lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+        hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+    }
+    let viewport = Viewport::bounding(lo, hi, width, height, 0.0);
+    let pixel = |p: [f64; 2]| {
+        [
+            (p[0] - viewport.min[0]) * viewport.scale,
+            height as f64 - (p[1] - viewport.min[1]) * viewport.scale,
+        ]
+    };
+    let mut image = Image::blank(width, height);
+    for (p, c) in points.iter().zip(colours) {
+        image.disc(pixel(*p), 1.5, *c);
+    }
+    for &i in marked.iter().filter(|&&i| i < points.len()) {
+        image.disc(pixel(points[i]), 6.0, [0, 0, 0]);
+        image.disc(
+            pixel(points[i]),
+            4.0,
+            colours.get(i).copied().unwrap_or(BACKGROUND),
+        );
+    }
+    image
+}
+
 /// An animated GIF being built in memory, one [`Image`] per frame, looping forever.
 pub struct Animation {
     encoder: gif::Encoder<Vec<u8>>,

@@ -8,7 +8,7 @@
 //! model (from `model.json`) are drawn over the voxels, not hidden by them.
 
 use crate::segment::{FrameModel, MODEL};
-use protseg_render::{Animation, Camera, View, Viewport, render};
+use protseg_render::{Animation, Camera, Image, View, Viewport, render};
 use protseg_voxel::fixture::Manifest;
 use protseg_voxel::frame::ReadOptions;
 use protseg_voxel::mesh::Fill;
@@ -159,6 +159,158 @@ fn darker(c: [u8; 3], factor: f64) -> [u8; 3] {
     c.map(|v| (v as f64 * factor).round() as u8)
 }
 
+/// A run ready to draw: its frames, one camera and one viewport for all of them, and the
+/// overlays asked for.
+pub struct Scene {
+    dir: PathBuf,
+    sequence: Sequence,
+    read_options: ReadOptions,
+    /// Per frame of the run, its stem and its index in the sequence.
+    frames: Vec<(String, usize)>,
+    camera: Camera,
+    viewport: Viewport,
+    up: usize,
+    trajectories: Trajectories,
+    models: Vec<FrameModel>,
+}
+
+impl Scene {
+    /// Prepares the run in `dir` (reads every frame once to fit the viewport).
+    pub fn open(dir: &Path, options: &Options) -> Result<Scene, Error> {
+        let run = crate::segment::recorded(dir)?;
+        let input = options.input.clone().unwrap_or(run.input);
+        let sequence = Sequence::open(&input)?;
+        let index_of: BTreeMap<&str, usize> = sequence
+            .stems
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (s.as_str(), i))
+            .collect();
+        let frames: Vec<(String, usize)> = run
+            .stems
+            .iter()
+            .map(|s| {
+                let i = index_of.get(s.as_str()).copied().ok_or_else(|| {
+                    Error::content(&input, format!("frame {s} of the run is not in this input"))
+                })?;
+                Ok((s.clone(), i))
+            })
+            .collect::<Result<_, Error>>()?;
+        if frames.is_empty() {
+            return Err(Error::content(dir, "the run has no frames"));
+        }
+        let trajectories = if options.trajectories {
+            read_trajectories(&dir.join("trajectories.csv"))?
+        } else {
+            Trajectories::new()
+        };
+        let models = if options.model {
+            read_models(&dir.join(MODEL))?
+        } else {
+            Vec::new()
+        };
+        let read_options = ReadOptions {
+            voxel_size: run.voxel_size,
+            fill: Fill::Solid,
+        };
+        let first = sequence.read(frames[0].1, &read_options)?;
+        let up = options
+            .up
+            .unwrap_or_else(|| up_axis(&input, &first.points, first.format.is_mesh()));
+        let point_size = protseg_model::pitch(&first.points)
+            .unwrap_or(1.0)
+            .max(1e-12);
+        let camera = Camera::new(options.view, up);
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        for (_, i) in &frames {
+            for p in sequence.read(*i, &read_options)?.points {
+                let (x, y, _) = camera.project(p);
+                lo = [lo[0].min(x), lo[1].min(y)];
+                hi = [hi[0].max(x), hi[1].max(y)];
+            }
+        }
+        let viewport = Viewport::bounding(lo, hi, options.width, options.height, point_size);
+        Ok(Scene {
+            dir: dir.to_path_buf(),
+            sequence,
+            read_options,
+            frames,
+            camera,
+            viewport,
+            up,
+            trajectories,
+            models,
+        })
+    }
+
+    /// Frames in the run.
+    pub fn len(&self) -> usize {
+        self.frames.len()
+    }
+
+    /// Whether the run has no frames (never: [`Scene::open`] refuses such a run).
+    pub fn is_empty(&self) -> bool {
+        self.frames.is_empty()
+    }
+
+    /// The stem of frame `t`.
+    pub fn stem(&self, t: usize) -> &str {
+        &self.frames[t].0
+    }
+
+    /// The up axis in use.
+    pub fn up(&self) -> usize {
+        self.up
+    }
+
+    /// Draws frame `t` of the run (`t < len()`).
+    pub fn draw(&self, t: usize) -> Result<Image, Error> {
+        let (stem, i) = &self.frames[t];
+        let frame = self.sequence.read(*i, &self.read_options)?;
+        let labels_path = self.dir.join("labels").join(format!("{stem}.npy"));
+        let labels = npy::read_labels(&labels_path)?;
+        if labels.len() != frame.points.len() {
+            return Err(Error::content(
+                &labels_path,
+                format!(
+                    "{} labels for the {} voxels of frame {stem}: is this the run's input?",
+                    labels.len(),
+                    frame.points.len()
+                ),
+            ));
+        }
+        let colours: Vec<_> = labels.iter().map(|&l| palette::colour(l)).collect();
+        let mut image = render(&frame.points, &colours, &self.camera, &self.viewport);
+        let pixel = |p: [f64; 3]| self.viewport.pixel(&self.camera, p);
+        for (&id, path) in &self.trajectories {
+            let colour = darker(palette::colour(id as i32), 0.6);
+            let seen: Vec<_> = path.iter().filter(|(f, _)| *f <= t).collect();
+            for pair in seen.windows(2) {
+                image.line(pixel(pair[0].1), pixel(pair[1].1), 2.0, colour);
+            }
+            if let Some((_, c)) = seen.last().filter(|(f, _)| *f == t) {
+                image.disc(pixel(*c), 3.5, colour);
+            }
+        }
+        if let Some(model) = self.models.iter().find(|m| m.index == t) {
+            for part in &model.model.parts {
+                image.line(
+                    pixel(part.stick[0]),
+                    pixel(part.stick[1]),
+                    3.0,
+                    [30, 30, 30],
+                );
+            }
+            for joint in &model.model.joints {
+                image.disc(pixel(joint.position), 4.5, [30, 30, 30]);
+                image.disc(pixel(joint.position), 3.0, [255, 255, 255]);
+            }
+        }
+        Ok(image)
+    }
+}
+
 /// Draws the run in `dir` as `options` asks; `on_frame(done, total)` after each frame.
 ///
 /// Refuses to overwrite: a PNG or GIF that already exists is an error before anything is
@@ -174,27 +326,10 @@ pub fn render_run(
             "nothing to write: give a PNG directory or a GIF file",
         ));
     }
-    let run = crate::segment::recorded(dir)?;
-    let input = options.input.clone().unwrap_or(run.input);
-    let sequence = Sequence::open(&input)?;
-    let index_of: BTreeMap<&str, usize> = sequence
-        .stems
-        .iter()
-        .enumerate()
-        .map(|(i, s)| (s.as_str(), i))
-        .collect();
-    let frames: Vec<usize> = run
-        .stems
-        .iter()
-        .map(|s| {
-            index_of.get(s.as_str()).copied().ok_or_else(|| {
-                Error::content(&input, format!("frame {s} of the run is not in this input"))
-            })
-        })
-        .collect::<Result<_, _>>()?;
+    let scene = Scene::open(dir, options)?;
     let mut targets: Vec<PathBuf> = Vec::new();
     if let Some(png) = &options.png {
-        targets.extend(run.stems.iter().map(|s| png.join(format!("{s}.png"))));
+        targets.extend((0..scene.len()).map(|t| png.join(format!("{}.png", scene.stem(t)))));
     }
     targets.extend(options.gif.iter().cloned());
     if let Some(existing) = targets.iter().find(|p| p.exists()) {
@@ -203,40 +338,6 @@ pub fn render_run(
             "exists already: choose another output (nothing is overwritten)",
         ));
     }
-    let trajectories = if options.trajectories {
-        read_trajectories(&dir.join("trajectories.csv"))?
-    } else {
-        Trajectories::new()
-    };
-    let models = if options.model {
-        read_models(&dir.join(MODEL))?
-    } else {
-        Vec::new()
-    };
-    let read_options = ReadOptions {
-        voxel_size: run.voxel_size,
-        fill: Fill::Solid,
-    };
-    // First pass: the up axis, the voxel size and one viewport for every frame.
-    let first = sequence.read(frames[0], &read_options)?;
-    let up = options
-        .up
-        .unwrap_or_else(|| up_axis(&input, &first.points, first.format.is_mesh()));
-    let point_size = protseg_model::pitch(&first.points)
-        .unwrap_or(1.0)
-        .max(1e-12);
-    let camera = Camera::new(options.view, up);
-    let mut lo = [f64::INFINITY; 2];
-    let mut hi = [f64::NEG_INFINITY; 2];
-    for &i in &frames {
-        let frame = sequence.read(i, &read_options)?;
-        for p in frame.points {
-            let (x, y, _) = camera.project(p);
-            lo = [lo[0].min(x), lo[1].min(y)];
-            hi = [hi[0].max(x), hi[1].max(y)];
-        }
-    }
-    let viewport = Viewport::bounding(lo, hi, options.width, options.height, point_size);
     if let Some(png) = &options.png {
         std::fs::create_dir_all(png).map_err(|e| Error::io(png, e))?;
     }
@@ -248,49 +349,10 @@ pub fn render_run(
         None => None,
     };
     let mut written = Vec::new();
-    for (t, (&i, stem)) in frames.iter().zip(&run.stems).enumerate() {
-        let frame = sequence.read(i, &read_options)?;
-        let labels_path = dir.join("labels").join(format!("{stem}.npy"));
-        let labels = npy::read_labels(&labels_path)?;
-        if labels.len() != frame.points.len() {
-            return Err(Error::content(
-                &labels_path,
-                format!(
-                    "{} labels for the {} voxels of frame {stem}: is this the run's input?",
-                    labels.len(),
-                    frame.points.len()
-                ),
-            ));
-        }
-        let colours: Vec<_> = labels.iter().map(|&l| palette::colour(l)).collect();
-        let mut image = render(&frame.points, &colours, &camera, &viewport);
-        let pixel = |p: [f64; 3]| viewport.pixel(&camera, p);
-        for (&id, path) in &trajectories {
-            let colour = darker(palette::colour(id as i32), 0.6);
-            let seen: Vec<_> = path.iter().filter(|(f, _)| *f <= t).collect();
-            for pair in seen.windows(2) {
-                image.line(pixel(pair[0].1), pixel(pair[1].1), 2.0, colour);
-            }
-            if let Some((_, c)) = seen.last().filter(|(f, _)| *f == t) {
-                image.disc(pixel(*c), 3.5, colour);
-            }
-        }
-        if let Some(model) = models.iter().find(|m| m.index == t) {
-            for part in &model.model.parts {
-                image.line(
-                    pixel(part.stick[0]),
-                    pixel(part.stick[1]),
-                    3.0,
-                    [30, 30, 30],
-                );
-            }
-            for joint in &model.model.joints {
-                image.disc(pixel(joint.position), 4.5, [30, 30, 30]);
-                image.disc(pixel(joint.position), 3.0, [255, 255, 255]);
-            }
-        }
+    for t in 0..scene.len() {
+        let image = scene.draw(t)?;
         if let Some(png) = &options.png {
-            let path = png.join(format!("{stem}.png"));
+            let path = png.join(format!("{}.png", scene.stem(t)));
             let bytes = image
                 .to_png()
                 .map_err(|e| Error::content(&path, e.to_string()))?;
@@ -301,7 +363,7 @@ pub fn render_run(
             a.push(&image)
                 .map_err(|e| Error::content(path, e.to_string()))?;
         }
-        on_frame(t + 1, frames.len());
+        on_frame(t + 1, scene.len());
     }
     if let (Some(a), Some(path)) = (animation, &options.gif) {
         let bytes = a
@@ -311,8 +373,8 @@ pub fn render_run(
         written.push(path.clone());
     }
     Ok(Rendered {
-        frames: frames.len(),
-        up,
+        frames: scene.len(),
+        up: scene.up(),
         written,
     })
 }

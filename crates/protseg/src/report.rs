@@ -279,3 +279,78 @@ pub fn plot_scores(runs: &[(String, Vec<FrameScores>)], path: &Path) -> Result<(
     protseg_voxel::write_atomic(path, &png)?;
     Ok(())
 }
+
+/// Draws one score over frames (`series`: a name and one value per frame, `None` where it is
+/// undefined) to a PNG at `path`, titled `title`.
+pub fn plot_series(
+    title: &str,
+    series: &[(String, Vec<Option<f64>>)],
+    path: &Path,
+) -> Result<(), Error> {
+    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+        .map_err(|_| Error::Plot("the bundled font does not load".into()))?;
+    let (width, height) = (900u32, 500u32);
+    let mut buffer = vec![0u8; (width * height * 3) as usize];
+    let frames = series
+        .iter()
+        .map(|(_, v)| v.len())
+        .max()
+        .unwrap_or(1)
+        .max(2);
+    let lowest = series
+        .iter()
+        .flat_map(|(_, v)| v.iter().flatten())
+        .fold(1.0f64, |a, &b| a.min(b));
+    {
+        let root = BitMapBackend::with_buffer(&mut buffer, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(failure)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(48)
+            .build_cartesian_2d(
+                0f64..(frames - 1) as f64,
+                (lowest - 0.05).clamp(0.0, 0.9)..1.0,
+            )
+            .map_err(failure)?;
+        chart
+            .configure_mesh()
+            .x_desc("frame")
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(failure)?;
+        for (i, (name, values)) in series.iter().enumerate() {
+            let colour = Palette99::pick(i).to_rgba();
+            let points: Vec<(f64, f64)> = values
+                .iter()
+                .enumerate()
+                .filter_map(|(t, v)| v.map(|v| (t as f64, v)))
+                .collect();
+            chart
+                .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+                .map_err(failure)?
+                .label(name.as_str())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerLeft)
+            .label_font(("sans-serif", 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(failure)?;
+        root.present().map_err(failure)?;
+    }
+    let image = Image {
+        width,
+        height,
+        pixels: buffer.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(),
+    };
+    let png = image.to_png().map_err(failure)?;
+    protseg_voxel::write_atomic(path, &png)?;
+    Ok(())
+}
