@@ -19,6 +19,14 @@ pub struct TipOptions {
     /// Tips with fewer terminations than this are dropped as noise (1 keeps every group: at a
     /// large enough radius only the extreme points of a branch pass the test).
     pub min_group: usize,
+    /// The share of the points the radius graph must connect. LLE can collapse each
+    /// cross-section of a limb to nearly one point, so that a branch becomes a ladder of
+    /// slices farther apart than the radius and every slice looks like an end; while the
+    /// largest component of the radius graph holds less than this share, the radius grows by
+    /// half, at most [`TipOptions::max_growth`] times.
+    pub connect_fraction: f64,
+    /// How many times the radius may grow to connect the cloud.
+    pub max_growth: usize,
 }
 
 impl Default for TipOptions {
@@ -28,6 +36,8 @@ impl Default for TipOptions {
             scale_neighbour: 16,
             side_margin: 0.1,
             min_group: 1,
+            connect_fraction: 0.99,
+            max_growth: 4,
         }
     }
 }
@@ -76,19 +86,52 @@ fn principal_direction(cloud: &Cloud, members: &[usize]) -> DVector<f64> {
     eig.eigenvectors.column(top).into_owned()
 }
 
+/// The size of the largest connected component of a neighbourhood graph.
+fn largest_component(near: &[Vec<u32>]) -> usize {
+    let mut seen = vec![false; near.len()];
+    let mut largest = 0;
+    let mut stack = Vec::new();
+    for start in 0..near.len() {
+        if seen[start] {
+            continue;
+        }
+        seen[start] = true;
+        stack.push(start);
+        let mut size = 0;
+        while let Some(i) = stack.pop() {
+            size += 1;
+            for &j in &near[i] {
+                if !std::mem::replace(&mut seen[j as usize], true) {
+                    stack.push(j as usize);
+                }
+            }
+        }
+        largest = largest.max(size);
+    }
+    largest
+}
+
 /// Finds the terminations and tips of an embedded cloud.
 ///
 /// A point is a termination when, in its neighbourhood (radius from the data: `radius_factor`
-/// times the median distance to the `scale_neighbour`-th neighbour), all neighbours project on
-/// one side of it along their best-fitting line. Terminations within one radius of each other
+/// times the median distance to the `scale_neighbour`-th neighbour, grown until the radius
+/// graph connects `connect_fraction` of the points), all neighbours project on one side of it
+/// along their best-fitting line. Terminations within one radius of each other
 /// form a tip; groups smaller than `min_group` are dropped.
 pub fn find_tips(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error> {
     let n = cloud.len();
     if n < options.scale_neighbour + 2 {
         return Err(Error::TooFewPoints(n));
     }
-    let radius = options.radius_factor * cloud.median_knn_distance(options.scale_neighbour)?;
-    let near = cloud.within(radius)?;
+    let mut radius = options.radius_factor * cloud.median_knn_distance(options.scale_neighbour)?;
+    let mut near = cloud.within(radius)?;
+    for _ in 0..options.max_growth {
+        if largest_component(&near) as f64 >= options.connect_fraction * n as f64 {
+            break;
+        }
+        radius *= 1.5;
+        near = cloud.within(radius)?;
+    }
     let termination: Vec<bool> = (0..n)
         .into_par_iter()
         .map(|i| {
