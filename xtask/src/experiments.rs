@@ -411,7 +411,7 @@ fn figures(md: &mut String, plots: &Path, fixtures: &Path, large_motion: bool) -
     use protseg_voxel::fixture::FixtureDir;
     use protseg_voxel::palette::colour;
 
-    writeln!(md, "## Pictures\n")?;
+    writeln!(md, "\n## Pictures\n")?;
     let fx = FixtureDir::open(&fixtures.join("walk"))?;
     let frame = fx.read_frame(0)?;
     let points: Vec<[f64; 3]> = frame.points.iter().map(|p| p.map(f64::from)).collect();
@@ -544,7 +544,10 @@ fn real_data(md: &mut String, plots: &Path, quick: bool) -> Result<()> {
         ),
     ];
     let mut pictures = String::new();
+    let mut ahead = Vec::new();
+    let mut events = Vec::new();
     for (name, pitch, pattern, bones) in cases {
+        let mut best = (f64::NEG_INFINITY, "");
         let input = data.join(name).join(pattern);
         let bones = bones.map(|b| data.join(name).join(b));
         let mut series = Vec::new();
@@ -588,6 +591,27 @@ fn real_data(md: &mut String, plots: &Path, quick: bool) -> Result<()> {
                 label.to_string(),
                 frames.iter().map(|f| f.vertex_consistency).collect(),
             ));
+            if let Some(v) = mean.vertex_consistency.filter(|v| *v > best.0) {
+                best = (v, label);
+            }
+            if method == SegmentMethod::LleKwise {
+                let first = outcome.events.first().map(|e| e.frame);
+                let before = frames
+                    .iter()
+                    .take(first.unwrap_or(frames.len()))
+                    .filter_map(|f| f.vertex_consistency)
+                    .fold(1.0f64, f64::min);
+                events.push(match first {
+                    Some(f) => format!(
+                        "{name}: {} merge/split events, the first at frame {f}; until then the vertex consistency stays at {before:.3} or above",
+                        outcome.events.len()
+                    ),
+                    None => format!("{name}: no merge or split; lowest vertex consistency {before:.3}"),
+                });
+            }
+        }
+        if best.1 == "lle-kwise" {
+            ahead.push(name);
         }
         plot_series(
             &format!("{name}: vertex consistency"),
@@ -600,6 +624,24 @@ fn real_data(md: &mut String, plots: &Path, quick: bool) -> Result<()> {
         )?;
         eprintln!("experiments: {name} done");
     }
+    writeln!(
+        md,
+        "\nOur method has the highest mean vertex consistency on {} of {} real sequences{}. \
+         Ours, event by event: {}. Vertices change cluster for two reasons: merges and splits \
+         (a new id counts as a change for every vertex it takes), and, with no event at all, \
+         ids that move to a neighbouring part when a limb travels far between frames and its \
+         propagated 3-D centroid lands in the next branch (each part takes the id of the \
+         oldest seed inside it). EM, started from our first frame, moves each Gaussian a \
+         little per frame, never merges or splits, and keeps its ids.",
+        ahead.len(),
+        cases.len(),
+        if ahead.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", ahead.join(", "))
+        },
+        events.join("; ")
+    )?;
     *md += &pictures;
     Ok(())
 }
