@@ -213,61 +213,83 @@ fn failure(e: impl std::fmt::Display) -> Error {
     Error::Plot(format!("drawing the plot: {e}"))
 }
 
-/// Draws `runs` (a name and the scores of each frame) to a PNG at `path`.
-pub fn plot_scores(runs: &[(String, Vec<FrameScores>)], path: &Path) -> Result<(), Error> {
+/// A named line: one value per frame, `None` where it is undefined.
+type Series = (String, Vec<Option<f64>>);
+
+/// Draws `series` as lines over frames into `area`, titled `title`, the value axis from a
+/// little below the lowest value to 1.
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    series: &[Series],
+) -> Result<(), Error> {
+    let frames = series
+        .iter()
+        .map(|(_, v)| v.len())
+        .max()
+        .unwrap_or(1)
+        .max(2);
+    let lowest = series
+        .iter()
+        .flat_map(|(_, v)| v.iter().flatten())
+        .fold(1.0f64, |a, &b| a.min(b));
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(48)
+        .build_cartesian_2d(
+            0f64..(frames - 1) as f64,
+            (lowest - 0.05).clamp(0.0, 0.9)..1.0,
+        )
+        .map_err(failure)?;
+    chart
+        .configure_mesh()
+        .x_desc("frame")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(failure)?;
+    for (i, (name, values)) in series.iter().enumerate() {
+        let colour = Palette99::pick(i).to_rgba();
+        let points: Vec<(f64, f64)> = values
+            .iter()
+            .enumerate()
+            .filter_map(|(t, v)| v.map(|v| (t as f64, v)))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+            .map_err(failure)?
+            .label(name.as_str())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerLeft)
+        .label_font(("sans-serif", 14))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(failure)?;
+    Ok(())
+}
+
+/// A `width` x `height` picture drawn by `draw`, written as PNG to `path`.
+fn picture(
+    width: u32,
+    height: u32,
+    path: &Path,
+    draw: impl FnOnce(&DrawingArea<BitMapBackend, plotters::coord::Shift>) -> Result<(), Error>,
+) -> Result<(), Error> {
     // Registering twice in one process is harmless; a bad font is a bug of ours.
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
         .map_err(|_| Error::Plot("the bundled font does not load".into()))?;
-    let (width, height) = (1200u32, 800u32);
     let mut buffer = vec![0u8; (width * height * 3) as usize];
-    let frames = runs.iter().map(|(_, f)| f.len()).max().unwrap_or(1).max(2);
     {
         let root = BitMapBackend::with_buffer(&mut buffer, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(failure)?;
-        let areas = root.split_evenly((2, 2));
-        for (area, (title, pick)) in areas.iter().zip(PANELS) {
-            let lowest = runs
-                .iter()
-                .flat_map(|(_, f)| f.iter().filter_map(pick))
-                .fold(1.0f64, f64::min);
-            let floor = (lowest - 0.05).clamp(0.0, 0.9);
-            let mut chart = ChartBuilder::on(area)
-                .caption(title, ("sans-serif", 22))
-                .margin(12)
-                .x_label_area_size(36)
-                .y_label_area_size(48)
-                .build_cartesian_2d(0f64..(frames - 1) as f64, floor..1.0)
-                .map_err(failure)?;
-            chart
-                .configure_mesh()
-                .x_desc("frame")
-                .label_style(("sans-serif", 14))
-                .draw()
-                .map_err(failure)?;
-            for (i, (name, f)) in runs.iter().enumerate() {
-                let colour = Palette99::pick(i).to_rgba();
-                let points: Vec<(f64, f64)> = f
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(t, s)| pick(s).map(|v| (t as f64, v)))
-                    .collect();
-                chart
-                    .draw_series(LineSeries::new(points, colour.stroke_width(2)))
-                    .map_err(failure)?
-                    .label(name.as_str())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                    });
-            }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::LowerLeft)
-                .label_font(("sans-serif", 14))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .draw()
-                .map_err(failure)?;
-        }
+        draw(&root)?;
         root.present().map_err(failure)?;
     }
     let image = Image {
@@ -280,77 +302,22 @@ pub fn plot_scores(runs: &[(String, Vec<FrameScores>)], path: &Path) -> Result<(
     Ok(())
 }
 
+/// Draws `runs` (a name and the scores of each frame) to a PNG at `path`: four panels.
+pub fn plot_scores(runs: &[(String, Vec<FrameScores>)], path: &Path) -> Result<(), Error> {
+    picture(1200, 800, path, |root| {
+        for (area, (title, pick)) in root.split_evenly((2, 2)).iter().zip(PANELS) {
+            let series: Vec<Series> = runs
+                .iter()
+                .map(|(name, f)| (name.clone(), f.iter().map(pick).collect()))
+                .collect();
+            panel(area, title, &series)?;
+        }
+        Ok(())
+    })
+}
+
 /// Draws one score over frames (`series`: a name and one value per frame, `None` where it is
 /// undefined) to a PNG at `path`, titled `title`.
-pub fn plot_series(
-    title: &str,
-    series: &[(String, Vec<Option<f64>>)],
-    path: &Path,
-) -> Result<(), Error> {
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
-        .map_err(|_| Error::Plot("the bundled font does not load".into()))?;
-    let (width, height) = (900u32, 500u32);
-    let mut buffer = vec![0u8; (width * height * 3) as usize];
-    let frames = series
-        .iter()
-        .map(|(_, v)| v.len())
-        .max()
-        .unwrap_or(1)
-        .max(2);
-    let lowest = series
-        .iter()
-        .flat_map(|(_, v)| v.iter().flatten())
-        .fold(1.0f64, |a, &b| a.min(b));
-    {
-        let root = BitMapBackend::with_buffer(&mut buffer, (width, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(failure)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 22))
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(48)
-            .build_cartesian_2d(
-                0f64..(frames - 1) as f64,
-                (lowest - 0.05).clamp(0.0, 0.9)..1.0,
-            )
-            .map_err(failure)?;
-        chart
-            .configure_mesh()
-            .x_desc("frame")
-            .label_style(("sans-serif", 14))
-            .draw()
-            .map_err(failure)?;
-        for (i, (name, values)) in series.iter().enumerate() {
-            let colour = Palette99::pick(i).to_rgba();
-            let points: Vec<(f64, f64)> = values
-                .iter()
-                .enumerate()
-                .filter_map(|(t, v)| v.map(|v| (t as f64, v)))
-                .collect();
-            chart
-                .draw_series(LineSeries::new(points, colour.stroke_width(2)))
-                .map_err(failure)?
-                .label(name.as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                });
-        }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerLeft)
-            .label_font(("sans-serif", 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(failure)?;
-        root.present().map_err(failure)?;
-    }
-    let image = Image {
-        width,
-        height,
-        pixels: buffer.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(),
-    };
-    let png = image.to_png().map_err(failure)?;
-    protseg_voxel::write_atomic(path, &png)?;
-    Ok(())
+pub fn plot_series(title: &str, series: &[Series], path: &Path) -> Result<(), Error> {
+    picture(900, 500, path, |root| panel(root, title, series))
 }

@@ -237,7 +237,34 @@ pub fn eval(
         let (frames, mean) = protseg::report::score(pred, truth).map_err(report_failure)?;
         runs.push((pred.clone(), frames, mean));
     }
-    let json = match runs.as_slice() {
+    if let Some(path) = plot {
+        let series: Vec<(String, Vec<FrameScores>)> = line_names(preds)
+            .into_iter()
+            .zip(runs.iter().map(|(_, f, _)| f.clone()))
+            .collect();
+        protseg::report::plot_scores(&series, path).map_err(report_failure)?;
+    }
+    emit(&runs, out)
+}
+
+/// The names of the plot's lines: the runs' names, or their whole paths where names repeat.
+fn line_names(preds: &[PathBuf]) -> Vec<String> {
+    let names: Vec<String> = preds.iter().map(|p| run_name(p)).collect();
+    let unique = names.iter().collect::<std::collections::HashSet<_>>().len() == names.len();
+    if unique {
+        names
+    } else {
+        preds.iter().map(|p| p.display().to_string()).collect()
+    }
+}
+
+/// The scores as JSON on stdout or in `out`: `{"frames", "mean"}` for one run, `{"runs":
+/// [{"pred", "frames", "mean"}]}` for several.
+fn emit<F: serde::Serialize, M: serde::Serialize>(
+    runs: &[(PathBuf, F, M)],
+    out: Option<&Path>,
+) -> Result<(), Failure> {
+    let json = match runs {
         [(_, frames, mean)] => serde_json::json!({ "frames": frames, "mean": mean }),
         _ => serde_json::json!({ "runs": runs.iter().map(|(p, f, m)| serde_json::json!({
             "pred": p, "frames": f, "mean": m,
@@ -246,25 +273,6 @@ pub fn eval(
     let mut text = serde_json::to_string_pretty(&json)
         .map_err(|e| Failure::other(format!("cannot write the scores: {e}")))?;
     text.push('\n');
-    if let Some(path) = plot {
-        let mut names: Vec<String> = runs.iter().map(|(p, _, _)| run_name(p)).collect();
-        let unique = names.iter().collect::<std::collections::HashSet<_>>().len() == names.len();
-        if !unique {
-            names = runs
-                .iter()
-                .map(|(p, _, _)| p.display().to_string())
-                .collect();
-        }
-        let series: Vec<(String, Vec<FrameScores>)> = names
-            .into_iter()
-            .zip(runs.iter().map(|(_, f, _)| f.clone()))
-            .collect();
-        protseg::report::plot_scores(&series, path).map_err(report_failure)?;
-    }
-    emit(&text, out)
-}
-
-fn emit(text: &str, out: Option<&Path>) -> Result<(), Failure> {
     match out {
         None => print!("{text}"),
         Some(path) => write_atomic(path, text.as_bytes())?,
@@ -292,25 +300,16 @@ fn eval_meshes(
                 "--plot draws the scores against labels: with mesh ground truth give --bones",
             ));
         }
-        let series: Vec<(String, Vec<FrameScores>)> = runs
-            .iter()
-            .map(|(p, f, _)| {
-                let scores = f.iter().filter_map(|s| s.bones.clone()).collect();
-                (run_name(p), scores)
-            })
+        let series: Vec<(String, Vec<FrameScores>)> = line_names(preds)
+            .into_iter()
+            .zip(
+                runs.iter()
+                    .map(|(_, f, _)| f.iter().filter_map(|s| s.bones.clone()).collect()),
+            )
             .collect();
         protseg::report::plot_scores(&series, path).map_err(report_failure)?;
     }
-    let json = match runs.as_slice() {
-        [(_, frames, mean)] => serde_json::json!({ "frames": frames, "mean": mean }),
-        _ => serde_json::json!({ "runs": runs.iter().map(|(p, f, m)| serde_json::json!({
-            "pred": p, "frames": f, "mean": m,
-        })).collect::<Vec<_>>() }),
-    };
-    let mut text = serde_json::to_string_pretty(&json)
-        .map_err(|e| Failure::other(format!("cannot write the scores: {e}")))?;
-    text.push('\n');
-    emit(&text, out)
+    emit(&runs, out)
 }
 
 /// `protseg demo`: a synthetic walk, segmented, scored and drawn.

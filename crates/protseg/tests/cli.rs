@@ -509,3 +509,73 @@ fn render_draws_every_frame_and_an_animation_without_overwriting() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("summary.json"), "{}", stderr(&o));
 }
+
+#[test]
+fn eval_against_meshes_with_vertex_correspondence_and_bones() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/horse-gallop");
+    if !data.is_dir() {
+        eprintln!(
+            "NOTICE: {} not found: mesh evaluation not tested",
+            data.display()
+        );
+        return;
+    }
+    let dir = scratch("eval-meshes");
+    let input = data.join("000[1-3].obj");
+    let out = dir.join("out");
+    let o = protseg(&[
+        "segment",
+        input.to_str().unwrap(),
+        "--voxel-size",
+        "0.05",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let bones = data.join("ssd-10-bones.txt");
+    let scores = dir.join("scores.json");
+    let plot = dir.join("scores.png");
+    let o = protseg(&[
+        "eval",
+        "--pred",
+        out.to_str().unwrap(),
+        "--truth",
+        input.to_str().unwrap(),
+        "--bones",
+        bones.to_str().unwrap(),
+        "--out",
+        scores.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j = json(&scores);
+    let frames = j["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 3);
+    assert_eq!(frames[0]["vertex_consistency"], 1.0);
+    assert!(frames[1]["bones"]["purity"]["bones"].is_f64(), "{j}");
+    assert!(j["mean"]["vertex_consistency"].is_f64());
+    assert!(std::fs::read(&plot).unwrap().starts_with(b"\x89PNG"));
+    // A plot needs labels to score against; a fixture needs no --bones.
+    let o = protseg(&[
+        "eval",
+        "--pred",
+        out.to_str().unwrap(),
+        "--truth",
+        input.to_str().unwrap(),
+        "--plot",
+        dir.join("x.png").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let o = protseg(&[
+        "eval",
+        "--pred",
+        out.to_str().unwrap(),
+        "--truth",
+        fixture("wave").to_str().unwrap(),
+        "--bones",
+        bones.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
