@@ -66,6 +66,45 @@ fn identities_hold_while_nothing_touches() {
     }
 }
 
+/// A frame above `max_points` is segmented on its grid sub-sample and every voxel takes its
+/// cell's label: wave at 128 voxels of height (about 20,000 voxels) on at most 5,000 keeps
+/// the guarantees of the 64-voxel fixture (the same resolution once sub-sampled by 2).
+#[test]
+fn a_large_frame_segments_on_its_sub_sample() {
+    let mut spec = protseg_body::Spec::new("wave");
+    spec.height = 128;
+    spec.frames = Some(6);
+    let seq = protseg_body::generate(&spec).unwrap();
+    let m = &seq.manifest;
+    let mut eval = Evaluator::new(Apriori::all(&m.links, &m.apriori));
+    let mut tracker = Tracker::new(Options {
+        max_points: Some(5000),
+        ..Options::default()
+    });
+    for (t, frame) in seq.frames.iter().enumerate() {
+        let points: Vec<[f64; 3]> = frame.points.iter().map(|p| p.map(f64::from)).collect();
+        let r = tracker.step(&points).unwrap();
+        assert!(r.stride >= 2 && r.sampled <= 5000, "{} {}", r.stride, r.sampled);
+        assert_eq!(r.labels.len(), points.len());
+        for c in &r.clusters {
+            let mine = r.labels.iter().filter(|&&l| l == c.id as i32).count();
+            assert_eq!(mine, c.voxels);
+        }
+        let assigned: usize = r.clusters.iter().map(|c| c.voxels).sum();
+        assert_eq!(assigned + r.unassigned, points.len());
+        eval.frame(
+            &m.frames[t],
+            &r.labels,
+            &frame.truth,
+            m.visible_protrusions.get(t).copied(),
+        );
+        assert!(r.events.is_empty(), "frame {t}: {:?}", r.events);
+    }
+    let mean = eval.mean();
+    assert!(mean.consistency.unwrap() >= 0.95, "{mean:?}");
+    assert_eq!(mean.clusters_match_protrusions, Some(1.0), "{mean:?}");
+}
+
 #[test]
 fn events_are_well_formed_and_ids_are_never_reused() {
     let r = run("clap", Options::default(), usize::MAX);

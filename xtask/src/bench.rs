@@ -372,7 +372,8 @@ fn lle() -> Result<Vec<(usize, f64)>> {
 }
 
 /// The whole per-frame pipeline (`protseg segment`'s tracker with its defaults: k from the
-/// data, eigenvectors 1..4, seeded k-means) on walk frames, and a 60-frame sequence; next to
+/// data, eigenvectors 1..4, seeded k-means, frames above 25,000 voxels segmented on a grid
+/// sub-sample) on walk frames, and again on every voxel; 60-frame sequences; next to
 /// scikit-learn's LLE alone on the same frame when the LLE section measured it.
 fn pipeline(sklearn: &[(usize, f64)]) -> Result<()> {
     use protseg_track::{Options, Tracker};
@@ -380,53 +381,68 @@ fn pipeline(sklearn: &[(usize, f64)]) -> Result<()> {
         "\nWhole pipeline per frame (choose k on the first frame, embed, tips, merge/split, cluster), walk"
     );
     println!(
-        "| voxels | first frame | later frames (mean of 2) | embed | tips | merge/split | cluster | scikit-learn LLE alone |"
+        "| voxels | max points | voxels segmented | first frame | later frames (mean of 2) | embed | tips | merge/split | cluster | scikit-learn LLE alone |"
     );
-    println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    let every_voxel = Options {
+        max_points: None,
+        ..Options::default()
+    };
     for height in [114u32, 170, 215] {
         let frames = walk(height, 3)?;
+        for options in [Options::default(), every_voxel.clone()] {
+            let n = frames[0].len();
+            if options.max_points.is_some_and(|m| n <= m) {
+                continue; // the default segments every voxel of this frame anyway
+            }
+            let limit = options
+                .max_points
+                .map_or("all".to_string(), |m| m.to_string());
+            let mut tracker = Tracker::new(options);
+            let t = Instant::now();
+            let r = tracker.step(&frames[0])?;
+            let first = t.elapsed().as_secs_f64();
+            let sampled = r.sampled;
+            let mut later = 0.0;
+            let mut stages = [0.0f64; 4];
+            for f in &frames[1..] {
+                let t = Instant::now();
+                let r = tracker.step(f)?;
+                later += t.elapsed().as_secs_f64() / 2.0;
+                let s = r.timings;
+                for (slot, x) in stages
+                    .iter_mut()
+                    .zip([s.embed, s.tips, s.merge_split, s.cluster])
+                {
+                    *slot += x / 2.0;
+                }
+            }
+            let sk = sklearn
+                .iter()
+                .find(|(m, _)| *m == n)
+                .map_or("(not measured in this run)".to_string(), |(_, s)| {
+                    format!("{s:.2} s")
+                });
+            println!(
+                "| {n} | {limit} | {sampled} | {first:.2} s | {later:.2} s | {:.2} s | {:.2} s | {:.2} s | {:.2} s | {sk} |",
+                stages[0], stages[1], stages[2], stages[3]
+            );
+        }
+    }
+    for height in [114u32, 170] {
+        let frames = walk(height, 60)?;
         let mut tracker = Tracker::new(Options::default());
         let t = Instant::now();
-        tracker.step(&frames[0])?;
-        let first = t.elapsed().as_secs_f64();
-        let mut later = 0.0;
-        let mut stages = [0.0f64; 4];
-        for f in &frames[1..] {
-            let t = Instant::now();
-            let r = tracker.step(f)?;
-            later += t.elapsed().as_secs_f64() / 2.0;
-            let s = r.timings;
-            for (slot, x) in stages
-                .iter_mut()
-                .zip([s.embed, s.tips, s.merge_split, s.cluster])
-            {
-                *slot += x / 2.0;
-            }
+        for f in &frames {
+            tracker.step(f)?;
         }
-        let n = frames[0].len();
-        let sk = sklearn
-            .iter()
-            .find(|(m, _)| *m == n)
-            .map_or("(not measured in this run)".to_string(), |(_, s)| {
-                format!("{s:.2} s")
-            });
+        let seconds = t.elapsed().as_secs_f64();
         println!(
-            "| {n} | {first:.2} s | {later:.2} s | {:.2} s | {:.2} s | {:.2} s | {:.2} s | {sk} |",
-            stages[0], stages[1], stages[2], stages[3]
+            "\n60-frame walk at {} voxels per frame (defaults): {seconds:.1} s, {:.2} frames per second",
+            frames[0].len(),
+            frames.len() as f64 / seconds
         );
     }
-    let frames = walk(114, 60)?;
-    let mut tracker = Tracker::new(Options::default());
-    let t = Instant::now();
-    for f in &frames {
-        tracker.step(f)?;
-    }
-    let seconds = t.elapsed().as_secs_f64();
-    println!(
-        "\n60-frame walk at {} voxels per frame: {seconds:.1} s, {:.2} frames per second",
-        frames[0].len(),
-        frames.len() as f64 / seconds
-    );
     Ok(())
 }
 

@@ -9,6 +9,8 @@
 //! - [`components`]: connected components of the symmetrised k-NN graph (METHOD.md 1.6).
 //! - [`geodesic_distances`]: shortest paths along the k-NN graph from a set of sources (the
 //!   ISOMAP competitor, METHOD.md 7).
+//! - [`subsample`] and [`subsample_to`]: one point per cell of a coarser grid, to segment a
+//!   large frame at a lower resolution (the paper's section 4.4.3).
 //! - [`anomalous_fraction`] and [`admissible_k`]: neighbourhoods that span two body parts, and
 //!   the values of `k` that give none (METHOD.md 7; the paper's section 4.4.1).
 //!
@@ -21,8 +23,10 @@
 //! ```
 
 mod grid;
+mod sample;
 
 pub use grid::{knn, knn_between, within};
+pub use sample::{Subsample, subsample, subsample_to};
 
 /// What can go wrong building a neighbourhood graph.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

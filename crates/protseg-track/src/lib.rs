@@ -114,6 +114,11 @@ pub struct Options {
     /// on coarse or noisy frames (a hand that grazes the thigh for a frame); 1 is the paper's
     /// rule, acting on every frame's evidence.
     pub persistence: usize,
+    /// Frames with more points than this are segmented on a grid sub-sample of at most this
+    /// many points ([`protseg_graph::subsample_to`]; the paper sub-samples to save time,
+    /// section 4.4.3), and every point takes the label of its cell's sampled point. `None`
+    /// segments every point.
+    pub max_points: Option<usize>,
 }
 
 impl Default for Options {
@@ -141,9 +146,17 @@ impl Default for Options {
             },
             propagation: Propagation::default(),
             persistence: 2,
+            max_points: Some(DEFAULT_MAX_POINTS),
         }
     }
 }
+
+/// The default of [`Options::max_points`]. The cost of a frame grows faster than its size
+/// (the sparse Cholesky factor of LLE's `M` fills as a 3-D mesh does), while the segmentation
+/// of a body is as good at 64 to 128 voxels of height as at any finer resolution (`cargo xtask
+/// experiments`, resolution with `k x s` constant): 25,000 voxels is a body about 110 voxels
+/// tall.
+pub const DEFAULT_MAX_POINTS: usize = 25_000;
 
 /// A merge or a split.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -213,6 +226,10 @@ pub struct FrameResult {
     pub components: usize,
     /// Points labelled `-1`.
     pub unassigned: usize,
+    /// Points segmented: all of them, or the grid sub-sample of [`Options::max_points`].
+    pub sampled: usize,
+    /// The sub-sample's grid edge in voxel spacings (1: every point).
+    pub stride: usize,
     /// Time per stage.
     pub timings: Timings,
 }
@@ -380,11 +397,59 @@ impl Tracker {
     /// Segments the next frame. On error the tracker is unchanged.
     pub fn step(&mut self, points: &[[f64; 3]]) -> Result<FrameResult, Error> {
         let saved = self.state.clone();
-        let result = self.segment_frame(points);
+        let result = self.segment_sampled(points);
         if result.is_err() {
             self.state = saved;
         }
         result
+    }
+
+    /// Segments the frame, or its grid sub-sample when it has more than
+    /// [`Options::max_points`] points, and carries the sub-sample's labels to every point.
+    fn segment_sampled(&mut self, points: &[[f64; 3]]) -> Result<FrameResult, Error> {
+        let too_many = self.options.max_points.filter(|&m| points.len() > m);
+        let Some(max_points) = too_many else {
+            let mut result = self.segment_frame(points)?;
+            result.sampled = points.len();
+            result.stride = 1;
+            return Ok(result);
+        };
+        if let Some(i) = points.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
+            return Err(Error::Input(format!("point {i} is not finite")));
+        }
+        let clock = Instant::now();
+        let sample = protseg_graph::subsample_to(points, max_points)?;
+        let sampling = clock.elapsed().as_secs_f64();
+        let mut result = self.segment_frame(&sample.points(points))?;
+        result.timings.choose_k += sampling;
+        let labels: Vec<i32> = sample
+            .cell_of
+            .iter()
+            .map(|&c| result.labels[c as usize])
+            .collect();
+        // Every cluster's voxels and mean over the whole frame; the seed points stay sampled
+        // voxels, which are input voxels too.
+        for cluster in &mut result.clusters {
+            let mut sum = [0.0; 3];
+            let mut count = 0usize;
+            for (p, _) in points
+                .iter()
+                .zip(&labels)
+                .filter(|(_, l)| **l == cluster.id as i32)
+            {
+                for a in 0..3 {
+                    sum[a] += p[a];
+                }
+                count += 1;
+            }
+            cluster.voxels = count;
+            cluster.centroid = sum.map(|s| s / count.max(1) as f64);
+        }
+        result.unassigned = labels.iter().filter(|&&l| l < 0).count();
+        result.sampled = sample.kept.len();
+        result.stride = sample.stride;
+        result.labels = labels;
+        Ok(result)
     }
 
     fn segment_frame(&mut self, points: &[[f64; 3]]) -> Result<FrameResult, Error> {
@@ -853,6 +918,8 @@ impl Tracker {
             k: 0,
             components: 0,
             unassigned,
+            sampled: 0,
+            stride: 1,
             timings: Timings::default(),
         }
     }

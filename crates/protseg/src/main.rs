@@ -165,6 +165,11 @@ struct SegmentArgs {
     /// ellipsoids as meshes, DIR/ellipsoids/<stem>.obj and .ply.
     #[arg(long)]
     model: bool,
+    /// Frames with more voxels are segmented on a grid sub-sample of at most this many (one
+    /// voxel per cell of a coarser grid; every voxel takes its cell's label), or "all" for
+    /// every voxel [default: 25000]
+    #[arg(long)]
+    max_points: Option<String>,
 }
 
 /// The options of `protseg render`.

@@ -28,6 +28,7 @@ struct FileOptions {
     threads: Option<usize>,
     quiet: Option<bool>,
     model: Option<bool>,
+    max_points: Option<toml::Value>,
 }
 
 fn parse_neighbors(text: &str) -> Result<Option<usize>, Failure> {
@@ -36,6 +37,17 @@ fn parse_neighbors(text: &str) -> Result<Option<usize>, Failure> {
         _ => text.parse().map(Some).map_err(|_| {
             Failure::usage(format!(
                 "--neighbors '{text}' is neither a number nor 'auto'"
+            ))
+        }),
+    }
+}
+
+fn parse_max_points(text: &str) -> Result<Option<usize>, Failure> {
+    match text {
+        "all" => Ok(None),
+        _ => text.parse().map(Some).map_err(|_| {
+            Failure::usage(format!(
+                "--max-points '{text}' is neither a number nor 'all'"
             ))
         }),
     }
@@ -116,6 +128,20 @@ fn configure(args: &SegmentArgs) -> Result<(Config, Option<usize>, bool), Failur
         c.method = parse_method(&text)?;
     }
     c.model = args.model || file.model.unwrap_or(false);
+    if let Some(v) = &file.max_points {
+        c.max_points = match v {
+            toml::Value::Integer(n) if *n > 0 => Some(*n as usize),
+            toml::Value::String(s) => parse_max_points(s)?,
+            other => {
+                return Err(Failure::usage(format!(
+                    "max-points = {other:?}: expected a positive number or \"all\""
+                )));
+            }
+        };
+    }
+    if let Some(text) = &args.max_points {
+        c.max_points = parse_max_points(text)?;
+    }
     c.persistence = args
         .persistence
         .or(file.persistence)

@@ -64,6 +64,9 @@ pub struct Config {
     pub method: SegmentMethod,
     /// Recover the stick model of every frame (METHOD.md 8).
     pub model: bool,
+    /// Frames with more voxels are segmented on a grid sub-sample of at most this many
+    /// (`None`, `"all"` on the command line: every voxel), each voxel taking its cell's label.
+    pub max_points: Option<usize>,
 }
 
 /// The segmentation method, as named in options.
@@ -114,6 +117,7 @@ impl Default for Config {
             persistence: options.persistence,
             method: SegmentMethod::default(),
             model: false,
+            max_points: options.max_points,
         }
     }
 }
@@ -137,6 +141,7 @@ impl Config {
             },
             propagation: self.propagation,
             persistence: self.persistence,
+            max_points: self.max_points,
             ..Options::default()
         };
         o.cluster.method = match self.clustering {
@@ -159,6 +164,9 @@ impl Config {
         if !(self.reg.is_finite() && self.reg > 0.0) {
             return Err(Error::Usage(format!("--reg {} must be positive", self.reg)));
         }
+        if self.max_points.is_some_and(|m| m < 2) {
+            return Err(Error::Usage("--max-points must be at least 2".into()));
+        }
         if let Some(v) = self.voxel_size.filter(|v| !(v.is_finite() && *v > 0.0)) {
             return Err(Error::Usage(format!("--voxel-size {v} must be positive")));
         }
@@ -175,6 +183,10 @@ pub struct FrameSummary {
     pub frame: String,
     /// Input voxels.
     pub voxels: usize,
+    /// Voxels segmented: all of them, or the grid sub-sample of `max-points` (each voxel
+    /// then takes the label of its cell's sampled voxel).
+    #[serde(default)]
+    pub sampled: usize,
     /// Clusters.
     pub clusters: usize,
     /// Voxels labelled `-1`.
@@ -329,6 +341,7 @@ pub fn segment(
             index,
             frame: stem.clone(),
             voxels: frame.points.len(),
+            sampled: 0,
             clusters: 0,
             unassigned: frame.points.len(),
             tips: 0,
@@ -350,6 +363,7 @@ pub fn segment(
                     seconds.cluster = t.cluster;
                     summary.tips = r.tips;
                     summary.k = r.k;
+                    summary.sampled = r.sampled;
                     summary.components = r.components;
                     progress
                         .events
@@ -369,6 +383,7 @@ pub fn segment(
                     Err(e) => Err(e.to_string()),
                     Ok(r) => {
                         summary.k = r.k;
+                        summary.sampled = r.sampled;
                         start_baseline(config, &frame.points, &r)
                             .map(|(baseline, labels)| {
                                 progress.baseline = Some(baseline);

@@ -222,7 +222,7 @@ fn a_config_file_sets_every_option_and_flags_win() {
     let config = dir.join("run.toml");
     std::fs::write(
         &config,
-        "neighbors = 14\ndims = 3\nseed = 7\nclustering = \"klines\"\npropagation = \"extend\"\npersistence = 3\nthreads = 1\nquiet = true\nmodel = true\n",
+        "neighbors = 14\ndims = 3\nseed = 7\nclustering = \"klines\"\npropagation = \"extend\"\npersistence = 3\nthreads = 1\nquiet = true\nmodel = true\nmax-points = \"all\"\n",
     )
     .unwrap();
     let out = dir.join("out");
@@ -247,6 +247,20 @@ fn a_config_file_sets_every_option_and_flags_win() {
     assert_eq!(p["config"]["seed"], 7);
     assert_eq!(p["config"]["model"], true);
     assert!(out.join("model.json").exists());
+    assert!(p["config"]["max-points"].is_null());
+    let frames = json(&out.join("summary.json"))["frames"].clone();
+    assert_eq!(frames[0]["sampled"], frames[0]["voxels"]);
+
+    let o = protseg(&[
+        "segment",
+        input.to_str().unwrap(),
+        "--out",
+        dir.join("other").to_str().unwrap(),
+        "--max-points",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--max-points"), "{}", stderr(&o));
 
     std::fs::write(&config, "neighbours = 14\n").unwrap();
     let o = protseg(&[
