@@ -27,6 +27,17 @@ pub struct TipOptions {
     pub connect_fraction: f64,
     /// How many times the radius may grow to connect the cloud.
     pub max_growth: usize,
+    /// A tip's seed must be the point farthest from the centroid within this many radii, up
+    /// to [`TipOptions::outward_margin`]: the end of a branch. LLE can also cut a thick limb
+    /// into a stack of flat slices, each wider than the radius, whose edges pass the
+    /// termination test; the next slice is about a radius farther out, so their edges are no
+    /// branch ends.
+    pub outermost: f64,
+    /// How much farther from the centroid than a tip's seed, in radii, a point within
+    /// [`TipOptions::outermost`] radii may be: a branch's blunt end is rounded (up to about
+    /// 0.4 radii on the fixtures), a stack of slices steps out by a radius or more (1.0 to
+    /// 1.3 on jumping-jack at 100 voxels of height).
+    pub outward_margin: f64,
 }
 
 impl Default for TipOptions {
@@ -38,6 +49,8 @@ impl Default for TipOptions {
             min_group: 1,
             connect_fraction: 0.99,
             max_growth: 4,
+            outermost: 1.5,
+            outward_margin: 0.5,
         }
     }
 }
@@ -117,7 +130,9 @@ fn largest_component(near: &[Vec<u32>]) -> usize {
 /// times the median distance to the `scale_neighbour`-th neighbour, grown until the radius
 /// graph connects `connect_fraction` of the points), all neighbours project on one side of it
 /// along their best-fitting line. Terminations within one radius of each other
-/// form a tip; groups smaller than `min_group` are dropped.
+/// form a tip; groups smaller than `min_group` are dropped, and so are groups whose seed is
+/// not the point farthest from the centroid within `outermost` radii, up to `outward_margin`
+/// (no branch end).
 pub fn find_tips(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error> {
     let n = cloud.len();
     if n < options.scale_neighbour + 2 {
@@ -199,6 +214,11 @@ pub fn find_tips(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error>
             .map(|(a, b)| (a - b) * (a - b))
             .sum::<f64>()
     };
+    let reach2 = (options.outermost * radius).powi(2);
+    let outermost = |p: usize| {
+        let bound = (from_centre(p).sqrt() + options.outward_margin * radius).powi(2);
+        (0..n).all(|j| cloud.distance2(p, j) > reach2 || from_centre(j) <= bound)
+    };
     let mut tips: Vec<Tip> = groups
         .into_iter()
         .filter(|g| g.len() >= options.min_group)
@@ -210,6 +230,7 @@ pub fn find_tips(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error>
                 .unwrap_or(&members[0]);
             Tip { point, members }
         })
+        .filter(|tip| outermost(tip.point))
         .collect();
     tips.sort_by(|a, b| {
         from_centre(b.point)
