@@ -84,7 +84,12 @@ fn a_large_frame_segments_on_its_sub_sample() {
     for (t, frame) in seq.frames.iter().enumerate() {
         let points: Vec<[f64; 3]> = frame.points.iter().map(|p| p.map(f64::from)).collect();
         let r = tracker.step(&points).unwrap();
-        assert!(r.stride >= 2 && r.sampled <= 5000, "{} {}", r.stride, r.sampled);
+        assert!(
+            r.stride >= 2 && r.sampled <= 5000,
+            "{} {}",
+            r.stride,
+            r.sampled
+        );
         assert_eq!(r.labels.len(), points.len());
         for c in &r.clusters {
             let mine = r.labels.iter().filter(|&&l| l == c.id as i32).count();

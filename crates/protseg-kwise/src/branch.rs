@@ -34,9 +34,9 @@ pub struct TipOptions {
     /// branch ends.
     pub outermost: f64,
     /// How much farther from the centroid than a tip's seed, in radii, a point within
-    /// [`TipOptions::outermost`] radii may be: a branch's blunt end is rounded (up to about
-    /// 0.4 radii on the fixtures), a stack of slices steps out by a radius or more (1.0 to
-    /// 1.3 on jumping-jack at 100 voxels of height).
+    /// [`TipOptions::outermost`] radii may be: a quarter, the same share of the radius as the
+    /// inward shift of a blunt end's neighbours; the slices of a stack step out by a radius or
+    /// more (1.0 to 1.3 on jumping-jack at 100 voxels of height).
     pub outward_margin: f64,
 }
 
@@ -49,8 +49,8 @@ impl Default for TipOptions {
             min_group: 1,
             connect_fraction: 0.99,
             max_growth: 4,
-            outermost: 1.5,
-            outward_margin: 0.5,
+            outermost: 2.0,
+            outward_margin: 0.25,
         }
     }
 }
@@ -129,8 +129,9 @@ fn largest_component(near: &[Vec<u32>]) -> usize {
 /// A point is a termination when, in its neighbourhood (radius from the data: `radius_factor`
 /// times the median distance to the `scale_neighbour`-th neighbour, grown until the radius
 /// graph connects `connect_fraction` of the points), all neighbours project on one side of it
-/// along their best-fitting line. Terminations within one radius of each other
-/// form a tip; groups smaller than `min_group` are dropped, and so are groups whose seed is
+/// along their best-fitting line, or (a blunt end wider than the radius, across which the
+/// best line lies) their mean is at least a quarter of the radius inward and none is on the
+/// other side of it. Terminations within one radius of each other form a tip; groups smaller than `min_group` are dropped, and so are groups whose seed is
 /// not the point farthest from the centroid within `outermost` radii, up to `outward_margin`
 /// (no branch end).
 pub fn find_tips(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error> {
@@ -176,7 +177,32 @@ pub fn find_tips(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error>
                     after += 1;
                 }
             }
-            before == 0 || after == 0
+            if before == 0 || after == 0 {
+                return true;
+            }
+            // A blunt end wider than the radius: the best line lies across it, but the
+            // neighbours' mean lies well inward (a half-ball's mean is 3/8 of the radius from
+            // its centre, a half-segment's 1/2; a point inside a thin branch has it within the
+            // branch's thickness), and every neighbour is on that side.
+            let p = cloud.point(i);
+            let mut inward = vec![0.0; cloud.dims];
+            for &j in &near[i] {
+                for (v, (a, b)) in inward.iter_mut().zip(cloud.point(j as usize).iter().zip(p)) {
+                    *v += a - b;
+                }
+            }
+            let norm = inward.iter().map(|v| v * v).sum::<f64>().sqrt();
+            norm > 0.25 * radius * near[i].len() as f64
+                && near[i].iter().all(|&j| {
+                    let t: f64 = cloud
+                        .point(j as usize)
+                        .iter()
+                        .zip(p)
+                        .zip(&inward)
+                        .map(|((a, b), v)| (a - b) * v)
+                        .sum();
+                    t >= -margin * norm
+                })
         })
         .collect();
     // Group terminations: connected components of the terminations' radius graph.
