@@ -194,13 +194,14 @@ pub fn run_all(args: &Args) -> Result<()> {
              on every sequence, with consistency near 1. At the fixtures' own frame rate EM, \
              started from our first frame's segmentation, tracks these clean synthetic bodies \
              almost perfectly (a Gaussian per rigid part barely moves between frames), and ours \
-             is ahead on {wins} of {} sequences; ours reaches 0.95 where no parts touch and tips \
-             are clear (wave, jumping-jack, surf) and loses identities where parts touch or tips \
-             flicker on these coarse 64-voxel bodies (clap, wake-up, hand, quadruped). When parts \
+             is ahead on {wins} of {} sequences; ours reaches 0.95 on {} and loses identities \
+             where parts touch or tips flicker on these coarse 64-voxel bodies on the others. When parts \
              move farther between frames, EM's fit starts far from the answer and breaks, while \
              seeds propagated through the embedding hold, which is the paper's argument.\n",
-            motions.len()
+            motions.len(),
+            near_one.join(", ")
         )?;
+        full_resolution(&mut md, &plots)?;
         corrupted(&mut md)?;
         sensitivity(&mut md, &fixtures)?;
         resolution(&mut md)?;
@@ -213,6 +214,101 @@ pub fn run_all(args: &Args) -> Result<()> {
     )?;
     protseg_voxel::write_atomic(&report_path, md.as_bytes())?;
     eprintln!("experiments: wrote {}", report_path.display());
+    Ok(())
+}
+
+/// The tracking acceptance at full resolution: walk, wave and jumping-jack at 200 voxels of
+/// height, and crane voxelised at pitch 0.009, all with the defaults (frames above 25,000
+/// voxels segmented on a grid sub-sample, every voxel labelled).
+fn full_resolution(md: &mut String, plots: &Path) -> Result<()> {
+    use protseg::report::{plot_series, score_meshes};
+    writeln!(
+        md,
+        "## Full resolution
+
+walk, wave and jumping-jack generated at 200 voxels of height (20 frames), our method with its defaults: frames above 25,000 voxels are segmented on a grid sub-sample of every second voxel and each voxel takes its cell's label (`--max-points`). The paper reports consistency between 0.95 and 1 at all times.\n"
+    )?;
+    *md += "| sequence | voxels (frame 0) | voxels segmented | seconds per frame | consistency | min | coarsening | purity (limbs) | clusters | clusters = visible + 1 | events |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    for name in ["walk", "wave", "jumping-jack"] {
+        let mut spec = Spec::new(name);
+        spec.height = 200;
+        spec.frames = Some(20);
+        let seq = generate(&spec)?;
+        let dir = scratch().join("fixtures").join(format!("{name}-h200"));
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir)?;
+        }
+        write_fixture(&dir, &seq.manifest, &seq.frames)?;
+        let tag = format!("{name}-h200");
+        let clock = Instant::now();
+        let (_, m) = run(&dir, &Config::default(), &tag)?;
+        let seconds = clock.elapsed().as_secs_f64() / seq.frames.len() as f64;
+        let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(
+            scratch().join("runs").join(&tag).join("summary.json"),
+        )?)?;
+        writeln!(
+            md,
+            "| {name} | {} | {} | {seconds:.2} | {} | {} | {} | {} | {:.2} | {} | {} |",
+            seq.frames[0].points.len(),
+            summary["frames"][0]["sampled"],
+            cell(m.consistency),
+            cell(m.consistency_min),
+            cell(m.coarsening),
+            cell(m.purity.get("limbs").copied()),
+            m.clusters,
+            cell(m.clusters_match_protrusions),
+            summary["events"].as_array().map_or(0, |e| e.len()),
+        )?;
+    }
+    let data = crate::workspace_root()
+        .join("..")
+        .join("shared")
+        .join("data")
+        .join("crane");
+    if !data.is_dir() {
+        writeln!(
+            md,
+            "\ncrane at pitch 0.009: skipped, `../shared/data` was not found.\n"
+        )?;
+        return Ok(());
+    }
+    let input = data.join("*.obj");
+    let out = scratch().join("runs").join("crane-0.009");
+    if out.exists() {
+        std::fs::remove_dir_all(&out)?;
+    }
+    let config = Config {
+        voxel_size: Some(0.009),
+        ..Config::default()
+    };
+    let clock = Instant::now();
+    let outcome = segment(&input, &out, &config, false, &mut |_, _, _| {})
+        .with_context(|| format!("segmenting {}", input.display()))?;
+    let seconds = clock.elapsed().as_secs_f64();
+    let (frames, mean) = score_meshes(&out, &input, None)?;
+    let failed = outcome.frames.iter().filter(|f| f.error.is_some()).count();
+    let per_frame: Vec<String> = frames.iter().map(|f| cell(f.vertex_consistency)).collect();
+    writeln!(
+        md,
+        "\ncrane voxelised at pitch 0.009 (the mesh's own detail, 200 voxels of height), our method with its defaults: {} frames, {failed} failed, {} voxels in frame 0 segmented on {}; {:.2} s per frame in all. Mean vertex consistency {} (lowest {}), {} merge/split events. Per frame:\n\n{}\n\n![crane at pitch 0.009: vertex consistency per frame](results/crane-0.009.png)\n",
+        outcome.frames.len(),
+        outcome.frames[0].voxels,
+        outcome.frames[0].sampled,
+        seconds / outcome.frames.len().max(1) as f64,
+        cell(mean.vertex_consistency),
+        cell(mean.vertex_consistency_min),
+        outcome.events.len(),
+        per_frame.join(" "),
+    )?;
+    plot_series(
+        "crane at pitch 0.009: vertex consistency",
+        &[(
+            "lle-kwise".to_string(),
+            frames.iter().map(|f| f.vertex_consistency).collect(),
+        )],
+        &plots.join("crane-0.009.png"),
+    )?;
+    eprintln!("experiments: full resolution done");
     Ok(())
 }
 
