@@ -20,9 +20,14 @@ pub struct Args {
     /// A subset (walk, wave and clap; the topology plot of clap) in a few minutes.
     #[arg(long)]
     quick: bool,
-    /// Where the report goes (default: docs/results.md, plots in docs/results/).
+    /// Where the report goes (default: docs/results.md, plots in docs/results/; with
+    /// --full-resolution, docs/full-resolution.md).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Only the tracking acceptance at full resolution (walk, wave and jumping-jack at 200
+    /// voxels of height, crane at pitch 0.009), about 6 minutes.
+    #[arg(long)]
+    full_resolution: bool,
 }
 
 const METHODS: [(SegmentMethod, &str); 3] = [
@@ -79,10 +84,15 @@ const HEADER: &str = "| sequence | method | consistency | min | coarsening | seg
 pub fn run_all(args: &Args) -> Result<()> {
     let started = Instant::now();
     let root = crate::workspace_root();
+    let default_name = if args.full_resolution {
+        "full-resolution.md"
+    } else {
+        "results.md"
+    };
     let report_path = args
         .out
         .clone()
-        .unwrap_or_else(|| root.join("docs").join("results.md"));
+        .unwrap_or_else(|| root.join("docs").join(default_name));
     let plots = report_path
         .parent()
         .unwrap_or(Path::new("."))
@@ -90,6 +100,21 @@ pub fn run_all(args: &Args) -> Result<()> {
     std::fs::create_dir_all(&plots)?;
     let fixtures = root.join("fixtures");
     let mut md = String::new();
+    if args.full_resolution {
+        writeln!(
+            md,
+            "# Full resolution\n\nWritten by `cargo xtask experiments --full-resolution` (do not edit by hand).\n"
+        )?;
+        full_resolution(&mut md, &plots)?;
+        writeln!(
+            md,
+            "\nThe whole run took {:.0} s on this machine.",
+            started.elapsed().as_secs_f64()
+        )?;
+        protseg_voxel::write_atomic(&report_path, md.as_bytes())?;
+        eprintln!("experiments: wrote {}", report_path.display());
+        return Ok(());
+    }
     writeln!(
         md,
         "# Results\n\nWritten by `cargo xtask experiments{}` (do not edit by hand); the committed \
@@ -201,7 +226,12 @@ pub fn run_all(args: &Args) -> Result<()> {
             motions.len(),
             near_one.join(", ")
         )?;
-        full_resolution(&mut md, &plots)?;
+        writeln!(
+            md,
+            "At full resolution (200 voxels of height, and crane at pitch 0.009): \
+             [`full-resolution.md`](full-resolution.md), `cargo xtask experiments \
+             --full-resolution`.\n"
+        )?;
         corrupted(&mut md)?;
         sensitivity(&mut md, &fixtures)?;
         resolution(&mut md)?;
@@ -224,9 +254,7 @@ fn full_resolution(md: &mut String, plots: &Path) -> Result<()> {
     use protseg::report::{plot_series, score_meshes};
     writeln!(
         md,
-        "## Full resolution
-
-walk, wave and jumping-jack generated at 200 voxels of height (20 frames), our method with its defaults: frames above 25,000 voxels are segmented on a grid sub-sample of every second voxel and each voxel takes its cell's label (`--max-points`). The paper reports consistency between 0.95 and 1 at all times.\n"
+        "walk, wave and jumping-jack generated at 200 voxels of height (20 frames), our method with its defaults: frames above 25,000 voxels are segmented on a grid sub-sample of every second voxel and each voxel takes its cell's label (`--max-points`). The paper reports consistency between 0.95 and 1 at all times.\n"
     )?;
     *md += "| sequence | voxels (frame 0) | voxels segmented | seconds per frame | consistency | min | coarsening | purity (limbs) | clusters | clusters = visible + 1 | events |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
     for name in ["walk", "wave", "jumping-jack"] {
@@ -257,7 +285,7 @@ walk, wave and jumping-jack generated at 200 voxels of height (20 frames), our m
             cell(m.purity.get("limbs").copied()),
             m.clusters,
             cell(m.clusters_match_protrusions),
-            summary["events"].as_array().map_or(0, |e| e.len()),
+            summary["events"].as_u64().unwrap_or(0),
         )?;
     }
     let data = crate::workspace_root()

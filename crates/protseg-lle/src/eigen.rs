@@ -51,26 +51,21 @@ pub struct Eigenpairs {
     pub iterations: usize,
 }
 
-/// The Cholesky factor of `M + shift I`.
-pub struct Factor {
-    symbolic: SymbolicCholesky<usize>,
+/// The lower triangle of a symmetric matrix, column by column (faer's input), and its
+/// diagonal apart (the factorisation adds its shift to the stored one).
+struct Lower {
+    pattern: SymbolicSparseColMat<usize>,
     values: Vec<f64>,
-    /// The shift.
-    pub shift: f64,
+    /// Where each column's diagonal entry is in `values`.
+    diagonal_at: Vec<usize>,
+    diagonal: Vec<f64>,
 }
 
-impl Factor {
-    /// Factorises `M + shift I`, `shift = relative_shift * mean(diag M)`, in faer's approximate
-    /// minimum degree order (a geometric nested dissection was tried and filled more: 48M
-    /// entries against AMD's 44M for a 50k-voxel body). `M` is only semi-definite, and rounding
-    /// can make a pivot of `M + shift I` non-positive when the shift is tiny: the shift is then
-    /// multiplied by 100, up to four times.
-    pub fn new(m: &SymMatrix, relative_shift: f64) -> Result<Self, Error> {
+impl Lower {
+    /// The rows of `M` with column index >= row index are the columns of its lower triangle
+    /// (`M` is symmetric).
+    fn of(m: &SymMatrix) -> Result<Lower, Error> {
         let n = m.n;
-        let diag = m.diagonal();
-        let mean = diag.iter().sum::<f64>() / n.max(1) as f64;
-        // Lower triangle, column by column: the rows of M with column index >= row index are
-        // the columns of its lower triangle (M is symmetric).
         let mut col_ptr = Vec::with_capacity(n + 1);
         let mut row_idx = Vec::with_capacity(m.nnz() / 2 + n);
         let mut values = Vec::with_capacity(m.nnz() / 2 + n);
@@ -89,13 +84,98 @@ impl Factor {
             }
             col_ptr.push(row_idx.len());
         }
-        let failed = |e: String| Error::Factorisation(e);
         if diagonal_at.len() != n {
-            return Err(failed("M has an empty diagonal entry".into()));
+            return Err(Error::Factorisation("M has an empty diagonal entry".into()));
         }
-        let pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        Ok(Lower {
+            pattern: SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx),
+            diagonal: diagonal_at.iter().map(|&d| values[d]).collect(),
+            values,
+            diagonal_at,
+        })
+    }
+
+    /// Both triangles again, by rows with sorted columns, with the diagonal as it was. Row `r`
+    /// holds column `c < r` where column `c` of the lower triangle holds row `r`, then column
+    /// `r` itself; columns are visited in order, so every row comes out sorted.
+    fn full(self) -> SymMatrix {
+        let n = self.diagonal.len();
+        let (col_ptr, row_idx) = (self.pattern.col_ptr(), self.pattern.row_idx());
+        let mut count = vec![0usize; n];
+        for c in 0..n {
+            for &r in &row_idx[col_ptr[c]..col_ptr[c + 1]] {
+                count[c] += 1;
+                if r != c {
+                    count[r] += 1;
+                }
+            }
+        }
+        let mut row_ptr = Vec::with_capacity(n + 1);
+        row_ptr.push(0usize);
+        for c in &count {
+            row_ptr.push(row_ptr.last().copied().unwrap_or(0) + c);
+        }
+        let total = row_ptr[n];
+        let mut cols = vec![0u32; total];
+        let mut vals = vec![0.0; total];
+        let mut next = row_ptr[..n].to_vec();
+        for c in 0..n {
+            let span = col_ptr[c]..col_ptr[c + 1];
+            for (&r, &stored) in row_idx[span.clone()].iter().zip(&self.values[span]) {
+                let v = if r == c { self.diagonal[c] } else { stored };
+                cols[next[c]] = r as u32;
+                vals[next[c]] = v;
+                next[c] += 1;
+                if r != c {
+                    cols[next[r]] = c as u32;
+                    vals[next[r]] = v;
+                    next[r] += 1;
+                }
+            }
+        }
+        SymMatrix {
+            n,
+            row_ptr,
+            cols,
+            vals,
+        }
+    }
+}
+
+/// The Cholesky factor of `M + shift I`.
+pub struct Factor {
+    symbolic: SymbolicCholesky<usize>,
+    values: Vec<f64>,
+    /// The shift.
+    pub shift: f64,
+}
+
+impl Factor {
+    /// Factorises `M + shift I`, `shift = relative_shift * mean(diag M)`, in faer's approximate
+    /// minimum degree order (a geometric nested dissection was tried and filled more: 48M
+    /// entries against AMD's 44M for a 50k-voxel body). `M` is only semi-definite, and rounding
+    /// can make a pivot of `M + shift I` non-positive when the shift is tiny: the shift is then
+    /// multiplied by 100, up to four times.
+    pub fn new(m: &SymMatrix, relative_shift: f64) -> Result<Self, Error> {
+        Factor::of_lower(Lower::of(m)?, relative_shift).map(|(factor, _)| factor)
+    }
+
+    /// [`Factor::new`] without `M` in memory while the factor is computed, which is the peak
+    /// of the whole embedding: `M` is rebuilt afterwards from its lower triangle, to the same
+    /// bits, and returned with the factor.
+    pub fn new_dropping(m: SymMatrix, relative_shift: f64) -> Result<(Self, SymMatrix), Error> {
+        let lower = Lower::of(&m)?;
+        drop(m);
+        let (factor, lower) = Factor::of_lower(lower, relative_shift)?;
+        Ok((factor, lower.full()))
+    }
+
+    fn of_lower(mut lower: Lower, relative_shift: f64) -> Result<(Self, Lower), Error> {
+        let n = lower.diagonal.len();
+        let mean = lower.diagonal.iter().sum::<f64>() / n.max(1) as f64;
+        let failed = |e: String| Error::Factorisation(e);
         let symbolic = factorize_symbolic_cholesky(
-            pattern.as_ref(),
+            lower.pattern.as_ref(),
             Side::Lower,
             SymmetricOrdering::Amd,
             Default::default(),
@@ -113,11 +193,11 @@ impl Factor {
         // difference to the previous shift is added.
         let mut applied = 0.0;
         for _ in 0..5 {
-            for &d in &diagonal_at {
-                values[d] += shift - applied;
+            for &d in &lower.diagonal_at {
+                lower.values[d] += shift - applied;
             }
             applied = shift;
-            let a = SparseColMatRef::new(pattern.as_ref(), &values);
+            let a = SparseColMatRef::new(lower.pattern.as_ref(), &lower.values);
             match symbolic.factorize_numeric_llt(
                 &mut l_values,
                 a,
@@ -128,11 +208,13 @@ impl Factor {
                 Default::default(),
             ) {
                 Ok(_) => {
-                    return Ok(Factor {
+                    drop(buffer);
+                    let factor = Factor {
                         symbolic,
                         values: l_values,
                         shift,
-                    });
+                    };
+                    return Ok((factor, lower));
                 }
                 Err(e) => last_error = format!("{e:?}"),
             }
@@ -325,4 +407,56 @@ pub fn smallest(
         pairs: best,
         tolerance: floor,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A path graph's Laplacian plus a few long-range couplings: symmetric, sorted rows.
+    fn matrix(n: usize) -> SymMatrix {
+        let mut rows: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
+        let mut couple = |i: usize, j: usize, w: f64| {
+            rows[i].push((j as u32, -w));
+            rows[j].push((i as u32, -w));
+            rows[i].push((i as u32, w));
+            rows[j].push((j as u32, w));
+        };
+        for i in 0..n - 1 {
+            couple(i, i + 1, 1.0 + i as f64 / 7.0);
+        }
+        for i in (0..n - 5).step_by(3) {
+            couple(i, i + 5, 0.25);
+        }
+        let (mut row_ptr, mut cols, mut vals) = (vec![0], Vec::new(), Vec::new());
+        for mut r in rows {
+            r.sort_by_key(|e| e.0);
+            let mut merged: Vec<(u32, f64)> = Vec::new();
+            for (j, v) in r {
+                match merged.last_mut() {
+                    Some(last) if last.0 == j => last.1 += v,
+                    _ => merged.push((j, v)),
+                }
+            }
+            cols.extend(merged.iter().map(|e| e.0));
+            vals.extend(merged.iter().map(|e| e.1));
+            row_ptr.push(cols.len());
+        }
+        SymMatrix {
+            n,
+            row_ptr,
+            cols,
+            vals,
+        }
+    }
+
+    #[test]
+    fn dropping_m_gives_it_back_to_the_bit_and_the_same_factor() {
+        let m = matrix(40);
+        let kept = Factor::new(&m, 1e-6).unwrap();
+        let (dropped, back) = Factor::new_dropping(m.clone(), 1e-6).unwrap();
+        assert_eq!(back, m);
+        assert_eq!(kept.values, dropped.values);
+        assert_eq!(kept.shift, dropped.shift);
+    }
 }

@@ -245,7 +245,7 @@ pub fn embed_warm(
     let w = weights::reconstruction_weights(&kept_points, &nb, params.reg);
     let m = matrix::assemble(&nb, &w);
     drop((w, nb, kept_points)); // only M is needed from here on
-    let factor = eigen::Factor::new(&m, params.eigen.relative_shift)?;
+    let (factor, m) = eigen::Factor::new_dropping(m, params.eigen.relative_shift)?;
     let constant = vec![1.0 / (n as f64).sqrt(); n];
     let pairs = match params.solver {
         Solver::Lanczos => {
