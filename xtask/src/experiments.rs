@@ -106,14 +106,7 @@ pub fn run_all(args: &Args) -> Result<()> {
             "# Full resolution\n\nWritten by `cargo xtask experiments --full-resolution` (do not edit by hand).\n"
         )?;
         full_resolution(&mut md, &plots)?;
-        writeln!(
-            md,
-            "\nThe whole run took {:.0} s on this machine.",
-            started.elapsed().as_secs_f64()
-        )?;
-        protseg_voxel::write_atomic(&report_path, md.as_bytes())?;
-        eprintln!("experiments: wrote {}", report_path.display());
-        return Ok(());
+        return finish(md, started, &report_path);
     }
     writeln!(
         md,
@@ -237,13 +230,18 @@ pub fn run_all(args: &Args) -> Result<()> {
         resolution(&mut md)?;
     }
     figures(&mut md, &plots, &fixtures, !args.quick)?;
+    finish(md, started, &report_path)
+}
+
+/// Ends the report with the run's duration and writes it.
+fn finish(mut md: String, started: Instant, path: &Path) -> Result<()> {
     writeln!(
         md,
         "\nThe whole run took {:.0} s on this machine.",
         started.elapsed().as_secs_f64()
     )?;
-    protseg_voxel::write_atomic(&report_path, md.as_bytes())?;
-    eprintln!("experiments: wrote {}", report_path.display());
+    protseg_voxel::write_atomic(path, md.as_bytes())?;
+    eprintln!("experiments: wrote {}", path.display());
     Ok(())
 }
 

@@ -196,6 +196,9 @@ pub struct Cluster {
 /// Seconds spent per stage of a frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Timings {
+    /// The grid sub-sample of a frame above [`Options::max_points`].
+    #[serde(default)]
+    pub sample: f64,
     /// Choosing k (first frame only).
     pub choose_k: f64,
     /// The LLE embedding (neighbours, weights, eigen-solve) and the seed placement.
@@ -421,7 +424,7 @@ impl Tracker {
         let sample = protseg_graph::subsample_to(points, max_points)?;
         let sampling = clock.elapsed().as_secs_f64();
         let mut result = self.segment_frame(&sample.points(points))?;
-        result.timings.choose_k += sampling;
+        result.timings.sample = sampling;
         let labels: Vec<i32> = sample
             .cell_of
             .iter()

@@ -53,6 +53,23 @@ fn parse_max_points(text: &str) -> Result<Option<usize>, Failure> {
     }
 }
 
+/// A configuration value that is a positive number or a word (`"auto"`, `"all"`) that
+/// `parse` reads.
+fn count_or_word(
+    key: &str,
+    value: &toml::Value,
+    word: &str,
+    parse: fn(&str) -> Result<Option<usize>, Failure>,
+) -> Result<Option<usize>, Failure> {
+    match value {
+        toml::Value::Integer(n) if *n > 0 => Ok(Some(*n as usize)),
+        toml::Value::String(s) => parse(s),
+        other => Err(Failure::usage(format!(
+            "{key} = {other:?}: expected a positive number or \"{word}\""
+        ))),
+    }
+}
+
 fn parse_clustering(text: &str) -> Result<Clustering, Failure> {
     match text {
         "kmeans" => Ok(Clustering::Kmeans),
@@ -99,15 +116,7 @@ fn configure(args: &SegmentArgs) -> Result<(Config, Option<usize>, bool), Failur
     };
     let mut c = Config::default();
     if let Some(v) = &file.neighbors {
-        c.neighbors = match v {
-            toml::Value::Integer(n) if *n > 0 => Some(*n as usize),
-            toml::Value::String(s) => parse_neighbors(s)?,
-            other => {
-                return Err(Failure::usage(format!(
-                    "neighbors = {other:?}: expected a positive number or \"auto\""
-                )));
-            }
-        };
+        c.neighbors = count_or_word("neighbors", v, "auto", parse_neighbors)?;
     }
     let string_or = |flag: &Option<String>, file: &Option<String>| flag.clone().or(file.clone());
     if let Some(text) = &args.neighbors {
@@ -129,15 +138,7 @@ fn configure(args: &SegmentArgs) -> Result<(Config, Option<usize>, bool), Failur
     }
     c.model = args.model || file.model.unwrap_or(false);
     if let Some(v) = &file.max_points {
-        c.max_points = match v {
-            toml::Value::Integer(n) if *n > 0 => Some(*n as usize),
-            toml::Value::String(s) => parse_max_points(s)?,
-            other => {
-                return Err(Failure::usage(format!(
-                    "max-points = {other:?}: expected a positive number or \"all\""
-                )));
-            }
-        };
+        c.max_points = count_or_word("max-points", v, "all", parse_max_points)?;
     }
     if let Some(text) = &args.max_points {
         c.max_points = parse_max_points(text)?;

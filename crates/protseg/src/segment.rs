@@ -209,6 +209,9 @@ pub struct FrameSummary {
 pub struct Seconds {
     /// Reading the frame file.
     pub read: f64,
+    /// The grid sub-sample of a frame above `max-points`.
+    #[serde(default)]
+    pub sample: f64,
     /// Choosing k.
     pub choose_k: f64,
     /// The embedding and seed placement.
@@ -356,6 +359,7 @@ pub fn segment(
                 .step(&frame.points)
                 .map(|r| {
                     let t = r.timings;
+                    seconds.sample = t.sample;
                     seconds.choose_k = t.choose_k;
                     seconds.embed = t.embed;
                     seconds.tips = t.tips;
