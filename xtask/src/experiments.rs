@@ -245,6 +245,21 @@ fn finish(mut md: String, started: Instant, path: &Path) -> Result<()> {
     Ok(())
 }
 
+/// A fixture motion generated at `height` voxels (20 frames), written to the scratch
+/// directory `<name>-h<height>`.
+fn fixture_at(name: &str, height: u32) -> Result<(protseg_body::Sequence, PathBuf)> {
+    let mut spec = Spec::new(name);
+    spec.height = height;
+    spec.frames = Some(20);
+    let seq = generate(&spec)?;
+    let dir = scratch().join("fixtures").join(format!("{name}-h{height}"));
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir)?;
+    }
+    write_fixture(&dir, &seq.manifest, &seq.frames)?;
+    Ok((seq, dir))
+}
+
 /// The tracking acceptance at full resolution: walk, wave and jumping-jack at 200 voxels of
 /// height, and crane voxelised at pitch 0.009, all with the defaults (frames above 25,000
 /// voxels segmented on a grid sub-sample, every voxel labelled).
@@ -256,15 +271,7 @@ fn full_resolution(md: &mut String, plots: &Path) -> Result<()> {
     )?;
     *md += "| sequence | voxels (frame 0) | voxels segmented | seconds per frame | consistency | min | coarsening | purity (limbs) | clusters | clusters = visible + 1 | events |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
     for name in ["walk", "wave", "jumping-jack"] {
-        let mut spec = Spec::new(name);
-        spec.height = 200;
-        spec.frames = Some(20);
-        let seq = generate(&spec)?;
-        let dir = scratch().join("fixtures").join(format!("{name}-h200"));
-        if dir.exists() {
-            std::fs::remove_dir_all(&dir)?;
-        }
-        write_fixture(&dir, &seq.manifest, &seq.frames)?;
+        let (seq, dir) = fixture_at(name, 200)?;
         let tag = format!("{name}-h200");
         let clock = Instant::now();
         let (_, m) = run(&dir, &Config::default(), &tag)?;
@@ -488,15 +495,7 @@ fn resolution(md: &mut String) -> Result<()> {
     )?;
     *md += "| height | voxels (frame 0) | k (k x s constant) | consistency | purity (limbs) | automatic k | consistency | purity (limbs) |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n";
     for height in [48u32, 64, 96, 128] {
-        let mut spec = Spec::new("walk");
-        spec.height = height;
-        spec.frames = Some(20);
-        let seq = generate(&spec)?;
-        let dir = scratch().join("fixtures").join(format!("walk-h{height}"));
-        if dir.exists() {
-            std::fs::remove_dir_all(&dir)?;
-        }
-        write_fixture(&dir, &seq.manifest, &seq.frames)?;
+        let (seq, dir) = fixture_at("walk", height)?;
         let k = (2.0 * (8.0 * height as f64 / 64.0).round()) as usize;
         let fixed = Config {
             neighbors: Some(k),
