@@ -27,11 +27,16 @@ pub struct TipOptions {
     pub connect_fraction: f64,
     /// How many times the radius may grow to connect the cloud.
     pub max_growth: usize,
-    /// A tip's seed must be the point farthest from the centroid within this many radii, up
-    /// to [`TipOptions::outward_margin`]: the end of a branch. LLE can also cut a thick limb
-    /// into a stack of flat slices, each wider than the radius, whose edges pass the
-    /// termination test; the next slice is about a radius farther out, so their edges are no
-    /// branch ends.
+    /// A tip's seed must be the point farthest from the centroid within this many radii of
+    /// geodesic distance (along the radius graph), up to [`TipOptions::outward_margin`]: the
+    /// end of a branch. LLE can cut a thick limb into a stack of flat slices, each wider than
+    /// the radius, whose edges pass the termination test; the next slice is about a radius
+    /// farther out, so their edges are no branch ends. And the surface of the bulk passes the
+    /// blunt-end test, with bumps that are outermost within two radii; within three, the
+    /// bulk reaches farther out (by 0.4 to 0.7 radii on jumping-jack at 120 voxels of
+    /// height). Geodesic, so that a short branch's tip is not judged against its neighbour
+    /// branches: 103 of the 105 stars are exact at 3 and at 4 radii, 101 at 2 and 82 at 6; in
+    /// a Euclidean window, 88 at 3.
     pub outermost: f64,
     /// How much farther from the centroid than a tip's seed, in radii, a point within
     /// [`TipOptions::outermost`] radii may be: a quarter, the same share of the radius as the
@@ -49,7 +54,7 @@ impl Default for TipOptions {
             min_group: 1,
             connect_fraction: 0.99,
             max_growth: 4,
-            outermost: 2.0,
+            outermost: 3.0,
             outward_margin: 0.25,
         }
     }
@@ -124,6 +129,33 @@ fn largest_component(near: &[Vec<u32>]) -> usize {
     largest
 }
 
+/// The points within geodesic distance `reach` of `source` along the radius graph `near`
+/// (edges weighted by their length), by Dijkstra's algorithm stopped at `reach`.
+fn within_geodesic(cloud: &Cloud, near: &[Vec<u32>], source: usize, reach: f64) -> Vec<usize> {
+    use std::cmp::Reverse;
+    use std::collections::{BinaryHeap, HashMap};
+    // Non-negative floats order as their bits do.
+    let mut best: HashMap<usize, f64> = HashMap::from([(source, 0.0)]);
+    let mut done = Vec::new();
+    let mut heap = BinaryHeap::from([(Reverse(0f64.to_bits()), source)]);
+    while let Some((Reverse(bits), i)) = heap.pop() {
+        let d = f64::from_bits(bits);
+        if d > best[&i] {
+            continue;
+        }
+        done.push(i);
+        for &j in &near[i] {
+            let j = j as usize;
+            let dj = d + cloud.distance2(i, j).sqrt();
+            if dj <= reach && best.get(&j).is_none_or(|&b| dj < b) {
+                best.insert(j, dj);
+                heap.push((Reverse(dj.to_bits()), j));
+            }
+        }
+    }
+    done
+}
+
 /// Finds the terminations and tips of an embedded cloud.
 ///
 /// A point is a termination when, in its neighbourhood (radius from the data: `radius_factor`
@@ -131,9 +163,10 @@ fn largest_component(near: &[Vec<u32>]) -> usize {
 /// graph connects `connect_fraction` of the points), all neighbours project on one side of it
 /// along their best-fitting line, or (a blunt end wider than the radius, across which the
 /// best line lies) their mean is at least a quarter of the radius inward and none is on the
-/// other side of it. Terminations within one radius of each other form a tip; groups smaller than `min_group` are dropped, and so are groups whose seed is
-/// not the point farthest from the centroid within `outermost` radii, up to `outward_margin`
-/// (no branch end).
+/// other side of it. Terminations within one radius of each other form a tip; groups smaller
+/// than `min_group` are dropped, and so are groups whose seed is not the point farthest from
+/// the centroid within `outermost` radii of geodesic distance, up to `outward_margin` (no
+/// branch end).
 pub fn find_tips(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error> {
     let n = cloud.len();
     if n < options.scale_neighbour + 2 {
@@ -240,10 +273,12 @@ pub fn find_tips(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error>
             .map(|(a, b)| (a - b) * (a - b))
             .sum::<f64>()
     };
-    let reach2 = (options.outermost * radius).powi(2);
+    let reach = options.outermost * radius;
     let outermost = |p: usize| {
         let bound = (from_centre(p).sqrt() + options.outward_margin * radius).powi(2);
-        (0..n).all(|j| cloud.distance2(p, j) > reach2 || from_centre(j) <= bound)
+        within_geodesic(cloud, &near, p, reach)
+            .into_iter()
+            .all(|j| from_centre(j) <= bound)
     };
     let mut tips: Vec<Tip> = groups
         .into_iter()
