@@ -27,17 +27,19 @@ pub struct TipOptions {
     pub connect_fraction: f64,
     /// How many times the radius may grow to connect the cloud.
     pub max_growth: usize,
-    /// A tip's seed must be the point farthest from the centroid within this many radii of
-    /// geodesic distance (along the radius graph), up to [`TipOptions::outward_margin`]: the
-    /// end of a branch. LLE can cut a thick limb into a stack of flat slices, each wider than
-    /// the radius, whose edges pass the termination test; the next slice is about a radius
-    /// farther out, so their edges are no branch ends. And the surface of the bulk passes the
-    /// blunt-end test, with bumps that are outermost within two radii; within three, the
-    /// bulk reaches farther out (by 0.4 to 0.7 radii on jumping-jack at 120 voxels of
-    /// height). Geodesic, so that a short branch's tip is not judged against its neighbour
-    /// branches: 103 of the 105 stars are exact at 3 and at 4 radii, 101 at 2 and 82 at 6; in
-    /// a Euclidean window, 88 at 3.
+    /// A tip's seed must be the point farthest from the centroid within this many radii, up
+    /// to [`TipOptions::outward_margin`]: the end of a branch. LLE can cut a thick limb into a
+    /// stack of flat slices, each wider than the radius, whose edges pass the termination
+    /// test; the next slice is about a radius farther out (and may not be joined to this one
+    /// in the radius graph), so their edges are no branch ends.
     pub outermost: f64,
+    /// And within this many radii of geodesic distance along the radius graph, up to the same
+    /// margin. The surface of the bulk passes the blunt-end test, with bumps that are
+    /// outermost within two radii; within three, the bulk reaches farther out (by 0.4 to 0.7
+    /// radii on jumping-jack at 120 voxels of height). Geodesic, so that a short branch's tip
+    /// is not judged against points of its neighbour branches: on the 105 stars, a Euclidean
+    /// window of 3 radii leaves 88 exact.
+    pub outermost_geodesic: f64,
     /// How much farther from the centroid than a tip's seed, in radii, a point within
     /// [`TipOptions::outermost`] radii may be: a quarter, the same share of the radius as the
     /// inward shift of a blunt end's neighbours; the slices of a stack step out by a radius or
@@ -54,7 +56,8 @@ impl Default for TipOptions {
             min_group: 1,
             connect_fraction: 0.99,
             max_growth: 4,
-            outermost: 3.0,
+            outermost: 2.0,
+            outermost_geodesic: 3.0,
             outward_margin: 0.25,
         }
     }
@@ -165,8 +168,8 @@ fn within_geodesic(cloud: &Cloud, near: &[Vec<u32>], source: usize, reach: f64) 
 /// best line lies) their mean is at least a quarter of the radius inward and none is on the
 /// other side of it. Terminations within one radius of each other form a tip; groups smaller
 /// than `min_group` are dropped, and so are groups whose seed is not the point farthest from
-/// the centroid within `outermost` radii of geodesic distance, up to `outward_margin` (no
-/// branch end).
+/// the centroid within `outermost` radii and within `outermost_geodesic` radii of geodesic
+/// distance, up to `outward_margin` (no branch end).
 pub fn find_tips(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error> {
     let n = cloud.len();
     if n < options.scale_neighbour + 2 {
@@ -273,12 +276,14 @@ pub fn find_tips(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error>
             .map(|(a, b)| (a - b) * (a - b))
             .sum::<f64>()
     };
-    let reach = options.outermost * radius;
+    let reach2 = (options.outermost * radius).powi(2);
+    let geodesic = options.outermost_geodesic * radius;
     let outermost = |p: usize| {
         let bound = (from_centre(p).sqrt() + options.outward_margin * radius).powi(2);
-        within_geodesic(cloud, &near, p, reach)
-            .into_iter()
-            .all(|j| from_centre(j) <= bound)
+        (0..n).all(|j| cloud.distance2(p, j) > reach2 || from_centre(j) <= bound)
+            && within_geodesic(cloud, &near, p, geodesic)
+                .into_iter()
+                .all(|j| from_centre(j) <= bound)
     };
     let mut tips: Vec<Tip> = groups
         .into_iter()
