@@ -199,7 +199,7 @@ fn cat(path: &Path) -> Result<()> {
 }
 
 /// `cargo xtask bench-embed-peak HEIGHT` (run by the benchmark in a child process): embeds
-/// frame 0 of the walk at `HEIGHT` and prints the process's peak resident memory in MB.
+/// frame 0 of the walk at `HEIGHT` and prints the process's peak resident memory in MiB.
 pub fn embed_peak(height: u32) -> Result<ExitCode> {
     let frames = walk(height, 1)?;
     protseg_lle::embed(&frames[0], &protseg_lle::Params::default())?;
@@ -207,7 +207,7 @@ pub fn embed_peak(height: u32) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Peak resident memory of this process, in MB (Linux `VmHWM`).
+/// Peak resident memory of this process, in MiB (Linux `VmHWM`).
 fn peak_memory_mb() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
@@ -265,7 +265,7 @@ fn lle() -> Result<Vec<(usize, f64)>> {
         );
     }
     println!(
-        "| voxels | neighbours | weights | M | factorise | eigensolve (Lanczos) | eigensolve (ARPACK) | total (Lanczos) | warm total | peak MB (embedding alone, own process) | scikit-learn | ratio |"
+        "| voxels | neighbours | weights | M | factorise | eigensolve (Lanczos) | eigensolve (ARPACK) | total (Lanczos) | warm total | peak MiB (embedding alone, own process) | scikit-learn | ratio |"
     );
     println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     let dir = std::env::temp_dir().join(format!("protseg-bench-lle-{}", std::process::id()));

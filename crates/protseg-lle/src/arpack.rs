@@ -2,9 +2,10 @@
 //! through the system's libarpack, the same operator as the Lanczos path: `(M + shift I)^-1`
 //! on the complement of the deflated vectors, applied with the same Cholesky factor.
 //!
-//! The FFI calls are the only unsafe code of the project: ARPACK's reverse-communication
-//! interface reads and writes the buffers passed to it, whose sizes are the ones its
-//! documentation prescribes (checked below before every call).
+//! The FFI calls are, with one call of glibc's `malloc_trim` in `eigen.rs`, the only unsafe
+//! code of the project: ARPACK's reverse-communication interface reads and writes the buffers
+//! passed to it, whose sizes are the ones its documentation prescribes (checked below before
+//! every call).
 #![allow(unsafe_code)]
 
 use crate::Error;

@@ -51,6 +51,21 @@ pub struct Eigenpairs {
     pub iterations: usize,
 }
 
+/// Hands the heap's free pages back to the system before the factor, the largest allocation
+/// of the embedding, is made. glibc keeps what the neighbour search, the weights and `M`
+/// freed (in every worker thread's arena) and counts it as resident: 290 MB at 100k voxels,
+/// so that the peak of one embedding falls from 1516 to 1238 MiB with it (`cargo xtask
+/// bench-embed-peak 215`).
+fn release_free_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only returns unused pages of glibc's heap; it touches no live
+    // allocation and has no precondition.
+    #[allow(unsafe_code)]
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
+
 /// The lower triangle of a symmetric matrix, column by column (faer's input), and its
 /// diagonal apart (the factorisation adds its shift to the stored one).
 struct Lower {
@@ -186,6 +201,7 @@ impl Factor {
             symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
         )
         .map_err(|e| failed(format!("{e:?}")))?;
+        release_free_memory();
         let mut l_values = vec![0.0; symbolic.len_val()];
         let mut shift = relative_shift * mean.max(f64::MIN_POSITIVE);
         let mut last_error = String::new();
