@@ -1,7 +1,7 @@
 //! Branch terminations, tips and the number of clusters (METHOD.md 2; the paper's section 3.2).
 
 use crate::Error;
-use crate::cloud::Cloud;
+use crate::cloud::{Cloud, components};
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use rayon::prelude::*;
 
@@ -107,31 +107,6 @@ fn principal_direction(cloud: &Cloud, members: &[usize]) -> DVector<f64> {
     eig.eigenvectors.column(top).into_owned()
 }
 
-/// The size of the largest connected component of a neighbourhood graph.
-fn largest_component(near: &[Vec<u32>]) -> usize {
-    let mut seen = vec![false; near.len()];
-    let mut largest = 0;
-    let mut stack = Vec::new();
-    for start in 0..near.len() {
-        if seen[start] {
-            continue;
-        }
-        seen[start] = true;
-        stack.push(start);
-        let mut size = 0;
-        while let Some(i) = stack.pop() {
-            size += 1;
-            for &j in &near[i] {
-                if !std::mem::replace(&mut seen[j as usize], true) {
-                    stack.push(j as usize);
-                }
-            }
-        }
-        largest = largest.max(size);
-    }
-    largest
-}
-
 /// The points within geodesic distance `reach` of `source` along the radius graph `near`
 /// (edges weighted by their length), by Dijkstra's algorithm stopped at `reach`.
 fn within_geodesic(cloud: &Cloud, near: &[Vec<u32>], source: usize, reach: f64) -> Vec<usize> {
@@ -178,7 +153,8 @@ pub fn find_tips(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error>
     let mut radius = options.radius_factor * cloud.median_knn_distance(options.scale_neighbour)?;
     let mut near = cloud.within(radius)?;
     for _ in 0..options.max_growth {
-        if largest_component(&near) as f64 >= options.connect_fraction * n as f64 {
+        let (_, sizes) = components(&near);
+        if sizes.iter().max().copied().unwrap_or(0) as f64 >= options.connect_fraction * n as f64 {
             break;
         }
         radius *= 1.5;

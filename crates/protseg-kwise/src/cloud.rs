@@ -102,3 +102,31 @@ impl<'a> Cloud<'a> {
         Ok(*d.select_nth_unstable_by(mid, f64::total_cmp).1)
     }
 }
+
+/// The connected components of a neighbourhood graph: the component of each point, and the
+/// size of each component.
+pub(crate) fn components(near: &[Vec<u32>]) -> (Vec<u32>, Vec<usize>) {
+    let mut component = vec![u32::MAX; near.len()];
+    let mut sizes = Vec::new();
+    let mut stack = Vec::new();
+    for start in 0..near.len() {
+        if component[start] != u32::MAX {
+            continue;
+        }
+        let id = sizes.len() as u32;
+        component[start] = id;
+        stack.push(start);
+        let mut size = 0;
+        while let Some(i) = stack.pop() {
+            size += 1;
+            for &j in &near[i] {
+                if component[j as usize] == u32::MAX {
+                    component[j as usize] = id;
+                    stack.push(j as usize);
+                }
+            }
+        }
+        sizes.push(size);
+    }
+    (component, sizes)
+}

@@ -3,7 +3,7 @@
 //! alternatives behind the same call, seeded k-means and k-lines.
 
 use crate::Error;
-use crate::cloud::Cloud;
+use crate::cloud::{Cloud, components};
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use protseg_lle::eigen::{EigenOptions, Factor, smallest};
 use protseg_lle::matrix::SymMatrix;
@@ -42,6 +42,12 @@ pub struct ClusterOptions {
     pub seed: u64,
     /// Most iterations of k-means or k-lines.
     pub max_iter: usize,
+    /// The share of the points the tuples' radius graph must join (k-wise); while its
+    /// largest component holds less, the radius grows by half, at most
+    /// [`ClusterOptions::max_growth`] times.
+    pub connect_fraction: f64,
+    /// How many times the tuples' radius may grow.
+    pub max_growth: usize,
 }
 
 impl Default for ClusterOptions {
@@ -52,6 +58,8 @@ impl Default for ClusterOptions {
             radius_factor: 1.5,
             seed: 0,
             max_iter: 100,
+            connect_fraction: 0.99,
+            max_growth: 4,
         }
     }
 }
@@ -275,13 +283,85 @@ fn simplex_volume(cloud: &Cloud, tuple: &[usize]) -> f64 {
     det.sqrt() / factorial
 }
 
-/// k-wise clustering (METHOD.md 3).
+/// k-wise clustering (METHOD.md 3). The tuples are drawn inside radius neighbourhoods,
+/// grown like the tips' (by half, at most `max_growth` times) until they join
+/// `connect_fraction` of the points: LLE collapses a limb's cross-sections into slices
+/// farther apart than the first radius, and a component of the graph that the tuples leave
+/// apart takes an eigenvector of its own, so that the partition follows the gaps instead of
+/// the branches (on the walk fixture, 358 of 2,597 points lay outside the largest component
+/// at the first radius). The spectral partition is made on the largest component; a point
+/// outside it takes the cluster of its nearest point inside.
 fn kwise(cloud: &Cloud, seeds: &[Vec<f64>], options: &ClusterOptions) -> Result<Vec<u32>, Error> {
+    let n = cloud.len();
+    let mut radius = options.radius_factor * cloud.median_knn_distance(16)?;
+    let mut near = cloud.within(radius)?;
+    let (mut component, mut sizes) = components(&near);
+    for _ in 0..options.max_growth {
+        if sizes.iter().max().copied().unwrap_or(0) as f64 >= options.connect_fraction * n as f64 {
+            break;
+        }
+        radius *= 1.5;
+        near = cloud.within(radius)?;
+        (component, sizes) = components(&near);
+    }
+    let largest = (0..sizes.len())
+        .max_by_key(|&c| (sizes[c], usize::MAX - c))
+        .unwrap_or(0);
+    if sizes.len() == 1 {
+        return spectral(cloud, &near, seeds, options);
+    }
+    let members: Vec<usize> = (0..n)
+        .filter(|&i| component[i] as usize == largest)
+        .collect();
+    if members.len() < seeds.len() {
+        return Ok(lloyd(
+            cloud.coords,
+            cloud.dims,
+            seeds.to_vec(),
+            options.max_iter,
+        ));
+    }
+    let mut index = vec![u32::MAX; n];
+    for (k, &i) in members.iter().enumerate() {
+        index[i] = k as u32;
+    }
+    let coords: Vec<f64> = members
+        .iter()
+        .flat_map(|&i| cloud.point(i).to_vec())
+        .collect();
+    let inner = Cloud::new(&coords, cloud.dims)?;
+    let inner_near: Vec<Vec<u32>> = members
+        .iter()
+        .map(|&i| near[i].iter().map(|&j| index[j as usize]).collect())
+        .collect();
+    let inner_labels = spectral(&inner, &inner_near, seeds, options)?;
+    Ok((0..n)
+        .into_par_iter()
+        .map(|i| {
+            if index[i] != u32::MAX {
+                return inner_labels[index[i] as usize];
+            }
+            let nearest = (0..members.len())
+                .min_by(|&a, &b| {
+                    distance2(cloud.point(i), inner.point(a))
+                        .total_cmp(&distance2(cloud.point(i), inner.point(b)))
+                })
+                .unwrap_or(0);
+            inner_labels[nearest]
+        })
+        .collect())
+}
+
+/// The spectral step of k-wise clustering on a cloud whose radius graph `near` is connected.
+fn spectral(
+    cloud: &Cloud,
+    near: &[Vec<u32>],
+    seeds: &[Vec<f64>],
+    options: &ClusterOptions,
+) -> Result<Vec<u32>, Error> {
     let n = cloud.len();
     let d = cloud.dims;
     let size = d.max(2); // d-tuples; pairs for a 1-D cloud
-    let radius = options.radius_factor * cloud.median_knn_distance(16)?;
-    let near = cloud.within(radius)?;
     // 1. Sample tuples inside neighbourhoods and measure their simplex volumes.
     let tuples: Vec<Vec<(Vec<usize>, f64)>> = (0..n)
         .into_par_iter()

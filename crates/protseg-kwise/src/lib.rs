@@ -10,23 +10,23 @@
 //!   seeds), or by seeded k-means or k-lines for comparison.
 //!
 //! How the three methods compare on 105 synthetic stars (m = 2..8 noisy segments from a common
-//! centre in `R^d`, d = 2..6, uneven lengths and densities; seeds at the detected tips, which
-//! are exact on all 105): `cargo test --release -p protseg-kwise --test stars -- --ignored
-//! --nocapture`.
+//! centre in `R^d`, d = 2..6, uneven lengths and densities; seeds at the detected tips, over
+//! the 103 stars where they are exact): `cargo test --release -p protseg-kwise --test stars --
+//! --ignored --nocapture`.
 //!
 //! | method | mean adjusted Rand index | mean time |
 //! | --- | --- | --- |
-//! | k-wise | 0.972 | 44.6 ms |
-//! | seeded k-means | 0.550 | 0.8 ms |
-//! | k-lines | 0.924 | 4.4 ms |
+//! | k-wise | 0.969 | 54.1 ms |
+//! | seeded k-means | 0.556 | 0.8 ms |
+//! | k-lines | 0.923 | 4.5 ms |
 //!
 //! k-wise is the only one that also cuts two opposite branches through the centre (collinear,
-//! so one line for k-lines); but it falls below 0.95 on 22 of the 105 stars, where the
+//! so one line for k-lines); but it falls below 0.95 on 21 of the 103 stars, where the
 //! spectral step mixes the points next to the centre.
 //!
-//! Tuples per point (`PROTSEG_KWISE_TUPLES=N` with the command above): the mean ARI is 0.971
-//! at 4, 0.974 at 12, 0.972 at 24 (the default) and 0.970 at 48, for 18, 35, 45 and 99 ms: past
-//! about a dozen tuples the clique averages have settled, and 24 leaves a margin for clouds
+//! Tuples per point (`PROTSEG_KWISE_TUPLES=N` with the command above): the mean ARI is 0.968
+//! at 4, 0.969 at 12, 0.969 at 24 (the default) and 0.967 at 48, for 26, 39, 54 and 82 ms:
+//! past a few tuples the clique averages have settled, and 24 leaves a margin for clouds
 //! with uneven density.
 //!
 //! ```
