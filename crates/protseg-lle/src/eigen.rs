@@ -54,7 +54,7 @@ pub struct Eigenpairs {
 /// Hands the heap's free pages back to the system before the factor, the largest allocation
 /// of the embedding, is made. glibc keeps what the neighbour search, the weights and `M`
 /// freed (in every worker thread's arena) and counts it as resident: 290 MB at 100k voxels,
-/// so that the peak of one embedding falls from 1516 to 1238 MiB with it (`cargo xtask
+/// so that the peak of one embedding falls from 1516 to 1241 MiB with it (`cargo xtask
 /// bench-embed-peak 215`).
 fn release_free_memory() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]

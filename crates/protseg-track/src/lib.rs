@@ -148,7 +148,7 @@ impl Default for Options {
     /// against 0.764, `wake-up` 0.905 against 0.950, the lowest `clap` frame 0.620 against
     /// 0.773) and takes twice the time: the tables in the crate docs. A persistence of two
     /// frames: one frame of evidence makes spurious merges and splits of flickering tips
-    /// (walk: mean consistency 0.63 at 1, 0.86 at 2, 0.91 at 3); three acts later on a
+    /// (walk: mean consistency 0.660 at 1, 0.937 at 2, 0.972 at 3); three acts later on a
     /// contact than the two frames a user would accept.
     fn default() -> Self {
         Options {
