@@ -1,7 +1,7 @@
 //! Branch terminations, tips and the number of clusters (METHOD.md 2; the paper's section 3.2).
 
 use crate::Error;
-use crate::cloud::{Cloud, components};
+use crate::cloud::Cloud;
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use rayon::prelude::*;
 
@@ -150,16 +150,12 @@ pub fn find_tips(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error>
     if n < options.scale_neighbour + 2 {
         return Err(Error::TooFewPoints(n));
     }
-    let mut radius = options.radius_factor * cloud.median_knn_distance(options.scale_neighbour)?;
-    let mut near = cloud.within(radius)?;
-    for _ in 0..options.max_growth {
-        let (_, sizes) = components(&near);
-        if sizes.iter().max().copied().unwrap_or(0) as f64 >= options.connect_fraction * n as f64 {
-            break;
-        }
-        radius *= 1.5;
-        near = cloud.within(radius)?;
-    }
+    let joined = cloud.within_joined(
+        options.radius_factor * cloud.median_knn_distance(options.scale_neighbour)?,
+        options.connect_fraction,
+        options.max_growth,
+    )?;
+    let (radius, near) = (joined.radius, joined.near);
     let termination: Vec<bool> = (0..n)
         .into_par_iter()
         .map(|i| {

@@ -80,6 +80,34 @@ impl<'a> Cloud<'a> {
             .collect())
     }
 
+    /// Radius neighbourhoods that join the cloud: from `radius`, the radius grows by half, at
+    /// most `max_growth` times, while the largest component of the radius graph holds less
+    /// than `fraction` of the points (LLE can collapse a limb's cross-sections into slices
+    /// farther apart than the first radius).
+    pub(crate) fn within_joined(
+        &self,
+        mut radius: f64,
+        fraction: f64,
+        max_growth: usize,
+    ) -> Result<Joined, Error> {
+        let mut near = self.within(radius)?;
+        let (mut component, mut sizes) = components(&near);
+        for _ in 0..max_growth {
+            if sizes.iter().max().copied().unwrap_or(0) as f64 >= fraction * self.len() as f64 {
+                break;
+            }
+            radius *= 1.5;
+            near = self.within(radius)?;
+            (component, sizes) = components(&near);
+        }
+        Ok(Joined {
+            radius,
+            near,
+            component,
+            sizes,
+        })
+    }
+
     /// The median over points of the distance to their `m`-th nearest neighbour in `R^d`.
     pub fn median_knn_distance(&self, m: usize) -> Result<f64, Error> {
         let m = m.min(self.len().saturating_sub(1)).max(1);
@@ -103,9 +131,21 @@ impl<'a> Cloud<'a> {
     }
 }
 
+/// Radius neighbourhoods from [`Cloud::within_joined`].
+pub(crate) struct Joined {
+    /// The radius used.
+    pub radius: f64,
+    /// For every point, the other points within the radius.
+    pub near: Vec<Vec<u32>>,
+    /// The component of each point in the radius graph.
+    pub component: Vec<u32>,
+    /// The size of each component.
+    pub sizes: Vec<usize>,
+}
+
 /// The connected components of a neighbourhood graph: the component of each point, and the
 /// size of each component.
-pub(crate) fn components(near: &[Vec<u32>]) -> (Vec<u32>, Vec<usize>) {
+fn components(near: &[Vec<u32>]) -> (Vec<u32>, Vec<usize>) {
     let mut component = vec![u32::MAX; near.len()];
     let mut sizes = Vec::new();
     let mut stack = Vec::new();

@@ -3,7 +3,7 @@
 //! alternatives behind the same call, seeded k-means and k-lines.
 
 use crate::Error;
-use crate::cloud::{Cloud, components};
+use crate::cloud::Cloud;
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use protseg_lle::eigen::{EigenOptions, Factor, smallest};
 use protseg_lle::matrix::SymMatrix;
@@ -293,17 +293,12 @@ fn simplex_volume(cloud: &Cloud, tuple: &[usize]) -> f64 {
 /// outside it takes the cluster of its nearest point inside.
 fn kwise(cloud: &Cloud, seeds: &[Vec<f64>], options: &ClusterOptions) -> Result<Vec<u32>, Error> {
     let n = cloud.len();
-    let mut radius = options.radius_factor * cloud.median_knn_distance(16)?;
-    let mut near = cloud.within(radius)?;
-    let (mut component, mut sizes) = components(&near);
-    for _ in 0..options.max_growth {
-        if sizes.iter().max().copied().unwrap_or(0) as f64 >= options.connect_fraction * n as f64 {
-            break;
-        }
-        radius *= 1.5;
-        near = cloud.within(radius)?;
-        (component, sizes) = components(&near);
-    }
+    let joined = cloud.within_joined(
+        options.radius_factor * cloud.median_knn_distance(16)?,
+        options.connect_fraction,
+        options.max_growth,
+    )?;
+    let (near, component, sizes) = (joined.near, joined.component, joined.sizes);
     let largest = (0..sizes.len())
         .max_by_key(|&c| (sizes[c], usize::MAX - c))
         .unwrap_or(0);
