@@ -267,7 +267,7 @@ fn full_resolution(md: &mut String, plots: &Path) -> Result<()> {
     use protseg::report::{plot_series, score_meshes};
     writeln!(
         md,
-        "walk, wave and jumping-jack generated at 200 voxels of height (20 frames), our method with its defaults: frames above 25,000 voxels are segmented on a grid sub-sample of every second voxel and each voxel takes its cell's label (`--max-points`). The paper reports consistency between 0.95 and 1 at all times.\n"
+        "walk, wave and jumping-jack generated at 200 voxels of height (20 frames), our method with its defaults: frames above 25,000 voxels are segmented on a grid sub-sample (one voxel per cell of a coarser grid, as many as the table's \"voxels segmented\") and each voxel takes its cell's label (`--max-points`). The paper reports consistency between 0.95 and 1 at all times.\n"
     )?;
     *md += "| sequence | voxels (frame 0) | voxels segmented | seconds per frame | consistency | min | coarsening | purity (limbs) | clusters | clusters = visible + 1 | events |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
     for name in ["walk", "wave", "jumping-jack"] {
