@@ -530,35 +530,81 @@ fn neighbours() -> Result<()> {
 }
 
 /// Tips and seeded clustering of the embedded walk (eigenvectors 1..4) at 15k and 50k
-/// voxels: the whole k-wise stage, and the two simpler methods beside it.
+/// voxels: the whole k-wise stage (on its default sample of the cloud), the two simpler
+/// methods beside it, and the same stage on every point, with the agreement of the two.
 fn clustering() -> Result<()> {
+    use protseg::eval::adjusted_rand_index;
     use protseg_kwise::{
         Cloud, ClusterOptions, Method, TipOptions, cluster, find_tips, torso_seed,
     };
     println!(
         "\nBranch tips and seeded clustering of an embedded walk frame (k = 15, eigenvectors 1..4)"
     );
-    println!("| voxels | tips | find tips | k-wise | k-means | k-lines |");
-    println!("| --- | --- | --- | --- | --- | --- |");
+    println!(
+        "The stage samples {} points (`max_points` of the tip and cluster options); \
+         the last columns run it on every point, and compare the labels with each other and with \
+         the fixture's `limbs` (adjusted Rand index).",
+        ClusterOptions::default().max_points
+    );
+    println!(
+        "| voxels | tips | find tips | k-wise | stage | k-means | k-lines | \
+         every point: tips, stage | ARI sampled vs every point | ARI vs limbs, sampled | \
+         ARI vs limbs, every point |"
+    );
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for height in [114u32, 170] {
-        let frames = walk(height, 1)?;
-        let points = frames[0].as_slice();
+        let mut spec = Spec::new("walk");
+        spec.height = height;
+        spec.frames = Some(1);
+        let walk = generate(&spec)?;
+        let frame = &walk.frames[0];
+        let points: Vec<[f64; 3]> = frame.points.iter().map(|c| c.map(f64::from)).collect();
+        // The `limbs` segment of each voxel.
+        let limbs = &walk.manifest.apriori["limbs"];
+        let names: Vec<&String> = limbs.values().collect();
+        let limb_of: Vec<i32> = frame
+            .truth
+            .iter()
+            .map(|&link| {
+                let segment = &limbs[&walk.manifest.links[link as usize]];
+                names.iter().position(|n| *n == segment).unwrap_or(0) as i32
+            })
+            .collect();
         let params = protseg_lle::Params {
             eigenvectors: vec![1, 2, 3, 4],
             ..protseg_lle::Params::default()
         };
-        let e = protseg_lle::embed(points, &params)?;
+        let e = protseg_lle::embed(&points, &params)?;
         let cloud = Cloud::new(&e.coords, e.dims)?;
-        let t = Instant::now();
-        let branches = find_tips(&cloud, &TipOptions::default())?;
-        let t_tips = t.elapsed().as_secs_f64();
-        let mut seeds: Vec<Vec<f64>> = branches
-            .tips
-            .iter()
-            .map(|t| cloud.point(t.point).to_vec())
-            .collect();
-        seeds.push(cloud.point(torso_seed(&cloud)).to_vec());
+        // Tips, then clustering from the tips and the torso; times of the two, and labels.
+        let stage = |tip_options: &TipOptions,
+                     options: &ClusterOptions|
+         -> Result<(usize, f64, f64, Vec<i32>)> {
+            let t = Instant::now();
+            let branches = find_tips(&cloud, tip_options)?;
+            let t_tips = t.elapsed().as_secs_f64();
+            let mut seeds: Vec<Vec<f64>> = branches
+                .tips
+                .iter()
+                .map(|t| cloud.point(t.point).to_vec())
+                .collect();
+            seeds.push(cloud.point(torso_seed(&cloud)).to_vec());
+            let t = Instant::now();
+            let parts = cluster(&cloud, &seeds, options)?;
+            let t_cluster = t.elapsed().as_secs_f64();
+            let labels = parts.labels.iter().map(|&l| l as i32).collect();
+            Ok((branches.tips.len(), t_tips, t_cluster, labels))
+        };
+        let (tips, t_tips, t_kwise, sampled) =
+            stage(&TipOptions::default(), &ClusterOptions::default())?;
         let time = |method| -> Result<f64> {
+            let mut seeds = vec![cloud.point(torso_seed(&cloud)).to_vec()];
+            seeds.extend(
+                find_tips(&cloud, &TipOptions::default())?
+                    .tips
+                    .iter()
+                    .map(|t| cloud.point(t.point).to_vec()),
+            );
             let t = Instant::now();
             cluster(
                 &cloud,
@@ -570,14 +616,27 @@ fn clustering() -> Result<()> {
             )?;
             Ok(t.elapsed().as_secs_f64())
         };
+        let (t_means, t_lines) = (time(Method::KMeans)?, time(Method::KLines)?);
+        let (all_tips, all_t_tips, all_t_kwise, every) = stage(
+            &TipOptions {
+                max_points: usize::MAX,
+                ..TipOptions::default()
+            },
+            &ClusterOptions {
+                max_points: usize::MAX,
+                ..ClusterOptions::default()
+            },
+        )?;
+        let ari = |a: &[i32], b: &[i32]| adjusted_rand_index(a, b).unwrap_or(f64::NAN);
         println!(
-            "| {} | {} | {:.3} s | {:.3} s | {:.3} s | {:.3} s |",
+            "| {} | {tips} | {t_tips:.3} s | {t_kwise:.3} s | {:.3} s | {t_means:.3} s | \
+             {t_lines:.3} s | {all_tips}, {:.3} s | {:.3} | {:.3} | {:.3} |",
             points.len(),
-            branches.tips.len(),
-            t_tips,
-            time(Method::KWise)?,
-            time(Method::KMeans)?,
-            time(Method::KLines)?
+            t_tips + t_kwise,
+            all_t_tips + all_t_kwise,
+            ari(&sampled, &every),
+            ari(&sampled, &limb_of),
+            ari(&every, &limb_of),
         );
     }
     Ok(())

@@ -45,6 +45,11 @@ pub struct TipOptions {
     /// inward shift of a blunt end's neighbours; the slices of a stack step out by a radius or
     /// more (1.0 to 1.3 on jumping-jack at 100 voxels of height).
     pub outward_margin: f64,
+    /// Above this many points, terminations are sought on a uniform random sample of this
+    /// many (a fixed seed): the radius is measured on the sample and spans as many of its
+    /// points as it would of a sparser cloud, while the cost of the neighbourhoods grows with
+    /// the points times their neighbours.
+    pub max_points: usize,
 }
 
 impl Default for TipOptions {
@@ -59,6 +64,7 @@ impl Default for TipOptions {
             outermost: 2.0,
             outermost_geodesic: 3.0,
             outward_margin: 0.25,
+            max_points: 5_000,
         }
     }
 }
@@ -145,7 +151,35 @@ fn within_geodesic(cloud: &Cloud, near: &[Vec<u32>], source: usize, reach: f64) 
 /// than `min_group` are dropped, and so are groups whose seed is not the point farthest from
 /// the centroid within `outermost` radii and within `outermost_geodesic` radii of geodesic
 /// distance, up to `outward_margin` (no branch end).
+///
+/// A cloud of more than [`TipOptions::max_points`] points is sampled first: its tips are the
+/// sample's, by their indices in the cloud, and only sampled points can be terminations.
 pub fn find_tips(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error> {
+    let Some(kept) = cloud.sample(options.max_points.max(options.scale_neighbour + 2), 0) else {
+        return tips_of(cloud, options);
+    };
+    let coords = cloud.gather(&kept);
+    let sampled = tips_of(&Cloud::new(&coords, cloud.dims)?, options)?;
+    let mut termination = vec![false; cloud.len()];
+    for (&i, &t) in kept.iter().zip(&sampled.termination) {
+        termination[i] = t;
+    }
+    let tips = sampled
+        .tips
+        .into_iter()
+        .map(|tip| Tip {
+            point: kept[tip.point],
+            members: tip.members.into_iter().map(|m| kept[m]).collect(),
+        })
+        .collect();
+    Ok(Branches {
+        radius: sampled.radius,
+        termination,
+        tips,
+    })
+}
+
+fn tips_of(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error> {
     let n = cloud.len();
     if n < options.scale_neighbour + 2 {
         return Err(Error::TooFewPoints(n));

@@ -1,6 +1,7 @@
 //! Embedded clouds: `n` points of `R^d`, and their neighbourhoods within a radius.
 
 use crate::Error;
+use rayon::prelude::*;
 
 /// `n` points of `R^d`, row-major.
 #[derive(Debug, Clone, Copy)]
@@ -108,6 +109,78 @@ impl<'a> Cloud<'a> {
         })
     }
 
+    /// A uniform random sample of `max` of the points (a seeded partial shuffle), in
+    /// increasing index order, or `None` when the cloud has no more than `max` points.
+    /// Uniform, so that the sample keeps the cloud's density ratios: the radii are measured
+    /// on it (the median neighbour distance) and grow as its spacing does.
+    pub(crate) fn sample(&self, max: usize, seed: u64) -> Option<Vec<usize>> {
+        let n = self.len();
+        if n <= max {
+            return None;
+        }
+        let mut order: Vec<usize> = (0..n).collect();
+        let mut rng = Rng::new(seed, n as u64);
+        for k in 0..max {
+            let j = k + rng.below(n - k);
+            order.swap(k, j);
+        }
+        order.truncate(max);
+        order.sort_unstable();
+        Some(order)
+    }
+
+    /// The coordinates of the points `indices`, row-major.
+    pub(crate) fn gather(&self, indices: &[usize]) -> Vec<f64> {
+        indices
+            .iter()
+            .flat_map(|&i| self.point(i))
+            .copied()
+            .collect()
+    }
+
+    /// For every point, the nearest point of `other` in `R^d`.
+    /// Candidates are the nearest in the first three coordinates; when the best of them is
+    /// farther in `R^d` than the last candidate is in the projection (a lower bound for every
+    /// point not listed), every point of `other` is checked.
+    pub(crate) fn nearest_in(&self, other: &Cloud) -> Result<Vec<usize>, Error> {
+        if other.dims != self.dims {
+            return Err(Error::Shape(format!(
+                "points of dimension {} against points of dimension {}",
+                self.dims, other.dims
+            )));
+        }
+        if other.is_empty() {
+            return Err(Error::TooFewPoints(0));
+        }
+        let k = 16.min(other.len());
+        let candidates = protseg_graph::knn_between(&other.projected(), &self.projected(), k)?;
+        let full = |i: usize, j: usize| -> f64 {
+            self.point(i)
+                .iter()
+                .zip(other.point(j))
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum()
+        };
+        let best_of = |i: usize, js: &mut dyn Iterator<Item = usize>| {
+            js.map(|j| (full(i, j), j))
+                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+                .map_or(0, |(_, j)| j)
+        };
+        Ok((0..self.len())
+            .into_par_iter()
+            .map(|i| {
+                let listed = candidates.of(i);
+                let best = best_of(i, &mut listed.iter().map(|&j| j as usize));
+                let bound = candidates.distances2_of(i).last().copied().unwrap_or(0.0);
+                if full(i, best) < bound || k == other.len() {
+                    best
+                } else {
+                    best_of(i, &mut (0..other.len()))
+                }
+            })
+            .collect())
+    }
+
     /// The median over points of the distance to their `m`-th nearest neighbour in `R^d`.
     pub fn median_knn_distance(&self, m: usize) -> Result<f64, Error> {
         let m = m.min(self.len().saturating_sub(1)).max(1);
@@ -169,4 +242,22 @@ fn components(near: &[Vec<u32>]) -> (Vec<u32>, Vec<usize>) {
         sizes.push(size);
     }
     (component, sizes)
+}
+
+/// A deterministic generator per point (SplitMix64).
+pub(crate) struct Rng(u64);
+
+impl Rng {
+    pub(crate) fn new(seed: u64, i: u64) -> Self {
+        Rng(seed ^ i.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ 0xd1b5_4a32_d192_ed03)
+    }
+
+    pub(crate) fn below(&mut self, n: usize) -> usize {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^= z >> 31;
+        ((z as u128 * n as u128) >> 64) as usize
+    }
 }

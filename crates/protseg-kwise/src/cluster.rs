@@ -3,7 +3,7 @@
 //! alternatives behind the same call, seeded k-means and k-lines.
 
 use crate::Error;
-use crate::cloud::Cloud;
+use crate::cloud::{Cloud, Rng};
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use protseg_lle::eigen::{EigenOptions, Factor, smallest};
 use protseg_lle::matrix::SymMatrix;
@@ -48,6 +48,13 @@ pub struct ClusterOptions {
     pub connect_fraction: f64,
     /// How many times the tuples' radius may grow.
     pub max_growth: usize,
+    /// k-wise runs on a uniform random sample of at most this many points (drawn with
+    /// [`ClusterOptions::seed`]), and every other point takes the cluster of its nearest
+    /// sampled point: landmark spectral clustering. The cost of the spectral step grows
+    /// faster than the cloud (its Laplacian's Cholesky factor fills as a 3-D mesh does),
+    /// while a branch is cut as well from a few thousand of its points (the crate docs
+    /// compare sampled and full partitions).
+    pub max_points: usize,
 }
 
 impl Default for ClusterOptions {
@@ -60,6 +67,7 @@ impl Default for ClusterOptions {
             max_iter: 100,
             connect_fraction: 0.99,
             max_growth: 4,
+            max_points: 5_000,
         }
     }
 }
@@ -254,24 +262,6 @@ fn klines(cloud: &Cloud, seeds: &[Vec<f64>], max_iter: usize) -> Vec<u32> {
     labels
 }
 
-/// A deterministic generator per point (SplitMix64).
-struct Rng(u64);
-
-impl Rng {
-    fn new(seed: u64, i: u64) -> Self {
-        Rng(seed ^ i.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ 0xd1b5_4a32_d192_ed03)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^= z >> 31;
-        ((z as u128 * n as u128) >> 64) as usize
-    }
-}
-
 /// The (d-1)-volume of the simplex spanned by `tuple` in `R^d`.
 fn simplex_volume(cloud: &Cloud, tuple: &[usize]) -> f64 {
     let d = cloud.dims;
@@ -291,7 +281,28 @@ fn simplex_volume(cloud: &Cloud, tuple: &[usize]) -> f64 {
 /// the branches (on the walk fixture, 358 of 2,597 points lay outside the largest component
 /// at the first radius). The spectral partition is made on the largest component; a point
 /// outside it takes the cluster of its nearest point inside.
+///
+/// Above [`ClusterOptions::max_points`] points this runs on a uniform sample, and every
+/// other point takes the cluster of its nearest sampled point.
 fn kwise(cloud: &Cloud, seeds: &[Vec<f64>], options: &ClusterOptions) -> Result<Vec<u32>, Error> {
+    let Some(kept) = cloud.sample(options.max_points.max(seeds.len()), options.seed) else {
+        return kwise_all(cloud, seeds, options);
+    };
+    let coords = cloud.gather(&kept);
+    let sample = Cloud::new(&coords, cloud.dims)?;
+    let labels = kwise_all(&sample, seeds, options)?;
+    Ok(cloud
+        .nearest_in(&sample)?
+        .into_iter()
+        .map(|j| labels[j])
+        .collect())
+}
+
+fn kwise_all(
+    cloud: &Cloud,
+    seeds: &[Vec<f64>],
+    options: &ClusterOptions,
+) -> Result<Vec<u32>, Error> {
     let n = cloud.len();
     let joined = cloud.within_joined(
         options.radius_factor * cloud.median_knn_distance(16)?,
@@ -320,31 +331,24 @@ fn kwise(cloud: &Cloud, seeds: &[Vec<f64>], options: &ClusterOptions) -> Result<
     for (k, &i) in members.iter().enumerate() {
         index[i] = k as u32;
     }
-    let coords: Vec<f64> = members
-        .iter()
-        .flat_map(|&i| cloud.point(i).to_vec())
-        .collect();
+    let coords = cloud.gather(&members);
     let inner = Cloud::new(&coords, cloud.dims)?;
     let inner_near: Vec<Vec<u32>> = members
         .iter()
         .map(|&i| near[i].iter().map(|&j| index[j as usize]).collect())
         .collect();
     let inner_labels = spectral(&inner, &inner_near, seeds, options)?;
-    Ok((0..n)
-        .into_par_iter()
-        .map(|i| {
-            if index[i] != u32::MAX {
-                return inner_labels[index[i] as usize];
-            }
-            let nearest = (0..members.len())
-                .min_by(|&a, &b| {
-                    distance2(cloud.point(i), inner.point(a))
-                        .total_cmp(&distance2(cloud.point(i), inner.point(b)))
-                })
-                .unwrap_or(0);
-            inner_labels[nearest]
-        })
-        .collect())
+    let outside: Vec<usize> = (0..n).filter(|&i| index[i] == u32::MAX).collect();
+    let outside_coords = cloud.gather(&outside);
+    let nearest = Cloud::new(&outside_coords, cloud.dims)?.nearest_in(&inner)?;
+    let mut labels: Vec<u32> = index
+        .iter()
+        .map(|&k| inner_labels.get(k as usize).copied().unwrap_or(0))
+        .collect();
+    for (&i, &j) in outside.iter().zip(&nearest) {
+        labels[i] = inner_labels[j];
+    }
+    Ok(labels)
 }
 
 /// The spectral step of k-wise clustering on a cloud whose radius graph `near` is connected.

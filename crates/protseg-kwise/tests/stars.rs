@@ -22,6 +22,11 @@ impl Rng {
 
 /// A star: segments from near the origin along random well-separated directions.
 fn star(m: usize, d: usize, rng: &mut Rng) -> (Vec<f64>, Vec<usize>) {
+    dense_star(m, d, 1.0, rng)
+}
+
+/// A star with `density` times as many points per unit length.
+fn dense_star(m: usize, d: usize, density: f64, rng: &mut Rng) -> (Vec<f64>, Vec<usize>) {
     let mut dirs: Vec<Vec<f64>> = Vec::new();
     while dirs.len() < m {
         let v: Vec<f64> = (0..d).map(|_| rng.normal()).collect();
@@ -39,7 +44,8 @@ fn star(m: usize, d: usize, rng: &mut Rng) -> (Vec<f64>, Vec<usize>) {
     let mut truth = Vec::new();
     for (s, u) in dirs.iter().enumerate() {
         let length = 1.0 + rng.uniform(); // 1 to 2
-        let count = (150.0 * length * (0.6 + 0.8 * rng.uniform())) as usize; // uneven densities
+        // Uneven densities.
+        let count = (density * 150.0 * length * (0.6 + 0.8 * rng.uniform())) as usize;
         for _ in 0..count {
             let t = 0.12 + (length - 0.12) * rng.uniform();
             for x in u {
@@ -221,4 +227,61 @@ fn k_wise_cuts_opposite_branches_that_k_lines_cannot() {
     println!("ARI: k-wise {kwise:.3}, k-means {kmeans:.3}, k-lines {klines:.3}");
     assert!(kwise >= 0.95);
     assert!(klines < kwise);
+}
+
+#[test]
+fn dense_stars_are_cut_on_their_sample_as_well_as_on_every_point() {
+    // Tips and k-wise clustering above `max_points` run on a uniform sample. Over stars of
+    // eight times the sweep's density (2,000 to 16,000 points; m = 2..8, d = 2..5), the
+    // sample finds the exact tips, and cuts the segments at ARI 0.95 or more, at least as
+    // often as every point does: the radius is measured on the points it searches, and a
+    // sampled point's label is its nearest sample's, which can differ only next to a cut.
+    let mut rng = Rng(23);
+    let (mut exact, mut good) = ([0usize; 2], [0usize; 2]);
+    for i in 0..24 {
+        let (m, d) = (2 + i % 7, 2 + i / 7);
+        let (coords, truth) = dense_star(m, d, 8.0, &mut rng);
+        let cloud = Cloud::new(&coords, d).unwrap();
+        for (slot, max_points) in [ClusterOptions::default().max_points, usize::MAX]
+            .into_iter()
+            .enumerate()
+        {
+            let branches = find_tips(
+                &cloud,
+                &TipOptions {
+                    max_points,
+                    ..TipOptions::default()
+                },
+            )
+            .unwrap();
+            let seeds: Vec<Vec<f64>> = branches
+                .tips
+                .iter()
+                .map(|t| cloud.point(t.point).to_vec())
+                .collect();
+            let parts = cluster(
+                &cloud,
+                &seeds,
+                &ClusterOptions {
+                    max_points,
+                    ..ClusterOptions::default()
+                },
+            )
+            .unwrap();
+            let labels: Vec<usize> = parts.labels.iter().map(|&l| l as usize).collect();
+            let score = ari(&labels, &truth);
+            println!(
+                "m = {m}, d = {d}, {} points, {}: {} tips, ARI {score:.3}",
+                cloud.len(),
+                ["sampled", "every point"][slot],
+                branches.tips.len()
+            );
+            exact[slot] += usize::from(branches.tips.len() == m);
+            good[slot] += usize::from(score >= 0.95);
+        }
+    }
+    println!("exact tips: sampled {}, every point {}", exact[0], exact[1]);
+    println!("ARI >= 0.95: sampled {}, every point {}", good[0], good[1]);
+    assert!(exact[0] >= exact[1]);
+    assert!(good[0] >= good[1]);
 }
