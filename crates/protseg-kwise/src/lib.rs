@@ -29,6 +29,15 @@
 //! past a few tuples the clique averages have settled, and 24 leaves a margin for clouds
 //! with uneven density.
 //!
+//! Clouds of more than 5,000 points (`max_points` of [`TipOptions`] and [`ClusterOptions`])
+//! are searched for tips and clustered on a uniform random sample of 5,000, and every other
+//! point takes the cluster of its nearest sampled point. On a 49,654-point embedded walk the
+//! stage takes 0.64 s sampled against 15.0 s on every point, with the same 5 tips and an
+//! adjusted Rand index against the fixture's `limbs` of 0.862 sampled and 0.838 on every point
+//! (`cargo xtask bench clustering`, which prints both); on 24 stars of eight times the sweep's
+//! density the sample finds the exact tips 17 times and cuts at ARI 0.95 or more 14 times,
+//! every point 14 and 10 times (the `dense_stars` test of `tests/stars.rs`).
+//!
 //! ```
 //! use protseg_kwise::{Cloud, ClusterOptions, TipOptions, cluster, find_tips};
 //! // Three segments from a common centre in the plane.
