@@ -66,6 +66,66 @@ fn identities_hold_while_nothing_touches() {
     }
 }
 
+/// `clap` at its full length (32 frames; the committed fixture stops at 20, as the hands
+/// part): the hands touch from the first frame with one visible protrusion fewer to the last.
+/// The two arms' clusters merge within two frames of the contact starting, a cluster is split
+/// off within two frames of its ending, and those are the only events: the head's and the
+/// legs' ids never change.
+#[test]
+fn the_clapping_hands_merge_and_part_within_two_frames() {
+    let seq = protseg_body::generate(&protseg_body::Spec::new("clap")).unwrap();
+    let visible = &seq.manifest.visible_protrusions;
+    let all = visible[0];
+    let start = visible.iter().position(|&v| v < all).unwrap();
+    let end = start + visible[start..].iter().position(|&v| v == all).unwrap();
+    let limbs = &seq.manifest.apriori["limbs"];
+    let limb_of = |link: i32| limbs[&seq.manifest.links[link as usize]].clone();
+    let mut tracker = Tracker::new(Options::default());
+    let mut events = Vec::new();
+    // Per frame, the `limbs` segment that holds most of each cluster's voxels.
+    let mut majority: Vec<std::collections::BTreeMap<u32, String>> = Vec::new();
+    for (t, frame) in seq.frames.iter().enumerate() {
+        let points: Vec<[f64; 3]> = frame.points.iter().map(|p| p.map(f64::from)).collect();
+        let r = tracker.step(&points).unwrap();
+        events.extend(r.events.into_iter().map(|e| (t, e)));
+        let mut counts: std::collections::BTreeMap<(u32, String), usize> = Default::default();
+        for (&l, &link) in r.labels.iter().zip(&frame.truth) {
+            if l >= 0 && link >= 0 {
+                *counts.entry((l as u32, limb_of(link))).or_default() += 1;
+            }
+        }
+        let mut best: std::collections::BTreeMap<u32, (usize, String)> = Default::default();
+        for ((id, limb), c) in counts {
+            if best.get(&id).is_none_or(|b| b.0 < c) {
+                best.insert(id, (c, limb));
+            }
+        }
+        majority.push(best.into_iter().map(|(id, (_, limb))| (id, limb)).collect());
+    }
+    println!("contact from frame {start} to {end}; events {events:?}");
+    let involved: Vec<u32> = events
+        .iter()
+        .flat_map(|(_, e)| e.clusters.clone())
+        .collect();
+    for (id, limb) in majority[0].iter().filter(|(id, _)| !involved.contains(id)) {
+        for (t, frame) in majority.iter().enumerate() {
+            assert_eq!(frame.get(id), Some(limb), "cluster {id} at frame {t}");
+        }
+    }
+    let merges: Vec<&(usize, Event)> = events
+        .iter()
+        .filter(|(_, e)| e.kind == EventKind::Merge)
+        .collect();
+    let splits: Vec<&(usize, Event)> = events
+        .iter()
+        .filter(|(_, e)| e.kind == EventKind::Split)
+        .collect();
+    assert_eq!(merges.len(), 1, "{events:?}");
+    assert_eq!(splits.len(), 1, "{events:?}");
+    assert!(merges[0].0.abs_diff(start) <= 2, "{events:?}");
+    assert!(splits[0].0.abs_diff(end) <= 2, "{events:?}");
+}
+
 /// A frame above `max_points` is segmented on its grid sub-sample and every voxel takes its
 /// cell's label: wave at 128 voxels of height (about 20,000 voxels) on at most 5,000 keeps
 /// the guarantees of the 64-voxel fixture (the same resolution once sub-sampled by 2).

@@ -360,7 +360,10 @@ fn spectral(
 ) -> Result<Vec<u32>, Error> {
     let n = cloud.len();
     let d = cloud.dims;
-    let size = d.max(2); // d-tuples; pairs for a 1-D cloud
+    // d-tuples, and triples in the plane or on a line: the 1-volume of a pair is its length,
+    // which measures no collinearity (on the 2-D stars, pairs leave 8 more of the 103 below
+    // ARI 0.95).
+    let size = d.max(3);
     // 1. Sample tuples inside neighbourhoods and measure their simplex volumes.
     let tuples: Vec<Vec<(Vec<usize>, f64)>> = (0..n)
         .into_par_iter()

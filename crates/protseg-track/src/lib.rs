@@ -13,6 +13,11 @@
 //!   frame's points and embedded with them; their embeddings are the propagated seeds
 //!   ([`Propagation::Append`], the paper's way), or they are placed by out-of-sample extension
 //!   ([`Propagation::Extend`]).
+//! - Tips are checked in 3-D ([`Options::extremity_reach`]): a tip from which another,
+//!   higher tip can be reached along the body without descending (in geodesic distance from
+//!   the centre) lies on the way to it, not at an end, and is dropped. A knee on the way to
+//!   the foot (walk) and, while the hands are joined, a shoulder on the way to them (clap)
+//!   pass the embedding's tests.
 //! - Merge and split (section 3.4, read for robustness; the paper's test is "two propagated
 //!   seeds in one k-means part of the tips"): the frame is first clustered from the
 //!   propagated seeds alone. A limb's cluster that holds no tip has lost its branch end;
@@ -32,15 +37,21 @@
 //!
 //! | fixture | k-means, persistence 2 | k-means, 1 | k-means, 3 | k-wise, 2 |
 //! | --- | --- | --- | --- | --- |
-//! | walk | 0.937 (0.860) | 0.660 (0.453) | 0.972 (0.895) | 0.929 (0.879) |
+//! | walk | 0.972 (0.895) | 0.972 (0.895) | 0.972 (0.895) | 0.774 (0.581) |
 //! | wave | 0.981 (0.965) | 0.981 (0.965) | 0.981 (0.965) | 0.993 (0.991) |
 //! | jumping-jack | 0.966 (0.946) | 0.966 (0.946) | 0.966 (0.946) | 0.987 (0.969) |
-//! | clap | 0.918 (0.773) | 0.882 (0.703) | 0.931 (0.842) | 0.914 (0.620) |
-//! | arm-to-torso | 0.950 (0.817) | 0.848 (0.562) | 0.950 (0.817) | 0.958 (0.717) |
+//! | clap | 0.898 (0.768) | 0.898 (0.766) | 0.903 (0.766) | 0.918 (0.728) |
+//! | arm-to-torso | 0.907 (0.603) | 0.893 (0.599) | 0.919 (0.608) | 0.933 (0.781) |
 //! | wake-up | 0.950 (0.719) | 0.950 (0.713) | 0.950 (0.717) | 0.905 (0.706) |
 //! | surf | 0.991 (0.988) | 0.991 (0.988) | 0.991 (0.988) | 0.982 (0.970) |
-//! | hand | 0.764 (0.259) | 0.726 (0.320) | 0.790 (0.285) | 0.390 (0.027) |
+//! | hand | 0.762 (0.259) | 0.744 (0.207) | 0.790 (0.285) | 0.533 (0.210) |
 //! | quadruped | 0.864 (0.742) | 0.729 (0.652) | 0.864 (0.742) | 0.886 (0.692) |
+//!
+//! A merge and its split each lower the consistency of the parts they touch for the rest of
+//! the run (an id is never reused): clap and arm-to-torso merge their arms on contact
+//! (before the tips were checked in 3-D, clap made no true merge at 0.918, arm-to-torso none
+//! at 0.950), and arm-to-torso also loses the head's id when the arm's tip flickers back at
+//! the contact's first frame and its branch draws the head's seed.
 //!
 //! The segmentation itself, k-means against k-wise (persistence 2): adjusted Rand index and
 //! purity against the `limbs` segmentation, mean over frames, and seconds for the 20 frames
@@ -135,6 +146,14 @@ pub struct Options {
     /// section 4.4.3), and every point takes the label of its cell's sampled point. `None`
     /// segments every point.
     pub max_points: Option<usize>,
+    /// A tip must end a protrusion of its own in 3-D. With `g` the geodesic distance from
+    /// the voxel nearest the centroid and `h` this share of the largest `g`, a tip is dropped
+    /// when the voxel of another tip more than `h` higher can be reached from its voxel
+    /// without descending more than `h`: it lies on the way to that tip. The joined arms of a
+    /// clap embed as one branch plus a bump at a shoulder, which passes the embedding's tests
+    /// and keeps the arm's cluster alive, so that the merge is never made; in 3-D the arm
+    /// climbs on from the shoulder to the joined hands' tip. `0` keeps every tip.
+    pub extremity_reach: f64,
 }
 
 impl Default for Options {
@@ -144,11 +163,11 @@ impl Default for Options {
     /// Clustering by seeded k-means, with k-wise behind [`Method::KWise`]. On the nine 64-voxel
     /// fixtures k-wise cuts the limbs better (adjusted Rand index against the `limbs`
     /// segmentation higher on eight of them, e.g. jumping-jack 0.934 against 0.763, wave 0.903
-    /// against 0.782) but keeps identities less well on three (consistency on `hand` 0.390
-    /// against 0.764, `wake-up` 0.905 against 0.950, the lowest `clap` frame 0.620 against
-    /// 0.773) and takes twice the time: the tables in the crate docs. A persistence of two
+    /// against 0.782) but keeps identities less well on three (consistency on `walk` 0.774
+    /// against 0.972, `hand` 0.533 against 0.762, `wake-up` 0.905 against 0.950) and takes
+    /// twice the time: the tables in the crate docs. A persistence of two
     /// frames: one frame of evidence makes spurious merges and splits of flickering tips
-    /// (walk: mean consistency 0.660 at 1, 0.937 at 2, 0.972 at 3); three acts later on a
+    /// (quadruped: mean consistency 0.729 at 1, 0.864 at 2 and 3); three acts later on a
     /// contact than the two frames a user would accept.
     fn default() -> Self {
         Options {
@@ -165,6 +184,7 @@ impl Default for Options {
             propagation: Propagation::default(),
             persistence: 2,
             max_points: Some(DEFAULT_MAX_POINTS),
+            extremity_reach: 0.1,
         }
     }
 }
@@ -275,6 +295,82 @@ pub struct State {
 }
 
 /// The root of `p` in a union-find forest.
+/// For each tip, whether it ends a protrusion of its own in 3-D ([`Options::extremity_reach`]).
+/// With `g` the geodesic distance along the 8-neighbour graph from the voxel nearest the
+/// centroid, and `h` the reach (`reach` times the largest finite `g`), a tip is dropped when,
+/// from its voxel, the voxel of another tip more than `h` higher can be reached without
+/// descending more than `h`: it lies on the way to that tip, not at an end. A tip on an
+/// appended seed, or off the centre's component, is kept.
+fn extremities(
+    points: &[[f64; 3]],
+    branches: &Branches,
+    input_of_row: &[usize],
+    reach: f64,
+) -> Result<Vec<bool>, Error> {
+    let n = points.len();
+    if branches.tips.len() < 2 || n < 9 {
+        return Ok(vec![true; branches.tips.len()]);
+    }
+    let centroid = [0, 1, 2].map(|a| points.iter().map(|p| p[a]).sum::<f64>() / n as f64);
+    let d2 = |p: &[f64; 3], q: &[f64; 3]| (0..3).map(|a| (p[a] - q[a]).powi(2)).sum::<f64>();
+    let centre = (0..n)
+        .min_by(|&a, &b| d2(&points[a], &centroid).total_cmp(&d2(&points[b], &centroid)))
+        .unwrap_or(0);
+    let nb = protseg_graph::knn(points, 8)?;
+    let g = protseg_graph::geodesic_distances(points, &nb, &[centre]);
+    let mut adjacent: Vec<Vec<u32>> = (0..n).map(|i| nb.of(i).to_vec()).collect();
+    for i in 0..n {
+        for &j in nb.of(i) {
+            adjacent[j as usize].push(i as u32);
+        }
+    }
+    let h = reach
+        * g.iter()
+            .copied()
+            .filter(|x| x.is_finite())
+            .fold(0.0, f64::max);
+    let voxel: Vec<Option<usize>> = branches
+        .tips
+        .iter()
+        .map(|tip| {
+            input_of_row
+                .get(tip.point)
+                .copied()
+                .filter(|&i| i != usize::MAX && g[i].is_finite())
+        })
+        .collect();
+    Ok(voxel
+        .iter()
+        .map(|&start| {
+            let Some(start) = start else { return true };
+            let higher: Vec<usize> = voxel
+                .iter()
+                .flatten()
+                .copied()
+                .filter(|&j| g[j] > g[start] + h)
+                .collect();
+            if higher.is_empty() {
+                return true;
+            }
+            // The voxels reachable from the tip's without descending more than h below it.
+            let floor = g[start] - h;
+            let mut seen = vec![false; n];
+            let mut stack = vec![start];
+            seen[start] = true;
+            while let Some(a) = stack.pop() {
+                for &b in &adjacent[a] {
+                    let b = b as usize;
+                    if !seen[b] && g[b] >= floor {
+                        seen[b] = true;
+                        stack.push(b);
+                    }
+                }
+            }
+            !higher.iter().any(|&j| seen[j])
+        })
+        .collect())
+}
+
 fn root(parent: &mut [usize], mut p: usize) -> usize {
     while parent[p] != p {
         parent[p] = parent[parent[p]];
@@ -514,12 +610,6 @@ impl Tracker {
         let propagated = self.place_previous(points, &embedding, &previous, &params)?;
         timings.embed = clock.elapsed().as_secs_f64();
 
-        let cloud = Cloud::new(&embedding.coords, embedding.dims)?;
-        let clock = Instant::now();
-        let branches = find_tips(&cloud, &self.options.tips)?;
-        let torso_row = torso_seed(&cloud);
-        timings.tips = clock.elapsed().as_secs_f64();
-
         // Rows of the embedding that are input points (appended seeds come last).
         let mut input_of_row = vec![usize::MAX; embedding.len()];
         for (i, row) in embedding.row_of.iter().enumerate().take(points.len()) {
@@ -527,6 +617,22 @@ impl Tracker {
                 input_of_row[*r as usize] = i;
             }
         }
+
+        let cloud = Cloud::new(&embedding.coords, embedding.dims)?;
+        let clock = Instant::now();
+        let mut branches = find_tips(&cloud, &self.options.tips)?;
+        if self.options.extremity_reach > 0.0 {
+            let ends = extremities(
+                points,
+                &branches,
+                &input_of_row,
+                self.options.extremity_reach,
+            )?;
+            let mut keep = ends.into_iter();
+            branches.tips.retain(|_| keep.next().unwrap_or(true));
+        }
+        let torso_row = torso_seed(&cloud);
+        timings.tips = clock.elapsed().as_secs_f64();
 
         let clock = Instant::now();
         let mut events = Vec::new();

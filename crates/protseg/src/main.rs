@@ -170,6 +170,11 @@ struct SegmentArgs {
     /// every voxel [default: 25000]
     #[arg(long)]
     max_points: Option<String>,
+    /// A tip is dropped when another tip more than this share of the body's geodesic extent
+    /// higher can be reached from it without descending as much: it lies on the way to that
+    /// tip (a shoulder while the hands are joined); 0 keeps every tip [default: 0.1]
+    #[arg(long)]
+    extremity_reach: Option<f64>,
 }
 
 /// The options of `protseg render`.

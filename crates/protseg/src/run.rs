@@ -29,6 +29,7 @@ struct FileOptions {
     quiet: Option<bool>,
     model: Option<bool>,
     max_points: Option<toml::Value>,
+    extremity_reach: Option<f64>,
 }
 
 fn parse_neighbors(text: &str) -> Result<Option<usize>, Failure> {
@@ -125,6 +126,10 @@ fn configure(args: &SegmentArgs) -> Result<(Config, Option<usize>, bool), Failur
     c.dims = args.dims.or(file.dims).unwrap_or(c.dims);
     c.eigenvectors = args.eigenvectors.clone().or(file.eigenvectors);
     c.reg = args.reg.or(file.reg).unwrap_or(c.reg);
+    c.extremity_reach = args
+        .extremity_reach
+        .or(file.extremity_reach)
+        .unwrap_or(c.extremity_reach);
     c.voxel_size = args.voxel_size.or(file.voxel_size);
     c.seed = args.seed.or(file.seed).unwrap_or(c.seed);
     if let Some(text) = string_or(&args.clustering, &file.clustering) {

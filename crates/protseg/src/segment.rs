@@ -67,6 +67,10 @@ pub struct Config {
     /// Frames with more voxels are segmented on a grid sub-sample of at most this many
     /// (`None`, `"all"` on the command line: every voxel), each voxel taking its cell's label.
     pub max_points: Option<usize>,
+    /// A tip is dropped when another tip more than this share of the body's geodesic extent
+    /// higher can be reached from it without descending as much (it lies on the way to that
+    /// tip, not at an end); `0` keeps every tip.
+    pub extremity_reach: f64,
 }
 
 /// The segmentation method, as named in options.
@@ -118,6 +122,7 @@ impl Default for Config {
             method: SegmentMethod::default(),
             model: false,
             max_points: options.max_points,
+            extremity_reach: options.extremity_reach,
         }
     }
 }
@@ -142,6 +147,7 @@ impl Config {
             propagation: self.propagation,
             persistence: self.persistence,
             max_points: self.max_points,
+            extremity_reach: self.extremity_reach,
             ..Options::default()
         };
         o.cluster.method = match self.clustering {
@@ -166,6 +172,12 @@ impl Config {
         }
         if self.max_points.is_some_and(|m| m < 2) {
             return Err(Error::Usage("--max-points must be at least 2".into()));
+        }
+        if !(self.extremity_reach.is_finite() && (0.0..1.0).contains(&self.extremity_reach)) {
+            return Err(Error::Usage(format!(
+                "--extremity-reach {} must be at least 0 and below 1",
+                self.extremity_reach
+            )));
         }
         if let Some(v) = self.voxel_size.filter(|v| !(v.is_finite() && *v > 0.0)) {
             return Err(Error::Usage(format!("--voxel-size {v} must be positive")));

@@ -222,7 +222,7 @@ fn a_config_file_sets_every_option_and_flags_win() {
     let config = dir.join("run.toml");
     std::fs::write(
         &config,
-        "neighbors = 14\ndims = 3\nseed = 7\nclustering = \"klines\"\npropagation = \"extend\"\npersistence = 3\nthreads = 1\nquiet = true\nmodel = true\nmax-points = \"all\"\n",
+        "neighbors = 14\ndims = 3\nseed = 7\nclustering = \"klines\"\npropagation = \"extend\"\npersistence = 3\nthreads = 1\nquiet = true\nmodel = true\nmax-points = \"all\"\nextremity-reach = 0.2\n",
     )
     .unwrap();
     let out = dir.join("out");
@@ -248,6 +248,7 @@ fn a_config_file_sets_every_option_and_flags_win() {
     assert_eq!(p["config"]["model"], true);
     assert!(out.join("model.json").exists());
     assert!(p["config"]["max-points"].is_null());
+    assert_eq!(p["config"]["extremity-reach"], 0.2);
     let frames = json(&out.join("summary.json"))["frames"].clone();
     assert_eq!(frames[0]["sampled"], frames[0]["voxels"]);
 
