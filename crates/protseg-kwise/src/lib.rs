@@ -16,18 +16,21 @@
 //!
 //! | method | mean adjusted Rand index | mean time |
 //! | --- | --- | --- |
-//! | k-wise | 0.969 | 54.1 ms |
+//! | k-wise | 0.974 | 54.3 ms |
 //! | seeded k-means | 0.556 | 0.8 ms |
 //! | k-lines | 0.923 | 4.5 ms |
 //!
 //! k-wise is the only one that also cuts two opposite branches through the centre (collinear,
-//! so one line for k-lines); but it falls below 0.95 on 21 of the 103 stars, where the
-//! spectral step mixes the points next to the centre.
+//! so one line for k-lines); but it falls below 0.95 on 13 of the 103 stars, where the
+//! spectral step mixes the points next to the centre (all its errors lie within 0.8 of the
+//! centre, on segments 1 to 2 long that start at 0.12: near the junction every tuple is
+//! small, whichever branches it spans). In the plane it uses triples (the 1-volume of a pair
+//! is its length, which measures no collinearity): pairs left 21 stars below 0.95.
 //!
-//! Tuples per point (`PROTSEG_KWISE_TUPLES=N` with the command above): the mean ARI is 0.968
-//! at 4, 0.969 at 12, 0.969 at 24 (the default) and 0.967 at 48, for 26, 39, 54 and 82 ms:
-//! past a few tuples the clique averages have settled, and 24 leaves a margin for clouds
-//! with uneven density.
+//! Tuples per point (`PROTSEG_KWISE_TUPLES=N` with the command above): the mean ARI is 0.973
+//! at 4, 0.974 at 12, 0.974 at 24 (the default) and 0.974 at 48, for 26, 38, 54 and 83 ms,
+//! with 19, 17, 13 and 16 stars below 0.95: past a few tuples the clique averages have
+//! settled, and 24 leaves a margin for clouds with uneven density.
 //!
 //! Clouds of more than 5,000 points (`max_points` of [`TipOptions`] and [`ClusterOptions`])
 //! are searched for tips and clustered on a uniform random sample of 5,000, and every other

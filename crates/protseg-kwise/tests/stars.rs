@@ -116,7 +116,7 @@ fn star_tips_are_found() {
 }
 
 #[test]
-#[ignore = "acceptance not met yet: k-wise ARI is 0.77 to 0.95 on 21 of the 103 stars with exact tips (the spectral step mixes the points near the centre); run with --ignored"]
+#[ignore = "acceptance not met yet: k-wise ARI is 0.80 to 0.95 on 13 of the 103 stars with exact tips (the spectral step mixes the points near the centre); run with --ignored"]
 fn star_segments_are_recovered() {
     // PROTSEG_KWISE_TUPLES sets the tuples per point, to see how the result varies with it.
     let tuples = std::env::var("PROTSEG_KWISE_TUPLES")
