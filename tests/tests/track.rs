@@ -67,8 +67,8 @@ fn identities_hold_while_nothing_touches() {
 }
 
 /// `clap` at its full length (32 frames; the committed fixture stops at 20, as the hands
-/// part): the hands touch from the first frame with one visible protrusion fewer to the last.
-/// The two arms' clusters merge within two frames of the contact starting, a cluster is split
+/// part): the hands touch over the frames where one protrusion fewer is visible. The two arms'
+/// clusters merge within two frames of the contact starting, a cluster is split
 /// off within two frames of its ending, and those are the only events: the head's and the
 /// legs' ids never change.
 #[test]

@@ -294,7 +294,6 @@ pub struct State {
     pub least_contact: Vec<((u32, u32), usize)>,
 }
 
-/// The root of `p` in a union-find forest.
 /// For each tip, whether it ends a protrusion of its own in 3-D ([`Options::extremity_reach`]).
 /// With `g` the geodesic distance along the 8-neighbour graph from the voxel nearest the
 /// centroid, and `h` the reach (`reach` times the largest finite `g`), a tip is dropped when,
@@ -371,6 +370,7 @@ fn extremities(
         .collect())
 }
 
+/// The root of `p` in a union-find forest.
 fn root(parent: &mut [usize], mut p: usize) -> usize {
     while parent[p] != p {
         parent[p] = parent[parent[p]];
