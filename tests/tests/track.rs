@@ -80,7 +80,10 @@ fn the_clapping_hands_merge_and_part_within_two_frames() {
     let end = start + visible[start..].iter().position(|&v| v == all).unwrap();
     let limbs = &seq.manifest.apriori["limbs"];
     let limb_of = |link: i32| limbs[&seq.manifest.links[link as usize]].clone();
-    let mut tracker = Tracker::new(Options::default());
+    let mut tracker = Tracker::new(Options {
+        extremity_reach: 0.1,
+        ..Options::default()
+    });
     let mut events = Vec::new();
     // Per frame, the `limbs` segment that holds most of each cluster's voxels.
     let mut majority: Vec<std::collections::BTreeMap<u32, String>> = Vec::new();
@@ -215,7 +218,8 @@ fn same_input_same_labels() {
 }
 
 /// The table of the track crate's docs: mean and minimum consistency per fixture for seeded
-/// k-means at persistence 1, 2, 3 and k-wise at 2.
+/// k-means at persistence 1, 2, 3, k-wise at 2, and k-means at 2 with the tips checked in 3-D
+/// (`extremity_reach` 0.1).
 #[test]
 #[ignore = "a table for the docs: about two minutes"]
 fn consistency_table() {
@@ -232,14 +236,16 @@ fn consistency_table() {
     ];
     for name in names {
         let mut row = format!("| {name} |");
-        for (method, persistence) in [
-            (Method::KMeans, 2),
-            (Method::KMeans, 1),
-            (Method::KMeans, 3),
-            (Method::KWise, 2),
+        for (method, persistence, extremity_reach) in [
+            (Method::KMeans, 2, 0.0),
+            (Method::KMeans, 1, 0.0),
+            (Method::KMeans, 3, 0.0),
+            (Method::KWise, 2, 0.0),
+            (Method::KMeans, 2, 0.1),
         ] {
             let mut o = Options {
                 persistence,
+                extremity_reach,
                 ..Options::default()
             };
             o.cluster.method = method;

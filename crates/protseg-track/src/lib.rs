@@ -13,11 +13,11 @@
 //!   frame's points and embedded with them; their embeddings are the propagated seeds
 //!   ([`Propagation::Append`], the paper's way), or they are placed by out-of-sample extension
 //!   ([`Propagation::Extend`]).
-//! - Tips are checked in 3-D ([`Options::extremity_reach`]): a tip from which another,
-//!   higher tip can be reached along the body without descending (in geodesic distance from
-//!   the centre) lies on the way to it, not at an end, and is dropped. A knee on the way to
-//!   the foot (walk) and, while the hands are joined, a shoulder on the way to them (clap)
-//!   pass the embedding's tests.
+//! - Optionally ([`Options::extremity_reach`], off by default), tips are checked in 3-D: a
+//!   tip from which another, higher tip can be reached along the body without descending (in
+//!   geodesic distance from the centre) lies on the way to it, not at an end, and is dropped.
+//!   A knee on the way to the foot (walk) and, while the hands are joined, a shoulder on the
+//!   way to them (clap) pass the embedding's tests.
 //! - Merge and split (section 3.4, read for robustness; the paper's test is "two propagated
 //!   seeds in one k-means part of the tips"): the frame is first clustered from the
 //!   propagated seeds alone. A limb's cluster that holds no tip has lost its branch end;
@@ -35,23 +35,22 @@
 //! k from the data, eigenvectors 1..4; `cargo test -p protseg-tests --test track --
 //! --ignored --nocapture` prints the table):
 //!
-//! | fixture | k-means, persistence 2 | k-means, 1 | k-means, 3 | k-wise, 2 |
-//! | --- | --- | --- | --- | --- |
-//! | walk | 0.972 (0.895) | 0.972 (0.895) | 0.972 (0.895) | 0.774 (0.581) |
-//! | wave | 0.981 (0.965) | 0.981 (0.965) | 0.981 (0.965) | 0.993 (0.991) |
-//! | jumping-jack | 0.966 (0.946) | 0.966 (0.946) | 0.966 (0.946) | 0.987 (0.969) |
-//! | clap | 0.898 (0.768) | 0.898 (0.766) | 0.903 (0.766) | 0.918 (0.728) |
-//! | arm-to-torso | 0.907 (0.603) | 0.893 (0.599) | 0.919 (0.608) | 0.933 (0.781) |
-//! | wake-up | 0.950 (0.719) | 0.950 (0.713) | 0.950 (0.717) | 0.905 (0.706) |
-//! | surf | 0.991 (0.988) | 0.991 (0.988) | 0.991 (0.988) | 0.982 (0.970) |
-//! | hand | 0.762 (0.259) | 0.744 (0.207) | 0.790 (0.285) | 0.533 (0.210) |
-//! | quadruped | 0.864 (0.742) | 0.729 (0.652) | 0.864 (0.742) | 0.886 (0.692) |
+//! | fixture | k-means, persistence 2 | k-means, 1 | k-means, 3 | k-wise, 2 | k-means, 2, tips checked in 3-D |
+//! | --- | --- | --- | --- | --- | --- |
+//! | walk | 0.937 (0.860) | 0.660 (0.453) | 0.972 (0.895) | 0.929 (0.879) | 0.972 (0.895) |
+//! | wave | 0.981 (0.965) | 0.981 (0.965) | 0.981 (0.965) | 0.993 (0.991) | 0.981 (0.965) |
+//! | jumping-jack | 0.966 (0.946) | 0.966 (0.946) | 0.966 (0.946) | 0.987 (0.969) | 0.966 (0.946) |
+//! | clap | 0.918 (0.773) | 0.882 (0.703) | 0.931 (0.842) | 0.914 (0.620) | 0.898 (0.768) |
+//! | arm-to-torso | 0.950 (0.817) | 0.848 (0.562) | 0.950 (0.817) | 0.958 (0.717) | 0.907 (0.603) |
+//! | wake-up | 0.950 (0.719) | 0.950 (0.713) | 0.950 (0.717) | 0.905 (0.706) | 0.950 (0.719) |
+//! | surf | 0.991 (0.988) | 0.991 (0.988) | 0.991 (0.988) | 0.982 (0.970) | 0.991 (0.988) |
+//! | hand | 0.755 (0.270) | 0.737 (0.207) | 0.790 (0.285) | 0.442 (0.036) | 0.762 (0.259) |
+//! | quadruped | 0.864 (0.742) | 0.729 (0.652) | 0.864 (0.742) | 0.886 (0.692) | 0.864 (0.742) |
 //!
-//! A merge and its split each lower the consistency of the parts they touch for the rest of
-//! the run (an id is never reused): clap and arm-to-torso merge their arms on contact
-//! (before the tips were checked in 3-D, clap made no true merge at 0.918, arm-to-torso none
-//! at 0.950), and arm-to-torso also loses the head's id when the arm's tip flickers back at
-//! the contact's first frame and its branch draws the head's seed.
+//! With the tips checked in 3-D, clap and arm-to-torso merge their arms on contact; each
+//! merge and split lowers the consistency of the parts it touches for the rest of the run (an
+//! id is never reused), and arm-to-torso also loses the head's id when the arm's tip flickers
+//! back at the contact's first frame and its branch draws the head's seed.
 //!
 //! The segmentation itself, k-means against k-wise (persistence 2): adjusted Rand index and
 //! purity against the `limbs` segmentation, mean over frames, and seconds for the 20 frames
@@ -153,6 +152,12 @@ pub struct Options {
     /// clap embed as one branch plus a bump at a shoulder, which passes the embedding's tests
     /// and keeps the arm's cluster alive, so that the merge is never made; in 3-D the arm
     /// climbs on from the shoulder to the joined hands' tip. `0` keeps every tip.
+    ///
+    /// Off (`0`) by default. At 0.1 clap merges and splits on time and walk's knees stop
+    /// splitting its legs (the 64-voxel walk 0.937 to 0.972), but every merge and split
+    /// brings new ids, some early or wrong: arm-to-torso 0.950 to 0.907, crane at pitch 0.018
+    /// 0.949 to 0.925 and at 0.009 0.942 to 0.849, walk with holes at the wrists or a missing
+    /// head 0.932 and 0.907 to 0.813 and 0.816 (ARCHITECTURE.md, `protseg-track`).
     pub extremity_reach: f64,
 }
 
@@ -163,11 +168,11 @@ impl Default for Options {
     /// Clustering by seeded k-means, with k-wise behind [`Method::KWise`]. On the nine 64-voxel
     /// fixtures k-wise cuts the limbs better (adjusted Rand index against the `limbs`
     /// segmentation higher on eight of them, e.g. jumping-jack 0.934 against 0.763, wave 0.903
-    /// against 0.782) but keeps identities less well on three (consistency on `walk` 0.774
-    /// against 0.972, `hand` 0.533 against 0.762, `wake-up` 0.905 against 0.950) and takes
-    /// twice the time: the tables in the crate docs. A persistence of two
+    /// against 0.782) but keeps identities less well on three (consistency on `hand` 0.442
+    /// against 0.755, `wake-up` 0.905 against 0.950, the lowest `clap` frame 0.620 against
+    /// 0.773) and takes twice the time: the tables in the crate docs. A persistence of two
     /// frames: one frame of evidence makes spurious merges and splits of flickering tips
-    /// (quadruped: mean consistency 0.729 at 1, 0.864 at 2 and 3); three acts later on a
+    /// (walk: mean consistency 0.660 at 1, 0.937 at 2, 0.972 at 3); three acts later on a
     /// contact than the two frames a user would accept.
     fn default() -> Self {
         Options {
@@ -184,7 +189,7 @@ impl Default for Options {
             propagation: Propagation::default(),
             persistence: 2,
             max_points: Some(DEFAULT_MAX_POINTS),
-            extremity_reach: 0.1,
+            extremity_reach: 0.0,
         }
     }
 }
