@@ -172,7 +172,8 @@ struct SegmentArgs {
     max_points: Option<String>,
     /// A tip is dropped when another tip more than this share of the body's geodesic extent
     /// higher can be reached from it without descending as much: it lies on the way to that
-    /// tip (a shoulder while the hands are joined); 0 keeps every tip [default: 0.1]
+    /// tip (a shoulder while the hands are joined); 0 keeps every tip [default: 0; 0.1 makes
+    /// the merge and split of a clap on time]
     #[arg(long)]
     extremity_reach: Option<f64>,
 }
