@@ -576,10 +576,15 @@ fn clustering() -> Result<()> {
         };
         let e = protseg_lle::embed(&points, &params)?;
         let cloud = Cloud::new(&e.coords, e.dims)?;
-        // Tips, then clustering from the tips and the torso; times of the two, and labels.
-        let stage = |tip_options: &TipOptions,
-                     options: &ClusterOptions|
-         -> Result<(usize, f64, f64, Vec<i32>)> {
+        // Tips, then clustering from the tips and the torso: the seeds, the times of the two,
+        // and the labels.
+        struct Stage {
+            seeds: Vec<Vec<f64>>,
+            t_tips: f64,
+            t_cluster: f64,
+            labels: Vec<i32>,
+        }
+        let stage = |tip_options: &TipOptions, options: &ClusterOptions| -> Result<Stage> {
             let t = Instant::now();
             let branches = find_tips(&cloud, tip_options)?;
             let t_tips = t.elapsed().as_secs_f64();
@@ -593,22 +598,20 @@ fn clustering() -> Result<()> {
             let parts = cluster(&cloud, &seeds, options)?;
             let t_cluster = t.elapsed().as_secs_f64();
             let labels = parts.labels.iter().map(|&l| l as i32).collect();
-            Ok((branches.tips.len(), t_tips, t_cluster, labels))
+            Ok(Stage {
+                seeds,
+                t_tips,
+                t_cluster,
+                labels,
+            })
         };
-        let (tips, t_tips, t_kwise, sampled) =
-            stage(&TipOptions::default(), &ClusterOptions::default())?;
+        let sampled = stage(&TipOptions::default(), &ClusterOptions::default())?;
+        // The simpler methods from the same seeds.
         let time = |method| -> Result<f64> {
-            let mut seeds = vec![cloud.point(torso_seed(&cloud)).to_vec()];
-            seeds.extend(
-                find_tips(&cloud, &TipOptions::default())?
-                    .tips
-                    .iter()
-                    .map(|t| cloud.point(t.point).to_vec()),
-            );
             let t = Instant::now();
             cluster(
                 &cloud,
-                &seeds,
+                &sampled.seeds,
                 &ClusterOptions {
                     method,
                     ..ClusterOptions::default()
@@ -617,7 +620,7 @@ fn clustering() -> Result<()> {
             Ok(t.elapsed().as_secs_f64())
         };
         let (t_means, t_lines) = (time(Method::KMeans)?, time(Method::KLines)?);
-        let (all_tips, all_t_tips, all_t_kwise, every) = stage(
+        let every = stage(
             &TipOptions {
                 max_points: usize::MAX,
                 ..TipOptions::default()
@@ -629,14 +632,18 @@ fn clustering() -> Result<()> {
         )?;
         let ari = |a: &[i32], b: &[i32]| adjusted_rand_index(a, b).unwrap_or(f64::NAN);
         println!(
-            "| {} | {tips} | {t_tips:.3} s | {t_kwise:.3} s | {:.3} s | {t_means:.3} s | \
-             {t_lines:.3} s | {all_tips}, {:.3} s | {:.3} | {:.3} | {:.3} |",
+            "| {} | {} | {:.3} s | {:.3} s | {:.3} s | {t_means:.3} s | {t_lines:.3} s | \
+             {}, {:.3} s | {:.3} | {:.3} | {:.3} |",
             points.len(),
-            t_tips + t_kwise,
-            all_t_tips + all_t_kwise,
-            ari(&sampled, &every),
-            ari(&sampled, &limb_of),
-            ari(&every, &limb_of),
+            sampled.seeds.len() - 1,
+            sampled.t_tips,
+            sampled.t_cluster,
+            sampled.t_tips + sampled.t_cluster,
+            every.seeds.len() - 1,
+            every.t_tips + every.t_cluster,
+            ari(&sampled.labels, &every.labels),
+            ari(&sampled.labels, &limb_of),
+            ari(&every.labels, &limb_of),
         );
     }
     Ok(())
