@@ -82,6 +82,18 @@ impl Neighbours {
         &self.distances2[i * self.k..(i + 1) * self.k]
     }
 
+    /// For every point, the points that have it as a neighbour: with [`Neighbours::of`], the
+    /// symmetrised graph.
+    pub fn reverse(&self) -> Vec<Vec<u32>> {
+        let mut reverse: Vec<Vec<u32>> = vec![Vec::new(); self.len()];
+        for i in 0..self.len() {
+            for &j in self.of(i) {
+                reverse[j as usize].push(i as u32);
+            }
+        }
+        reverse
+    }
+
     /// The graph restricted to the points where `keep` is true, re-indexed in order; every
     /// neighbour of a kept point must be kept (true within a connected component).
     pub fn restrict(&self, keep: &[bool]) -> Neighbours {
@@ -286,12 +298,7 @@ pub fn geodesic_distances(points: &[[f64; 3]], nb: &Neighbours, sources: &[usize
     use std::collections::BinaryHeap;
     let n = nb.len();
     // Symmetrised adjacency: i's neighbours plus the points that have i as a neighbour.
-    let mut reverse: Vec<Vec<u32>> = vec![Vec::new(); n];
-    for i in 0..n {
-        for &j in nb.of(i) {
-            reverse[j as usize].push(i as u32);
-        }
-    }
+    let reverse = nb.reverse();
     let length = |a: usize, b: usize| {
         let (p, q) = (points[a], points[b]);
         ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()

@@ -322,12 +322,7 @@ fn extremities(
         .unwrap_or(0);
     let nb = protseg_graph::knn(points, 8)?;
     let g = protseg_graph::geodesic_distances(points, &nb, &[centre]);
-    let mut adjacent: Vec<Vec<u32>> = (0..n).map(|i| nb.of(i).to_vec()).collect();
-    for i in 0..n {
-        for &j in nb.of(i) {
-            adjacent[j as usize].push(i as u32);
-        }
-    }
+    let reverse = nb.reverse();
     let h = reach
         * g.iter()
             .copied()
@@ -362,7 +357,7 @@ fn extremities(
             let mut stack = vec![start];
             seen[start] = true;
             while let Some(a) = stack.pop() {
-                for &b in &adjacent[a] {
+                for &b in nb.of(a).iter().chain(&reverse[a]) {
                     let b = b as usize;
                     if !seen[b] && g[b] >= floor {
                         seen[b] = true;
