@@ -66,6 +66,54 @@ fn identities_hold_while_nothing_touches() {
     }
 }
 
+/// `arm-to-torso` with the tips checked in 3-D: the arm pressed on the chest merges into the
+/// torso, within two frames of the contact starting. Once its branch is lost, the arm's
+/// cluster takes torso voxels down to the thigh; the right leg it then touches is not its
+/// partner, because the leg lies far from where the arm's branch ended.
+#[test]
+fn the_arm_on_the_chest_merges_into_the_torso() {
+    let name = "arm-to-torso";
+    let o = Options {
+        extremity_reach: 0.1,
+        ..Options::default()
+    };
+    let r = run(name, o, usize::MAX);
+    let fx = FixtureDir::open(&protseg_tests::fixtures_dir().join(name)).unwrap();
+    let m = &fx.manifest;
+    let start = m
+        .visible_protrusions
+        .iter()
+        .position(|&v| v < m.visible_protrusions[0]);
+    let start = start.unwrap();
+    // The `limbs` segment that holds most of each cluster's voxels at frame 0.
+    let truth = fx.read_frame(0).unwrap().truth;
+    let limb_of = |id: u32| {
+        let mut counts: std::collections::BTreeMap<String, usize> = Default::default();
+        for (&l, &link) in r.labels[0].iter().zip(&truth) {
+            if l == id as i32 && link >= 0 {
+                *counts
+                    .entry(m.apriori["limbs"][&m.links[link as usize]].clone())
+                    .or_default() += 1;
+            }
+        }
+        counts.into_iter().max_by_key(|e| e.1).map(|e| e.0)
+    };
+    println!("{name}: contact from frame {start}; events {:?}", r.events);
+    let (t, merge) = r
+        .events
+        .iter()
+        .find(|(_, e)| e.kind == EventKind::Merge)
+        .unwrap();
+    assert!(t.abs_diff(start) <= 2, "{:?}", r.events);
+    let mut limbs: Vec<String> = merge
+        .clusters
+        .iter()
+        .filter_map(|&id| limb_of(id))
+        .collect();
+    limbs.sort();
+    assert_eq!(limbs, ["r_arm", "torso"], "{:?}", r.events);
+}
+
 /// `clap` at its full length (32 frames; the committed fixture stops at 20, as the hands
 /// part): the hands touch over the frames where one protrusion fewer is visible. The two arms'
 /// clusters merge within two frames of the contact starting, a cluster is split

@@ -22,7 +22,8 @@
 //!   seeds in one k-means part of the tips"): the frame is first clustered from the
 //!   propagated seeds alone. A limb's cluster that holds no tip has lost its branch end;
 //!   when its voxels also touch another cluster over more than their usual contact, the two
-//!   *merge* under the older id. A tip that falls in the torso's cluster, or in a cluster
+//!   *merge* under the older id (of several such clusters, the one touched most among those
+//!   near the voxel where the limb's last tip was). A tip that falls in the torso's cluster, or in a cluster
 //!   that already holds a nearer tip, is a branch without a seed: it seeds a new cluster, a
 //!   *split*, with an id never used before. Both must be seen for
 //!   [`Options::persistence`] consecutive frames, because tips flicker on coarse frames.
@@ -37,20 +38,22 @@
 //!
 //! | fixture | k-means, persistence 2 | k-means, 1 | k-means, 3 | k-wise, 2 | k-means, 2, tips checked in 3-D |
 //! | --- | --- | --- | --- | --- | --- |
-//! | walk | 0.937 (0.860) | 0.660 (0.453) | 0.972 (0.895) | 0.929 (0.879) | 0.972 (0.895) |
+//! | walk | 0.937 (0.860) | 0.765 (0.632) | 0.972 (0.895) | 0.929 (0.879) | 0.972 (0.895) |
 //! | wave | 0.981 (0.965) | 0.981 (0.965) | 0.981 (0.965) | 0.993 (0.991) | 0.981 (0.965) |
 //! | jumping-jack | 0.966 (0.946) | 0.966 (0.946) | 0.966 (0.946) | 0.987 (0.969) | 0.966 (0.946) |
 //! | clap | 0.918 (0.773) | 0.882 (0.703) | 0.931 (0.842) | 0.914 (0.620) | 0.898 (0.768) |
-//! | arm-to-torso | 0.950 (0.817) | 0.848 (0.562) | 0.950 (0.817) | 0.958 (0.717) | 0.907 (0.603) |
+//! | arm-to-torso | 0.950 (0.817) | 0.848 (0.562) | 0.950 (0.817) | 0.958 (0.717) | 0.940 (0.776) |
 //! | wake-up | 0.950 (0.719) | 0.950 (0.713) | 0.950 (0.717) | 0.905 (0.706) | 0.950 (0.719) |
 //! | surf | 0.991 (0.988) | 0.991 (0.988) | 0.991 (0.988) | 0.982 (0.970) | 0.991 (0.988) |
-//! | hand | 0.755 (0.270) | 0.737 (0.207) | 0.790 (0.285) | 0.442 (0.036) | 0.762 (0.259) |
-//! | quadruped | 0.864 (0.742) | 0.729 (0.652) | 0.864 (0.742) | 0.886 (0.692) | 0.864 (0.742) |
+//! | hand | 0.759 (0.267) | 0.712 (0.049) | 0.766 (0.285) | 0.515 (0.207) | 0.762 (0.259) |
+//! | quadruped | 0.864 (0.742) | 0.584 (0.481) | 0.864 (0.742) | 0.886 (0.692) | 0.864 (0.742) |
 //!
 //! With the tips checked in 3-D, clap and arm-to-torso merge their arms on contact; each
 //! merge and split lowers the consistency of the parts it touches for the rest of the run (an
-//! id is never reused), and arm-to-torso also loses the head's id when the arm's tip flickers
-//! back at the contact's first frame and its branch draws the head's seed.
+//! id is never reused), and arm-to-torso also loses the head's id when the arm's branch comes
+//! back: clustered from the propagated seeds alone, the torso's seed moves onto the new
+//! branch, the head's and the torso's seeds end in one part, and the new branch's part takes
+//! the head's id.
 //!
 //! The segmentation itself, k-means against k-wise (persistence 2): adjusted Rand index and
 //! purity against the `limbs` segmentation, mean over frames, and seconds for the 20 frames
@@ -155,9 +158,9 @@ pub struct Options {
     ///
     /// Off (`0`) by default. At 0.1 clap merges and splits on time and walk's knees stop
     /// splitting its legs (the 64-voxel walk 0.937 to 0.972), but every merge and split
-    /// brings new ids, some early or wrong: arm-to-torso 0.950 to 0.907, crane at pitch 0.018
-    /// 0.949 to 0.925 and at 0.009 0.942 to 0.849, walk with holes at the wrists or a missing
-    /// head 0.932 and 0.907 to 0.813 and 0.816 (ARCHITECTURE.md, `protseg-track`).
+    /// brings new ids, some early or wrong: arm-to-torso 0.950 to 0.940, crane at pitch 0.018
+    /// 0.949 to 0.879 (at 0.009 0.942 to 0.905), walk with holes at the wrists 0.932 to 0.813
+    /// (ARCHITECTURE.md, `protseg-track`).
     pub extremity_reach: f64,
 }
 
@@ -168,11 +171,11 @@ impl Default for Options {
     /// Clustering by seeded k-means, with k-wise behind [`Method::KWise`]. On the nine 64-voxel
     /// fixtures k-wise cuts the limbs better (adjusted Rand index against the `limbs`
     /// segmentation higher on eight of them, e.g. jumping-jack 0.934 against 0.763, wave 0.903
-    /// against 0.782) but keeps identities less well on three (consistency on `hand` 0.442
-    /// against 0.755, `wake-up` 0.905 against 0.950, the lowest `clap` frame 0.620 against
+    /// against 0.782) but keeps identities less well on three (consistency on `hand` 0.515
+    /// against 0.759, `wake-up` 0.905 against 0.950, the lowest `clap` frame 0.620 against
     /// 0.773) and takes twice the time: the tables in the crate docs. A persistence of two
     /// frames: one frame of evidence makes spurious merges and splits of flickering tips
-    /// (walk: mean consistency 0.660 at 1, 0.937 at 2, 0.972 at 3); three acts later on a
+    /// (walk: mean consistency 0.765 at 1, 0.937 at 2, 0.972 at 3); three acts later on a
     /// contact than the two frames a user would accept.
     fn default() -> Self {
         Options {
@@ -297,6 +300,10 @@ pub struct State {
     /// For each pair of clusters (ids ascending), the fewest touching voxel pairs seen
     /// between them.
     pub least_contact: Vec<((u32, u32), usize)>,
+    /// For each live cluster that has held a tip, the voxel of its last tip: where its
+    /// branch ended.
+    #[serde(default)]
+    pub ends: Vec<(u32, [f64; 3])>,
 }
 
 /// For each tip, whether it ends a protrusion of its own in 3-D ([`Options::extremity_reach`]).
@@ -701,6 +708,7 @@ impl Tracker {
             &seeds,
             &mut events,
         );
+        self.record_ends(points, &branches, &input_of_row, &result);
         result.events = events;
         result.tips = branches.tips.len();
         result.k = k;
@@ -818,10 +826,11 @@ impl Tracker {
     }
 
     /// Merges (METHOD.md 4): a limb's cluster that holds no tip has lost its branch end,
-    /// because it touches another part. Seen for `persistence` consecutive frames, it joins
-    /// the cluster its voxels touch over more than their usual contact (three times the least
+    /// because it touches another part. Seen for `persistence` consecutive frames, it joins a
+    /// cluster its voxels touch over more than their usual contact (three times the least
     /// contact seen between the two, plus three voxel pairs: a limb always touches the torso
-    /// at its base, two hands never do until they meet), under the older id. A tip that
+    /// at its base, two hands never do until they meet), under the older id: of those, the
+    /// one touched most among the ones that come near where its branch ended. A tip that
     /// merely flickers (a hand that grazes the thigh on a coarse frame) brings no new contact
     /// and makes no merge. Returns the group (the part whose id the group keeps) of each
     /// part, and updates the least contacts.
@@ -864,16 +873,37 @@ impl Tracker {
             if streak < persistence {
                 continue;
             }
-            // The partner: the part it touches most beyond their usual contact.
-            let partner = (0..n_parts)
+            // The partner: of the parts it touches beyond their usual contact (three times
+            // the least contact seen, plus three voxel pairs), the one it touches most. Once
+            // its branch is lost, the cluster can take voxels of parts that never met the
+            // limb (an arm pressed on the chest takes torso down to the thigh, and so touches
+            // the leg beyond their usual nothing), so when the branch's end is known, only
+            // parts that come within twice the distance to the end of the nearest one
+            // compete: the one the limb met lies at its end.
+            let mut touched: Vec<(usize, usize)> = (0..n_parts)
                 .filter(|&q| q != p)
                 .filter_map(|q| {
                     let usual = least(id, id_of(q)?)?;
-                    let ratio = count(p, q) as f64 / (3 * usual + 3) as f64;
-                    (ratio >= 1.0).then_some((ratio, q))
+                    (count(p, q) >= 3 * usual + 3).then_some((count(p, q), q))
                 })
-                .max_by(|a, b| a.0.total_cmp(&b.0));
-            if let Some((_, q)) = partner {
+                .collect();
+            if let Some(end) = self.state.ends.iter().find(|e| e.0 == id).map(|e| e.1) {
+                let mut nearest = vec![f64::INFINITY; n_parts];
+                for (row, &input) in input_of_row.iter().enumerate() {
+                    if input != usize::MAX {
+                        let q = part_of_row[row] as usize;
+                        nearest[q] = nearest[q].min(distance2(&points[input], &end).sqrt());
+                    }
+                }
+                let reach = 2.0
+                    * touched
+                        .iter()
+                        .map(|&(_, q)| nearest[q])
+                        .fold(f64::INFINITY, f64::min);
+                touched.retain(|&(_, q)| nearest[q] <= reach);
+            }
+            let partner = touched.into_iter().max().map(|(_, q)| q);
+            if let Some(q) = partner {
                 let (gp, gq) = (root(&mut group, p), root(&mut group, q));
                 if gp != gq {
                     // The group keeps the part of the older (lower) id.
@@ -920,6 +950,44 @@ impl Tracker {
         least_contact.sort_unstable();
         self.state.least_contact = least_contact;
         Ok(roots)
+    }
+
+    /// Keeps, for each live cluster, the voxel of its tip farthest from its centroid in this
+    /// frame, or the end it had when it holds no tip ([`State::ends`]).
+    fn record_ends(
+        &mut self,
+        points: &[[f64; 3]],
+        branches: &Branches,
+        input_of_row: &[usize],
+        result: &FrameResult,
+    ) {
+        let mut ends: Vec<(u32, [f64; 3], f64)> = Vec::new();
+        for tip in &branches.tips {
+            let Some(&input) = input_of_row.get(tip.point).filter(|&&i| i != usize::MAX) else {
+                continue;
+            };
+            let Ok(id) = u32::try_from(result.labels[input]) else {
+                continue;
+            };
+            let Some(cluster) = result.clusters.iter().find(|c| c.id == id) else {
+                continue;
+            };
+            let d = distance2(&points[input], &cluster.centroid);
+            match ends.iter_mut().find(|e| e.0 == id) {
+                Some(e) if e.2 >= d => {}
+                Some(e) => *e = (id, points[input], d),
+                None => ends.push((id, points[input], d)),
+            }
+        }
+        let mut next: Vec<(u32, [f64; 3])> = Vec::new();
+        for (id, _) in &self.state.live {
+            let now = ends.iter().find(|e| e.0 == *id).map(|e| e.1);
+            let before = self.state.ends.iter().find(|e| e.0 == *id).map(|e| e.1);
+            if let Some(end) = now.or(before) {
+                next.push((*id, end));
+            }
+        }
+        self.state.ends = next;
     }
 
     /// Labels, clusters and the next state from the clustering of this frame: `group_of_row`
