@@ -55,6 +55,15 @@ pub struct ClusterOptions {
     /// while a branch is cut as well from a few thousand of its points (the crate docs
     /// compare sampled and full partitions).
     pub max_points: usize,
+    /// k-wise: start the spectral step's k-means from the mean spectral row of each cluster
+    /// of the seeded k-means partition of the embedding, instead of from the rows of the
+    /// points nearest the seeds. For seeds that may lie off their branch (the tracker's
+    /// propagated centroids after a large motion): on jumping-jack at 200 voxels of height,
+    /// every fourth frame, a seed on the hub made the arms one cluster and the ids of an arm
+    /// and a leg swap (mean consistency 0.615), and this start gives 0.985. Not for seeds at
+    /// the tips: on the stars it leaves 25 of 103 below ARI 0.95 instead of 13, since seeded
+    /// k-means from tips cuts the branches badly (ARI 0.556).
+    pub start_from_kmeans: bool,
 }
 
 impl Default for ClusterOptions {
@@ -68,6 +77,7 @@ impl Default for ClusterOptions {
             connect_fraction: 0.99,
             max_growth: 4,
             max_points: 5_000,
+            start_from_kmeans: false,
         }
     }
 }
@@ -485,8 +495,10 @@ fn spectral(
             spectral[i * e + c] = if norm > 0.0 { v[i] / norm } else { 0.0 };
         }
     }
-    // 4. k-means in the spectral space, started from the rows of the points nearest the seeds.
-    let centres: Vec<Vec<f64>> = seeds
+    // 4. k-means in the spectral space, started from the rows of the points nearest the seeds
+    //    or from the mean rows of the seeded k-means partition's clusters (an empty one keeps
+    //    its seed's row).
+    let mut centres: Vec<Vec<f64>> = seeds
         .iter()
         .map(|s| {
             let i = (0..n)
@@ -499,5 +511,24 @@ fn spectral(
             spectral[i * e..(i + 1) * e].to_vec()
         })
         .collect();
+    if options.start_from_kmeans {
+        let start = lloyd(cloud.coords, d, seeds.to_vec(), options.max_iter);
+        let mut sums = vec![vec![0.0; e]; k];
+        let mut counts = vec![0usize; k];
+        for (i, &j) in start.iter().enumerate() {
+            counts[j as usize] += 1;
+            for (sum, x) in sums[j as usize]
+                .iter_mut()
+                .zip(&spectral[i * e..(i + 1) * e])
+            {
+                *sum += x;
+            }
+        }
+        for ((centre, sum), &count) in centres.iter_mut().zip(sums).zip(&counts) {
+            if count > 0 {
+                *centre = sum.iter().map(|x| x / count as f64).collect();
+            }
+        }
+    }
     Ok(lloyd(&spectral, e, centres, options.max_iter))
 }

@@ -38,15 +38,15 @@
 //!
 //! | fixture | k-means, persistence 2 | k-means, 1 | k-means, 3 | k-wise, 2 | k-means, 2, tips checked in 3-D |
 //! | --- | --- | --- | --- | --- | --- |
-//! | walk | 0.937 (0.860) | 0.765 (0.632) | 0.972 (0.895) | 0.929 (0.879) | 0.972 (0.895) |
+//! | walk | 0.937 (0.860) | 0.765 (0.632) | 0.972 (0.895) | 0.928 (0.876) | 0.972 (0.895) |
 //! | wave | 0.981 (0.965) | 0.981 (0.965) | 0.981 (0.965) | 0.993 (0.991) | 0.981 (0.965) |
 //! | jumping-jack | 0.966 (0.946) | 0.966 (0.946) | 0.966 (0.946) | 0.987 (0.969) | 0.966 (0.946) |
 //! | clap | 0.918 (0.773) | 0.882 (0.703) | 0.931 (0.842) | 0.914 (0.620) | 0.898 (0.768) |
-//! | arm-to-torso | 0.950 (0.817) | 0.848 (0.562) | 0.950 (0.817) | 0.958 (0.717) | 0.940 (0.776) |
-//! | wake-up | 0.950 (0.719) | 0.950 (0.713) | 0.950 (0.717) | 0.905 (0.706) | 0.950 (0.719) |
+//! | arm-to-torso | 0.950 (0.817) | 0.848 (0.562) | 0.950 (0.817) | 0.939 (0.552) | 0.940 (0.776) |
+//! | wake-up | 0.950 (0.719) | 0.950 (0.713) | 0.950 (0.717) | 0.909 (0.700) | 0.950 (0.719) |
 //! | surf | 0.991 (0.988) | 0.991 (0.988) | 0.991 (0.988) | 0.982 (0.970) | 0.991 (0.988) |
-//! | hand | 0.759 (0.267) | 0.712 (0.049) | 0.766 (0.285) | 0.515 (0.207) | 0.762 (0.259) |
-//! | quadruped | 0.864 (0.742) | 0.584 (0.481) | 0.864 (0.742) | 0.886 (0.692) | 0.864 (0.742) |
+//! | hand | 0.759 (0.267) | 0.712 (0.049) | 0.766 (0.285) | 0.616 (0.209) | 0.762 (0.259) |
+//! | quadruped | 0.864 (0.742) | 0.584 (0.481) | 0.864 (0.742) | 0.892 (0.692) | 0.864 (0.742) |
 //!
 //! With the tips checked in 3-D, clap and arm-to-torso merge their arms on contact; each
 //! merge and split lowers the consistency of the parts it touches for the rest of the run (an
@@ -61,15 +61,15 @@
 //!
 //! | fixture | ARI, k-means | ARI, k-wise | purity, k-means | purity, k-wise | s, k-means | s, k-wise |
 //! | --- | --- | --- | --- | --- | --- | --- |
-//! | walk | 0.735 | 0.767 | 0.912 | 0.934 | 3.4 | 6.0 |
-//! | wave | 0.782 | 0.903 | 0.921 | 0.965 | 3.0 | 5.9 |
-//! | jumping-jack | 0.763 | 0.934 | 0.916 | 0.977 | 2.8 | 6.2 |
-//! | clap | 0.715 | 0.850 | 0.899 | 0.952 | 3.3 | 6.6 |
-//! | arm-to-torso | 0.710 | 0.844 | 0.901 | 0.946 | 3.4 | 6.9 |
-//! | wake-up | 0.779 | 0.617 | 0.907 | 0.841 | 4.0 | 7.0 |
-//! | surf | 0.750 | 0.888 | 0.910 | 0.962 | 2.8 | 5.5 |
-//! | hand | 0.442 | 0.764 | 0.837 | 0.894 | 11.7 | 21.0 |
-//! | quadruped | 0.632 | 0.857 | 0.907 | 0.940 | 9.3 | 16.4 |
+//! | walk | 0.735 | 0.766 | 0.912 | 0.934 | 3.4 | 6.1 |
+//! | wave | 0.782 | 0.903 | 0.921 | 0.965 | 3.0 | 6.0 |
+//! | jumping-jack | 0.763 | 0.934 | 0.916 | 0.976 | 2.8 | 6.3 |
+//! | clap | 0.715 | 0.849 | 0.899 | 0.951 | 3.3 | 6.4 |
+//! | arm-to-torso | 0.710 | 0.846 | 0.901 | 0.944 | 3.4 | 6.7 |
+//! | wake-up | 0.779 | 0.620 | 0.907 | 0.846 | 4.0 | 6.7 |
+//! | surf | 0.750 | 0.887 | 0.910 | 0.962 | 2.8 | 5.4 |
+//! | hand | 0.442 | 0.689 | 0.837 | 0.896 | 11.7 | 20.6 |
+//! | quadruped | 0.632 | 0.838 | 0.907 | 0.939 | 9.3 | 16.1 |
 //!
 //! A frame that fails (too few points, a solver that does not converge) returns its error and
 //! leaves the tracker as it was, so the next good frame is seeded from the last good one.
@@ -171,9 +171,12 @@ impl Default for Options {
     /// Clustering by seeded k-means, with k-wise behind [`Method::KWise`]. On the nine 64-voxel
     /// fixtures k-wise cuts the limbs better (adjusted Rand index against the `limbs`
     /// segmentation higher on eight of them, e.g. jumping-jack 0.934 against 0.763, wave 0.903
-    /// against 0.782) but keeps identities less well on three (consistency on `hand` 0.515
-    /// against 0.759, `wake-up` 0.905 against 0.950, the lowest `clap` frame 0.620 against
-    /// 0.773) and takes twice the time: the tables in the crate docs. A persistence of two
+    /// against 0.782) but keeps identities less well on four (consistency on `hand` 0.616
+    /// against 0.759, `wake-up` 0.909 against 0.950, the lowest `arm-to-torso` frame 0.552
+    /// against 0.817 and `clap` frame 0.620 against 0.773) and takes twice the time: the
+    /// tables in the crate docs. At 200 voxels of height it is the better one, but on large
+    /// motions and corrupted data at 64 voxels it loses identities that k-means keeps
+    /// (ARCHITECTURE.md, `protseg-track`). A persistence of two
     /// frames: one frame of evidence makes spurious merges and splits of flickering tips
     /// (walk: mean consistency 0.765 at 1, 0.937 at 2, 0.972 at 3); three acts later on a
     /// contact than the two frames a user would accept.
@@ -665,7 +668,12 @@ impl Tracker {
                 })
                 .collect()
         };
-        let mut parts = cluster(&cloud, &positions_of(&seeds), &self.options.cluster)?;
+        // Propagated seeds are last frame's 3-D centroids, which a large motion can carry off
+        // their part: k-wise then starts its spectral k-means from their seeded k-means
+        // partition rather than from the rows of the points nearest them.
+        let mut cluster_options = self.options.cluster;
+        cluster_options.start_from_kmeans = !propagated.is_empty();
+        let mut parts = cluster(&cloud, &positions_of(&seeds), &cluster_options)?;
         seeds = follow_seeds(&cloud, &parts.labels, seeds);
         timings.cluster = clock.elapsed().as_secs_f64();
 
@@ -678,7 +686,7 @@ impl Tracker {
             if !splits.is_empty() {
                 seeds.extend(splits);
                 let again = Instant::now();
-                parts = cluster(&cloud, &positions_of(&seeds), &self.options.cluster)?;
+                parts = cluster(&cloud, &positions_of(&seeds), &cluster_options)?;
                 seeds = follow_seeds(&cloud, &parts.labels, seeds);
                 recluster = again.elapsed().as_secs_f64();
                 timings.cluster += recluster;
