@@ -99,3 +99,150 @@ fn the_hand_is_a_star_on_the_palm_with_joints_at_the_knuckles() {
         );
     }
 }
+
+/// Our segmentation of the hand, with the paper's k-wise clustering, at twice the committed
+/// fixture's resolution (128 voxels of length): one cluster per finger and one for the palm,
+/// and the joint graph a star on the palm. The committed 64-voxel hand gives this from its
+/// second frame on but not at frame 0 (the palm is cut in two), and seeded k-means, the
+/// default, cuts the palm in two at both resolutions (ARCHITECTURE.md, `protseg-model`).
+#[test]
+fn our_segmentation_of_the_hand_is_a_star_on_the_palm() {
+    let spec = protseg_body::Spec {
+        height: 128,
+        frames: Some(1),
+        ..protseg_body::Spec::new("hand")
+    };
+    let seq = protseg_body::generate(&spec).unwrap();
+    let m = &seq.manifest;
+    let frame = &seq.frames[0];
+    let points: Vec<[f64; 3]> = frame.points.iter().map(|p| p.map(f64::from)).collect();
+    let mut options = Options::default();
+    options.cluster.method = protseg_kwise::Method::KWise;
+    let r = Tracker::new(options).step(&points).unwrap();
+    let limbs = Apriori::all(&m.links, &m.apriori)
+        .into_iter()
+        .find(|a| a.name == "limbs")
+        .unwrap();
+    let truth = limbs.groups(&frame.truth);
+    // The cluster that holds most of each segment's voxels, and the share it holds.
+    let dominant: Vec<(i32, f64)> = (0..limbs.segments.len() as i32)
+        .map(|s| {
+            let mut counts = std::collections::BTreeMap::<i32, usize>::new();
+            for (&l, _) in r.labels.iter().zip(&truth).filter(|(_, t)| **t == s) {
+                *counts.entry(l).or_default() += 1;
+            }
+            let total: usize = counts.values().sum();
+            let (&c, &n) = counts.iter().max_by_key(|e| (*e.1, -*e.0)).unwrap();
+            (c, n as f64 / total as f64)
+        })
+        .collect();
+    let palm = limbs.segments.iter().position(|s| s == "palm").unwrap();
+    let palm_cluster = dominant[palm].0;
+    assert!(dominant[palm].1 > 0.95, "{dominant:?}");
+    let mut clusters: Vec<i32> = dominant.iter().map(|d| d.0).collect();
+    clusters.sort();
+    clusters.dedup();
+    assert_eq!(clusters.len(), 6, "{dominant:?}");
+    assert_eq!(r.clusters.len(), 6);
+    let model = Model::recover(&points, &r.labels, 1.0).unwrap();
+    assert_eq!(model.joints.len(), 5);
+    for joint in &model.joints {
+        assert!(
+            joint.clusters.contains(&(palm_cluster as u32)),
+            "{:?}",
+            model.joints
+        );
+    }
+}
+
+/// Whether one frame's segmentation of the hand is its model: the palm held by one cluster
+/// (at least 90% of its voxels, and no other cluster mostly palm), each finger's dominant
+/// cluster its own, and every joint on the palm's cluster or between two clusters of one
+/// finger (a finger cut at a phalanx).
+fn hand_model_holds(limbs: &Apriori, truth: &[i32], labels: &[i32], points: &[[f64; 3]]) -> bool {
+    let segment = limbs.groups(truth);
+    let n = limbs.segments.len();
+    let mut counts = std::collections::BTreeMap::<(i32, i32), usize>::new();
+    for (&l, &s) in labels.iter().zip(&segment) {
+        if l >= 0 && s >= 0 {
+            *counts.entry((s, l)).or_default() += 1;
+        }
+    }
+    // Each segment's dominant cluster and its share; each cluster's majority segment.
+    let mut dominant = vec![(-1, 0.0); n];
+    let mut majority = std::collections::BTreeMap::<i32, (usize, i32)>::new();
+    for s in 0..n as i32 {
+        let total: usize = counts.iter().filter(|e| e.0.0 == s).map(|e| e.1).sum();
+        if let Some(((_, c), k)) = counts
+            .iter()
+            .filter(|e| e.0.0 == s)
+            .max_by_key(|e| (*e.1, -e.0.1))
+        {
+            dominant[s as usize] = (*c, *k as f64 / total as f64);
+        }
+    }
+    for (&(s, c), &k) in &counts {
+        if majority.get(&c).is_none_or(|m| m.0 < k) {
+            majority.insert(c, (k, s));
+        }
+    }
+    let palm = limbs.segments.iter().position(|s| s == "palm").unwrap();
+    let palm_cluster = dominant[palm].0;
+    let mostly_palm = majority.values().filter(|m| m.1 == palm as i32).count();
+    let mut fingers: Vec<i32> = (0..n)
+        .filter(|&s| s != palm)
+        .map(|s| dominant[s].0)
+        .collect();
+    fingers.sort();
+    fingers.dedup();
+    if dominant[palm].1 < 0.9
+        || mostly_palm != 1
+        || fingers.len() != n - 1
+        || fingers.contains(&palm_cluster)
+    {
+        return false;
+    }
+    let model = Model::recover(points, labels, 1.0).unwrap();
+    model.joints.len() + 1 == model.parts.len()
+        && model.joints.iter().all(|j| {
+            let [a, b] = j.clusters.map(|c| c as i32);
+            a == palm_cluster || b == palm_cluster || majority[&a].1 == majority[&b].1
+        })
+}
+
+/// A table for the docs: in how many of the hand's frames with all five fingers visible our
+/// segmentation is its model (`hand_model_holds`), by clustering method, on the committed
+/// fixture and at twice its resolution.
+#[test]
+#[ignore = "a table for the docs: about two minutes"]
+fn hand_model_table() {
+    for height in [64, 128] {
+        let spec = protseg_body::Spec {
+            height,
+            ..protseg_body::Spec::new("hand")
+        };
+        let seq = protseg_body::generate(&spec).unwrap();
+        let m = &seq.manifest;
+        let limbs = Apriori::all(&m.links, &m.apriori)
+            .into_iter()
+            .find(|a| a.name == "limbs")
+            .unwrap();
+        let mut row = format!("| {height} |");
+        for method in [protseg_kwise::Method::KMeans, protseg_kwise::Method::KWise] {
+            let mut options = Options::default();
+            options.cluster.method = method;
+            let mut tracker = Tracker::new(options);
+            let (mut held, mut visible) = (0, 0);
+            for (t, frame) in seq.frames.iter().enumerate() {
+                let points: Vec<[f64; 3]> = frame.points.iter().map(|p| p.map(f64::from)).collect();
+                let r = tracker.step(&points).unwrap();
+                if m.visible_protrusions[t] == 5 {
+                    visible += 1;
+                    held += usize::from(hand_model_holds(&limbs, &frame.truth, &r.labels, &points));
+                }
+            }
+            row += &format!(" {held} of {visible} |");
+        }
+        println!("{row}");
+    }
+}
