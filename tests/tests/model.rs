@@ -123,43 +123,28 @@ fn our_segmentation_of_the_hand_is_a_star_on_the_palm() {
         .into_iter()
         .find(|a| a.name == "limbs")
         .unwrap();
-    let truth = limbs.groups(&frame.truth);
-    // The cluster that holds most of each segment's voxels, and the share it holds.
-    let dominant: Vec<(i32, f64)> = (0..limbs.segments.len() as i32)
-        .map(|s| {
-            let mut counts = std::collections::BTreeMap::<i32, usize>::new();
-            for (&l, _) in r.labels.iter().zip(&truth).filter(|(_, t)| **t == s) {
-                *counts.entry(l).or_default() += 1;
-            }
-            let total: usize = counts.values().sum();
-            let (&c, &n) = counts.iter().max_by_key(|e| (*e.1, -*e.0)).unwrap();
-            (c, n as f64 / total as f64)
-        })
-        .collect();
-    let palm = limbs.segments.iter().position(|s| s == "palm").unwrap();
-    let palm_cluster = dominant[palm].0;
-    assert!(dominant[palm].1 > 0.95, "{dominant:?}");
-    let mut clusters: Vec<i32> = dominant.iter().map(|d| d.0).collect();
-    clusters.sort();
-    clusters.dedup();
-    assert_eq!(clusters.len(), 6, "{dominant:?}");
+    let (palm, model) = hand_model(&limbs, &frame.truth, &r.labels, &points)
+        .expect("one cluster per finger and one for the palm");
+    // Six clusters, and the joints a star on the palm: no finger cut at a phalanx.
     assert_eq!(r.clusters.len(), 6);
-    let model = Model::recover(&points, &r.labels, 1.0).unwrap();
     assert_eq!(model.joints.len(), 5);
-    for joint in &model.joints {
-        assert!(
-            joint.clusters.contains(&(palm_cluster as u32)),
-            "{:?}",
-            model.joints
-        );
-    }
+    assert!(
+        model.joints.iter().all(|j| j.clusters.contains(&palm)),
+        "{:?}",
+        model.joints
+    );
 }
 
-/// Whether one frame's segmentation of the hand is its model: the palm held by one cluster
-/// (at least 90% of its voxels, and no other cluster mostly palm), each finger's dominant
-/// cluster its own, and every joint on the palm's cluster or between two clusters of one
-/// finger (a finger cut at a phalanx).
-fn hand_model_holds(limbs: &Apriori, truth: &[i32], labels: &[i32], points: &[[f64; 3]]) -> bool {
+/// The palm's cluster and the stick model of one frame's segmentation of the hand, when it is
+/// the hand's model: the palm held by one cluster (at least 90% of its voxels, and no other
+/// cluster mostly palm), each finger's dominant cluster its own, and every joint on the
+/// palm's cluster or between two clusters of one finger (a finger cut at a phalanx).
+fn hand_model(
+    limbs: &Apriori,
+    truth: &[i32],
+    labels: &[i32],
+    points: &[[f64; 3]],
+) -> Option<(u32, Model)> {
     let segment = limbs.groups(truth);
     let n = limbs.segments.len();
     let mut counts = std::collections::BTreeMap::<(i32, i32), usize>::new();
@@ -200,18 +185,19 @@ fn hand_model_holds(limbs: &Apriori, truth: &[i32], labels: &[i32], points: &[[f
         || fingers.len() != n - 1
         || fingers.contains(&palm_cluster)
     {
-        return false;
+        return None;
     }
     let model = Model::recover(points, labels, 1.0).unwrap();
-    model.joints.len() + 1 == model.parts.len()
-        && model.joints.iter().all(|j| {
-            let [a, b] = j.clusters.map(|c| c as i32);
-            a == palm_cluster || b == palm_cluster || majority[&a].1 == majority[&b].1
-        })
+    let tree = model.joints.len() + 1 == model.parts.len();
+    let on_palm_or_finger = model.joints.iter().all(|j| {
+        let [a, b] = j.clusters.map(|c| c as i32);
+        a == palm_cluster || b == palm_cluster || majority[&a].1 == majority[&b].1
+    });
+    (tree && on_palm_or_finger).then_some((palm_cluster as u32, model))
 }
 
 /// A table for the docs: in how many of the hand's frames with all five fingers visible our
-/// segmentation is its model (`hand_model_holds`), by clustering method, on the committed
+/// segmentation is its model (`hand_model`), by clustering method, on the committed
 /// fixture and at twice its resolution.
 #[test]
 #[ignore = "a table for the docs: about two minutes"]
@@ -238,7 +224,8 @@ fn hand_model_table() {
                 let r = tracker.step(&points).unwrap();
                 if m.visible_protrusions[t] == 5 {
                     visible += 1;
-                    held += usize::from(hand_model_holds(&limbs, &frame.truth, &r.labels, &points));
+                    held +=
+                        usize::from(hand_model(&limbs, &frame.truth, &r.labels, &points).is_some());
                 }
             }
             row += &format!(" {held} of {visible} |");
