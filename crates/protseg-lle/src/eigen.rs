@@ -362,7 +362,9 @@ pub fn smallest(
         m_basis.push(mq);
         let dim = j + 1;
         let last = dim == max_iter;
-        if dim >= count && ((dim >= count + 2 && dim % 4 == 0) || last) {
+        // Rayleigh-Ritz costs `count * dim` vector updates: at every step while the space
+        // is small, where a voxel body's eigenpairs converge, then every fourth.
+        if dim >= count && (dim <= 16 || dim % 4 == 0 || last) {
             let hm = DMatrix::from_fn(dim, dim, |r, c| if r <= c { h[c][r] } else { h[r][c] });
             let eig = SymmetricEigen::new(hm);
             let mut order: Vec<usize> = (0..dim).collect();
