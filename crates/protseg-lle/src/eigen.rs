@@ -397,7 +397,8 @@ pub fn smallest(
                     values,
                     vectors,
                     residuals,
-                    iterations: dim,
+                    // The first vector of the space takes no solve.
+                    iterations: dim - 1,
                 });
             }
             best = values.into_iter().zip(residuals).collect();
