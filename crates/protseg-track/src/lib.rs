@@ -44,8 +44,8 @@
 //! | clap | 0.918 (0.773) | 0.882 (0.703) | 0.931 (0.842) | 0.914 (0.620) | 0.898 (0.768) |
 //! | arm-to-torso | 0.950 (0.817) | 0.848 (0.562) | 0.950 (0.817) | 0.939 (0.552) | 0.940 (0.776) |
 //! | wake-up | 0.950 (0.719) | 0.950 (0.713) | 0.950 (0.717) | 0.909 (0.700) | 0.950 (0.719) |
-//! | surf | 0.991 (0.988) | 0.991 (0.988) | 0.991 (0.988) | 0.982 (0.970) | 0.991 (0.988) |
-//! | hand | 0.759 (0.267) | 0.712 (0.049) | 0.766 (0.285) | 0.616 (0.209) | 0.762 (0.259) |
+//! | surf | 0.991 (0.988) | 0.991 (0.988) | 0.991 (0.988) | 0.988 (0.975) | 0.991 (0.988) |
+//! | hand | 0.759 (0.267) | 0.712 (0.049) | 0.766 (0.285) | 0.596 (0.207) | 0.762 (0.259) |
 //! | quadruped | 0.864 (0.742) | 0.584 (0.481) | 0.864 (0.742) | 0.892 (0.692) | 0.864 (0.742) |
 //!
 //! With the tips checked in 3-D, clap and arm-to-torso merge their arms on contact; each
@@ -64,11 +64,11 @@
 //! | walk | 0.735 | 0.766 | 0.912 | 0.934 | 3.4 | 6.1 |
 //! | wave | 0.782 | 0.903 | 0.921 | 0.965 | 3.0 | 6.0 |
 //! | jumping-jack | 0.763 | 0.934 | 0.916 | 0.976 | 2.8 | 6.3 |
-//! | clap | 0.715 | 0.849 | 0.899 | 0.951 | 3.3 | 6.4 |
+//! | clap | 0.717 | 0.849 | 0.904 | 0.951 | 3.3 | 6.4 |
 //! | arm-to-torso | 0.710 | 0.846 | 0.901 | 0.944 | 3.4 | 6.7 |
 //! | wake-up | 0.779 | 0.620 | 0.907 | 0.846 | 4.0 | 6.7 |
-//! | surf | 0.750 | 0.887 | 0.910 | 0.962 | 2.8 | 5.4 |
-//! | hand | 0.442 | 0.689 | 0.837 | 0.896 | 11.7 | 20.6 |
+//! | surf | 0.750 | 0.888 | 0.910 | 0.962 | 2.8 | 5.4 |
+//! | hand | 0.442 | 0.703 | 0.837 | 0.898 | 11.7 | 20.6 |
 //! | quadruped | 0.632 | 0.838 | 0.907 | 0.939 | 9.3 | 16.1 |
 //!
 //! A frame that fails (too few points, a solver that does not converge) returns its error and
@@ -171,7 +171,7 @@ impl Default for Options {
     /// Clustering by seeded k-means, with k-wise behind [`Method::KWise`]. On the nine 64-voxel
     /// fixtures k-wise cuts the limbs better (adjusted Rand index against the `limbs`
     /// segmentation higher on eight of them, e.g. jumping-jack 0.934 against 0.763, wave 0.903
-    /// against 0.782) but keeps identities less well on four (consistency on `hand` 0.616
+    /// against 0.782) but keeps identities less well on four (consistency on `hand` 0.596
     /// against 0.759, `wake-up` 0.909 against 0.950, the lowest `arm-to-torso` frame 0.552
     /// against 0.817 and `clap` frame 0.620 against 0.773) and takes twice the time: the
     /// tables in the crate docs. At 200 voxels of height it is the better one, but on large
