@@ -64,7 +64,31 @@ pub struct ClusterOptions {
     /// the tips: on the stars it leaves 25 of 103 below ARI 0.95 instead of 13, since seeded
     /// k-means from tips cuts the branches badly (ARI 0.556).
     pub start_from_kmeans: bool,
+    /// k-wise: rounds of branch refinement after the spectral partition (0: none). Each
+    /// cluster shaped like a branch (its variance along its principal axis at least
+    /// [`BRANCH_ELONGATION`] times the rest) is modelled as the segment of that axis its
+    /// points span, and each point of such a cluster moves to the branch whose segment is
+    /// nearest, if it lies inside that branch's tube ([`BRANCH_TUBE`]); clusters of any other
+    /// shape (a torso's blob) keep their points and take none. The spectral step mixes the
+    /// points next to a junction, where every tuple is small whichever branches it spans; the
+    /// segments cut there by geometry (the crate docs measure it on the stars and the
+    /// bodies).
+    pub branch_rounds: usize,
 }
+
+/// The least ratio of the variance along a cluster's principal axis to the rest of its
+/// variance for [`ClusterOptions::branch_rounds`] to treat it as a branch. A segment of
+/// length `L` and width `w` in the plane has the ratio `(L / w)^2`, and an isotropic blob in
+/// `R^d` has `1 / (d - 1)`: 5 asks for a cluster a little over twice as long as wide (the
+/// crate docs show how the results vary with it).
+pub const BRANCH_ELONGATION: f64 = 5.0;
+
+/// The radius of a branch's tube in [`ClusterOptions::branch_rounds`], in root mean square
+/// distances of the branch's points to its axis: a point joins a branch only from inside
+/// it. Without the tube, a straight segment's end creeps along a curved neighbour, one
+/// round after another (on an embedded 50k-voxel walk, a leg gave 450 of its 900 sampled
+/// points to the other leg in 10 rounds).
+pub const BRANCH_TUBE: f64 = 5.0;
 
 impl Default for ClusterOptions {
     fn default() -> Self {
@@ -78,6 +102,7 @@ impl Default for ClusterOptions {
             max_growth: 4,
             max_points: 5_000,
             start_from_kmeans: false,
+            branch_rounds: 10,
         }
     }
 }
@@ -295,12 +320,21 @@ fn simplex_volume(cloud: &Cloud, tuple: &[usize]) -> f64 {
 /// Above [`ClusterOptions::max_points`] points this runs on a uniform sample, and every
 /// other point takes the cluster of its nearest sampled point.
 fn kwise(cloud: &Cloud, seeds: &[Vec<f64>], options: &ClusterOptions) -> Result<Vec<u32>, Error> {
+    let refined = |cloud: &Cloud| -> Result<Vec<u32>, Error> {
+        let labels = kwise_all(cloud, seeds, options)?;
+        Ok(refine_branches(
+            cloud,
+            labels,
+            seeds.len(),
+            options.branch_rounds,
+        ))
+    };
     let Some(kept) = cloud.sample(options.max_points.max(seeds.len()), options.seed) else {
-        return kwise_all(cloud, seeds, options);
+        return refined(cloud);
     };
     let coords = cloud.gather(&kept);
     let sample = Cloud::new(&coords, cloud.dims)?;
-    let labels = kwise_all(&sample, seeds, options)?;
+    let labels = refined(&sample)?;
     Ok(cloud
         .nearest_in(&sample)?
         .into_iter()
@@ -359,6 +393,101 @@ fn kwise_all(
         labels[i] = inner_labels[j];
     }
     Ok(labels)
+}
+
+/// A branch-shaped cluster's model: the segment of its principal axis its points span.
+struct Segment {
+    mean: DVector<f64>,
+    axis: DVector<f64>,
+    /// The span along the axis, from the mean: the 1st and 99th percentiles of the points'
+    /// projections, so that a few stray points do not stretch it.
+    from: f64,
+    to: f64,
+    /// The mean squared distance of the cluster's points to its axis.
+    tube: f64,
+}
+
+impl Segment {
+    /// The segment of a branch-shaped cluster, `None` for any other shape or fewer than three
+    /// points.
+    fn fit(cloud: &Cloud, members: &[usize]) -> Option<Segment> {
+        if members.len() < 3 {
+            return None;
+        }
+        let d = cloud.dims;
+        let mean = DVector::from_fn(d, |a, _| {
+            members.iter().map(|&i| cloud.point(i)[a]).sum::<f64>() / members.len() as f64
+        });
+        let mut cov = DMatrix::zeros(d, d);
+        for &i in members {
+            let x = DVector::from_row_slice(cloud.point(i)) - &mean;
+            cov += &x * x.transpose();
+        }
+        let eig = SymmetricEigen::new(cov);
+        let along = eig.eigenvalues.max();
+        let across = eig.eigenvalues.sum() - along;
+        if along < BRANCH_ELONGATION * across {
+            return None;
+        }
+        let axis = eig.eigenvectors.column(eig.eigenvalues.imax()).into_owned();
+        let mut at: Vec<f64> = members
+            .iter()
+            .map(|&i| (DVector::from_row_slice(cloud.point(i)) - &mean).dot(&axis))
+            .collect();
+        at.sort_by(f64::total_cmp);
+        let cut = at.len() / 100;
+        Some(Segment {
+            mean,
+            axis,
+            from: at[cut],
+            to: at[at.len() - 1 - cut],
+            tube: across / members.len() as f64,
+        })
+    }
+
+    fn distance2(&self, x: &[f64]) -> f64 {
+        let r = DVector::from_row_slice(x) - &self.mean;
+        let at = r.dot(&self.axis).clamp(self.from, self.to);
+        (r - &self.axis * at).norm_squared()
+    }
+}
+
+/// [`ClusterOptions::branch_rounds`] rounds of branch refinement of a partition into `k`
+/// clusters.
+fn refine_branches(cloud: &Cloud, mut labels: Vec<u32>, k: usize, rounds: usize) -> Vec<u32> {
+    for _ in 0..rounds {
+        let mut members = vec![Vec::new(); k];
+        for (i, &l) in labels.iter().enumerate() {
+            members[l as usize].push(i);
+        }
+        let segments: Vec<Option<Segment>> =
+            members.iter().map(|m| Segment::fit(cloud, m)).collect();
+        let new: Vec<u32> = (0..cloud.len())
+            .into_par_iter()
+            .map(|i| {
+                if segments[labels[i] as usize].is_none() {
+                    return labels[i];
+                }
+                let mut best = (f64::INFINITY, labels[i]);
+                for (j, segment) in segments.iter().enumerate() {
+                    if let Some(segment) = segment {
+                        let d = segment.distance2(cloud.point(i));
+                        let inside =
+                            j as u32 == labels[i] || d <= BRANCH_TUBE.powi(2) * segment.tube;
+                        if d < best.0 && inside {
+                            best = (d, j as u32);
+                        }
+                    }
+                }
+                best.1
+            })
+            .collect();
+        if new == labels {
+            break;
+        }
+        labels = new;
+    }
+    labels
 }
 
 /// The spectral step of k-wise clustering on a cloud whose radius graph `near` is connected.

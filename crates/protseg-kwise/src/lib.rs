@@ -12,34 +12,58 @@
 //! How the three methods compare on 105 synthetic stars (m = 2..8 noisy segments from a common
 //! centre in `R^d`, d = 2..6, uneven lengths and densities; seeds at the detected tips, over
 //! the 103 stars where they are exact): `cargo test --release -p protseg-kwise --test stars --
-//! --ignored --nocapture`.
+//! --nocapture star_segments` (times with the test run alone).
 //!
-//! | method | mean adjusted Rand index | mean time |
-//! | --- | --- | --- |
-//! | k-wise | 0.974 | 54.3 ms |
-//! | seeded k-means | 0.556 | 0.8 ms |
-//! | k-lines | 0.923 | 4.5 ms |
+//! | method | mean adjusted Rand index | stars below 0.95 | mean time |
+//! | --- | --- | --- | --- |
+//! | k-wise | 0.999 | 0 | 41.2 ms |
+//! | k-wise without the branch refinement | 0.974 | 13 | 39.2 ms |
+//! | seeded k-means | 0.556 | | 0.6 ms |
+//! | k-lines | 0.923 | | 2.7 ms |
 //!
 //! k-wise is the only one that also cuts two opposite branches through the centre (collinear,
-//! so one line for k-lines); but it falls below 0.95 on 13 of the 103 stars, where the
-//! spectral step mixes the points next to the centre (all its errors lie within 0.8 of the
-//! centre, on segments 1 to 2 long that start at 0.12: near the junction every tuple is
-//! small, whichever branches it spans). In the plane it uses triples (the 1-volume of a pair
-//! is its length, which measures no collinearity): pairs left 21 stars below 0.95.
+//! so one line for k-lines). Its spectral step alone mixes the points next to the centre
+//! (all its errors lay within 0.8 of the centre, on segments 1 to 2 long that start at 0.12:
+//! near the junction every tuple is small, whichever branches it spans); the branch
+//! refinement that follows it ([`ClusterOptions::branch_rounds`]) cuts there by the branches'
+//! segments. In the plane it uses triples (the 1-volume of a pair is its length, which
+//! measures no collinearity): pairs left 21 stars below 0.95.
 //!
-//! Tuples per point (`PROTSEG_KWISE_TUPLES=N` with the command above): the mean ARI is 0.973
-//! at 4, 0.974 at 12, 0.974 at 24 (the default) and 0.974 at 48, for 26, 38, 54 and 83 ms,
-//! with 19, 17, 13 and 16 stars below 0.95: past a few tuples the clique averages have
-//! settled, and 24 leaves a margin for clouds with uneven density.
+//! How the refinement's two constants move the stars and the k-wise consistency of the track
+//! crate's fixtures (its table; wave, jumping-jack, surf and quadruped stay at 0.993, 0.987,
+//! 0.988 and 0.892 throughout):
+//!
+//! | [`BRANCH_ELONGATION`], [`BRANCH_TUBE`] | stars below 0.95 | walk | clap | arm-to-torso | wake-up | hand |
+//! | --- | --- | --- | --- | --- | --- | --- |
+//! | no refinement | 13 | 0.928 | 0.914 | 0.939 | 0.909 | 0.596 |
+//! | 3, 5 | 0 | 0.971 | 0.911 | 0.936 | 0.912 | 0.530 |
+//! | 5, 5 (the defaults) | 0 | 0.965 | 0.915 | 0.936 | 0.912 | 0.606 |
+//! | 10, 5 | 2 | 0.929 | 0.915 | 0.939 | 0.912 | 0.596 |
+//! | 5, 3 | 1 | 0.965 | 0.915 | 0.936 | 0.912 | 0.596 |
+//! | 5, no tube | 0 | 0.965 | 0.915 | 0.936 | 0.912 | 0.606 |
+//!
+//! Without the tube the fixtures and the stars do as well, but on the 49,654-point embedded
+//! walk of `cargo xtask bench clustering` one leg's segment creeps along the other's points
+//! round after round, and the adjusted Rand index against the `limbs` falls from 0.767 to
+//! 0.685; with a tube of 5, 8 or 12 it stays at 0.767. Every cluster refined as a segment,
+//! whatever its shape, takes the torso's points into the limbs (walk 0.701, hand 0.501).
+//!
+//! Tuples per point (`PROTSEG_KWISE_TUPLES=N` with the command above): the mean ARI is 1.000
+//! at 4, 0.999 at 12, 0.999 at 24 (the default) and 0.999 at 48, for 22, 31, 43 and 66 ms,
+//! with no star below 0.95 (before the branch refinement: 19, 17, 13 and 16 stars): past a
+//! few tuples the clique averages have settled, and 24 leaves a margin for clouds with uneven
+//! density.
 //!
 //! Clouds of more than 5,000 points (`max_points` of [`TipOptions`] and [`ClusterOptions`])
 //! are searched for tips and clustered on a uniform random sample of 5,000, and every other
 //! point takes the cluster of its nearest sampled point. On a 49,654-point embedded walk the
-//! stage takes 0.64 s sampled against 15.0 s on every point, with the same 5 tips and an
-//! adjusted Rand index against the fixture's `limbs` of 0.862 sampled and 0.838 on every point
-//! (`cargo xtask bench clustering`, which prints both); on 24 stars of eight times the sweep's
-//! density the sample finds the exact tips 17 times and cuts at ARI 0.95 or more 14 times,
-//! every point 14 and 10 times (the `dense_stars` test of `tests/stars.rs`).
+//! stage takes 0.32 s sampled against 9.8 s on every point, with the same 5 tips and an
+//! adjusted Rand index against the fixture's `limbs` of 0.767 sampled and 0.838 on every point
+//! (0.832 and 0.825 on a 14,949-point one; `cargo xtask bench clustering`, which prints both):
+//! on that sample the spectral step leaves one limb's cluster with a single point. On 24
+//! stars of eight times the sweep's density the sample finds the exact tips 17 times and cuts
+//! at ARI 0.95 or more 17 times, every point 14 and 13 times (the `dense_stars` test of
+//! `tests/stars.rs`).
 //!
 //! ```
 //! use protseg_kwise::{Cloud, ClusterOptions, TipOptions, cluster, find_tips};

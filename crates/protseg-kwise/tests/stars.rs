@@ -116,7 +116,6 @@ fn star_tips_are_found() {
 }
 
 #[test]
-#[ignore = "acceptance not met yet: k-wise ARI is 0.80 to 0.95 on 13 of the 103 stars with exact tips (the spectral step mixes the points near the centre); run with --ignored"]
 fn star_segments_are_recovered() {
     // PROTSEG_KWISE_TUPLES sets the tuples per point, to see how the result varies with it.
     let tuples = std::env::var("PROTSEG_KWISE_TUPLES")
@@ -124,7 +123,8 @@ fn star_segments_are_recovered() {
         .and_then(|t| t.parse().ok())
         .unwrap_or(ClusterOptions::default().tuples_per_point);
     let mut low = Vec::new();
-    let mut totals = [(0.0, 0.0); 3];
+    let mut totals = [(0.0, 0.0); 4];
+    let mut unrefined_low = 0;
     let mut count = 0;
     for (m, d, coords, truth) in sweep() {
         let cloud = Cloud::new(&coords, d).unwrap();
@@ -138,10 +138,15 @@ fn star_segments_are_recovered() {
             .iter()
             .map(|t| cloud.point(t.point).to_vec())
             .collect();
-        let mut scores = [0.0; 3];
-        for (slot, method) in [Method::KWise, Method::KMeans, Method::KLines]
-            .into_iter()
-            .enumerate()
+        let mut scores = [0.0; 4];
+        for (slot, (method, branch_rounds)) in [
+            (Method::KWise, ClusterOptions::default().branch_rounds),
+            (Method::KMeans, 0),
+            (Method::KLines, 0),
+            (Method::KWise, 0),
+        ]
+        .into_iter()
+        .enumerate()
         {
             let start = std::time::Instant::now();
             let parts = cluster(
@@ -150,6 +155,7 @@ fn star_segments_are_recovered() {
                 &ClusterOptions {
                     method,
                     tuples_per_point: tuples,
+                    branch_rounds,
                     ..ClusterOptions::default()
                 },
             )
@@ -161,6 +167,7 @@ fn star_segments_are_recovered() {
             );
             totals[slot].0 += scores[slot];
         }
+        unrefined_low += usize::from(scores[3] < 0.95);
         if scores[0] < 0.95 {
             println!(
                 "m = {m}, d = {d}: ARI k-wise {:.3}, k-means {:.3}, k-lines {:.3}",
@@ -170,11 +177,17 @@ fn star_segments_are_recovered() {
         }
     }
     println!(
-        "{tuples} tuples per point; {} stars below ARI 0.95",
+        "{tuples} tuples per point; {} stars below ARI 0.95 ({unrefined_low} without the branch refinement)",
         low.len()
     );
     println!("| method | mean ARI over {count} stars | mean time |");
-    for (name, (a, t)) in ["k-wise", "k-means", "k-lines"].iter().zip(totals) {
+    let names = [
+        "k-wise",
+        "k-means",
+        "k-lines",
+        "k-wise without the branch refinement",
+    ];
+    for (name, (a, t)) in names.iter().zip(totals) {
         println!(
             "| {name} | {:.3} | {:.1} ms |",
             a / count as f64,

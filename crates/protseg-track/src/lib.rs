@@ -38,14 +38,14 @@
 //!
 //! | fixture | k-means, persistence 2 | k-means, 1 | k-means, 3 | k-wise, 2 | k-means, 2, tips checked in 3-D |
 //! | --- | --- | --- | --- | --- | --- |
-//! | walk | 0.937 (0.860) | 0.765 (0.632) | 0.972 (0.895) | 0.928 (0.876) | 0.972 (0.895) |
+//! | walk | 0.937 (0.860) | 0.765 (0.632) | 0.972 (0.895) | 0.965 (0.893) | 0.972 (0.895) |
 //! | wave | 0.981 (0.965) | 0.981 (0.965) | 0.981 (0.965) | 0.993 (0.991) | 0.981 (0.965) |
 //! | jumping-jack | 0.966 (0.946) | 0.966 (0.946) | 0.966 (0.946) | 0.987 (0.969) | 0.966 (0.946) |
-//! | clap | 0.918 (0.773) | 0.882 (0.703) | 0.931 (0.842) | 0.914 (0.620) | 0.898 (0.768) |
-//! | arm-to-torso | 0.950 (0.817) | 0.848 (0.562) | 0.950 (0.817) | 0.939 (0.552) | 0.940 (0.776) |
-//! | wake-up | 0.950 (0.719) | 0.950 (0.713) | 0.950 (0.717) | 0.909 (0.700) | 0.950 (0.719) |
+//! | clap | 0.918 (0.773) | 0.882 (0.703) | 0.931 (0.842) | 0.915 (0.620) | 0.898 (0.768) |
+//! | arm-to-torso | 0.950 (0.817) | 0.848 (0.562) | 0.950 (0.817) | 0.936 (0.551) | 0.940 (0.776) |
+//! | wake-up | 0.950 (0.719) | 0.950 (0.713) | 0.950 (0.717) | 0.912 (0.700) | 0.950 (0.719) |
 //! | surf | 0.991 (0.988) | 0.991 (0.988) | 0.991 (0.988) | 0.988 (0.975) | 0.991 (0.988) |
-//! | hand | 0.759 (0.267) | 0.712 (0.049) | 0.766 (0.285) | 0.596 (0.207) | 0.762 (0.259) |
+//! | hand | 0.759 (0.267) | 0.712 (0.049) | 0.766 (0.285) | 0.606 (0.209) | 0.762 (0.259) |
 //! | quadruped | 0.864 (0.742) | 0.584 (0.481) | 0.864 (0.742) | 0.892 (0.692) | 0.864 (0.742) |
 //!
 //! With the tips checked in 3-D, clap and arm-to-torso merge their arms on contact; each
@@ -61,15 +61,15 @@
 //!
 //! | fixture | ARI, k-means | ARI, k-wise | purity, k-means | purity, k-wise | s, k-means | s, k-wise |
 //! | --- | --- | --- | --- | --- | --- | --- |
-//! | walk | 0.735 | 0.766 | 0.912 | 0.934 | 3.4 | 6.1 |
-//! | wave | 0.782 | 0.903 | 0.921 | 0.965 | 3.0 | 6.0 |
-//! | jumping-jack | 0.763 | 0.934 | 0.916 | 0.976 | 2.8 | 6.3 |
-//! | clap | 0.717 | 0.849 | 0.904 | 0.951 | 3.3 | 6.4 |
-//! | arm-to-torso | 0.710 | 0.846 | 0.901 | 0.944 | 3.4 | 6.7 |
-//! | wake-up | 0.779 | 0.620 | 0.907 | 0.846 | 4.0 | 6.7 |
-//! | surf | 0.750 | 0.888 | 0.910 | 0.962 | 2.8 | 5.4 |
-//! | hand | 0.442 | 0.703 | 0.837 | 0.898 | 11.7 | 20.6 |
-//! | quadruped | 0.632 | 0.838 | 0.907 | 0.939 | 9.3 | 16.1 |
+//! | walk | 0.735 | 0.822 | 0.912 | 0.938 | 2.3 | 4.3 |
+//! | wave | 0.782 | 0.903 | 0.921 | 0.965 | 2.0 | 4.1 |
+//! | jumping-jack | 0.763 | 0.934 | 0.916 | 0.976 | 1.9 | 4.4 |
+//! | clap | 0.717 | 0.849 | 0.904 | 0.952 | 2.2 | 4.4 |
+//! | arm-to-torso | 0.710 | 0.845 | 0.901 | 0.943 | 2.1 | 4.6 |
+//! | wake-up | 0.779 | 0.622 | 0.907 | 0.847 | 2.5 | 4.8 |
+//! | surf | 0.750 | 0.888 | 0.910 | 0.962 | 1.9 | 3.9 |
+//! | hand | 0.442 | 0.671 | 0.837 | 0.892 | 7.6 | 13.6 |
+//! | quadruped | 0.632 | 0.838 | 0.907 | 0.939 | 5.7 | 10.6 |
 //!
 //! A frame that fails (too few points, a solver that does not converge) returns its error and
 //! leaves the tracker as it was, so the next good frame is seeded from the last good one.
@@ -171,8 +171,8 @@ impl Default for Options {
     /// Clustering by seeded k-means, with k-wise behind [`Method::KWise`]. On the nine 64-voxel
     /// fixtures k-wise cuts the limbs better (adjusted Rand index against the `limbs`
     /// segmentation higher on eight of them, e.g. jumping-jack 0.934 against 0.763, wave 0.903
-    /// against 0.782) but keeps identities less well on four (consistency on `hand` 0.596
-    /// against 0.759, `wake-up` 0.909 against 0.950, the lowest `arm-to-torso` frame 0.552
+    /// against 0.782) but keeps identities less well on four (consistency on `hand` 0.606
+    /// against 0.759, `wake-up` 0.912 against 0.950, the lowest `arm-to-torso` frame 0.551
     /// against 0.817 and `clap` frame 0.620 against 0.773) and takes twice the time: the
     /// tables in the crate docs. At 200 voxels of height it is the better one, but on large
     /// motions and corrupted data at 64 voxels it loses identities that k-means keeps
