@@ -102,7 +102,7 @@ fn the_hand_is_a_star_on_the_palm_with_joints_at_the_knuckles() {
 
 /// Our segmentation of the hand, with the paper's k-wise clustering, at twice the committed
 /// fixture's resolution (128 voxels of length): one cluster per finger and one for the palm,
-/// and the joint graph a star on the palm. At 64 voxels k-wise gives the model in 9 of the
+/// and the joint graph a star on the palm. At 64 voxels k-wise gives the model in 10 of the
 /// motion's 30 frames with five fingers visible but not at frame 0 (the palm is cut in two),
 /// and seeded k-means, the default, in none at either resolution (`hand_model_table`;
 /// ARCHITECTURE.md, `protseg-model`).
