@@ -86,7 +86,7 @@ pub const BRANCH_ELONGATION: f64 = 5.0;
 /// The radius of a branch's tube in [`ClusterOptions::branch_rounds`], in root mean square
 /// distances of the branch's points to its axis: a point joins a branch only from inside
 /// it. Without the tube, a straight segment's end creeps along a curved neighbour, one
-/// round after another (on an embedded 50k-voxel walk, a leg gave 450 of its 900 sampled
+/// round after another (on an embedded 50k-voxel walk, a leg gave 464 of its 899 sampled
 /// points to the other leg in 10 rounds).
 pub const BRANCH_TUBE: f64 = 5.0;
 

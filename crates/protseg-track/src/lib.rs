@@ -445,23 +445,11 @@ fn distance2(a: &[f64], b: &[f64]) -> f64 {
 /// contact, a torso started at the chest can end on the head). Parts that hold no seed keep
 /// their own, or any seed left over. Only a permutation: nothing is merged or split here.
 #[allow(clippy::needless_range_loop)] // parts and seeds are matched by index
-fn follow_seeds(cloud: &Cloud, part_of_row: &[u32], seeds: Vec<Seed>, kmeans: Option<&[u32]>) -> Vec<Seed> {
+fn follow_seeds(cloud: &Cloud, part_of_row: &[u32], seeds: Vec<Seed>) -> Vec<Seed> {
     let m = seeds.len();
     let inside: Vec<usize> = seeds
         .iter()
-        .enumerate()
-        .map(|(j, s)| {
-            if let Some(km) = kmeans {
-                let mut counts = vec![0usize; m];
-                for (i, &l) in km.iter().enumerate() {
-                    if l as usize == j {
-                        counts[part_of_row[i] as usize] += 1;
-                    }
-                }
-                if let Some(p) = (0..m).filter(|&p| counts[p] > 0).max_by_key(|&p| (counts[p], usize::MAX - p)) {
-                    return p;
-                }
-            }
+        .map(|s| {
             let row = (0..cloud.len())
                 .min_by(|&a, &b| {
                     distance2(cloud.point(a), &s.position)
@@ -685,16 +673,8 @@ impl Tracker {
         // partition rather than from the rows of the points nearest them.
         let mut cluster_options = self.options.cluster;
         cluster_options.start_from_kmeans = !propagated.is_empty();
-        let kmeans_of = |seeds: &[Seed]| -> Result<Option<Vec<u32>>, Error> {
-            if std::env::var("XK").is_err() || propagated.is_empty() || cluster_options.method != Method::KWise {
-                return Ok(None);
-            }
-            let o = ClusterOptions { method: Method::KMeans, ..cluster_options };
-            Ok(Some(cluster(&cloud, &positions_of(seeds), &o)?.labels))
-        };
         let mut parts = cluster(&cloud, &positions_of(&seeds), &cluster_options)?;
-        let km = kmeans_of(&seeds)?;
-        seeds = follow_seeds(&cloud, &parts.labels, seeds, km.as_deref());
+        seeds = follow_seeds(&cloud, &parts.labels, seeds);
         timings.cluster = clock.elapsed().as_secs_f64();
 
         let clock = Instant::now();
@@ -707,8 +687,7 @@ impl Tracker {
                 seeds.extend(splits);
                 let again = Instant::now();
                 parts = cluster(&cloud, &positions_of(&seeds), &cluster_options)?;
-                let km = kmeans_of(&seeds)?;
-                seeds = follow_seeds(&cloud, &parts.labels, seeds, km.as_deref());
+                seeds = follow_seeds(&cloud, &parts.labels, seeds);
                 recluster = again.elapsed().as_secs_f64();
                 timings.cluster += recluster;
             }
