@@ -85,9 +85,10 @@ pub const BRANCH_ELONGATION: f64 = 5.0;
 
 /// The radius of a branch's tube in [`ClusterOptions::branch_rounds`], in root mean square
 /// distances of the branch's points to its axis: a point joins a branch only from inside
-/// it. Without the tube, a straight segment's end creeps along a curved neighbour, one
-/// round after another (on an embedded 50k-voxel walk, a leg gave 464 of its 899 sampled
-/// points to the other leg in 10 rounds).
+/// it. Without the tube, a straight segment's end can creep along a curved neighbour, one
+/// round after another: on an embedded 50k-voxel walk whose spectral partition had lost a
+/// limb (before the spectral k-means started from neighbourhood means), a leg gave 464 of
+/// its 899 sampled points to the other leg in 10 rounds.
 pub const BRANCH_TUBE: f64 = 5.0;
 
 impl Default for ClusterOptions {
@@ -624,9 +625,11 @@ fn spectral(
             spectral[i * e + c] = if norm > 0.0 { v[i] / norm } else { 0.0 };
         }
     }
-    // 4. k-means in the spectral space, started from the rows of the points nearest the seeds
-    //    or from the mean rows of the seeded k-means partition's clusters (an empty one keeps
-    //    its seed's row).
+    // 4. k-means in the spectral space, started from the mean row of the neighbourhood of the
+    //    point nearest each seed (a single row can be an outlier: on a 5,000-point sample of
+    //    a 50k-voxel walk, the row of a tip's point held its cluster to that one point, ARI
+    //    against the limbs 0.767 against 0.862 from the mean), or from the mean rows of the
+    //    seeded k-means partition's clusters (an empty one keeps its seed's row).
     let mut centres: Vec<Vec<f64>> = seeds
         .iter()
         .map(|s| {
@@ -637,7 +640,15 @@ fn spectral(
                         .then(a.cmp(&b))
                 })
                 .unwrap_or(0);
-            spectral[i * e..(i + 1) * e].to_vec()
+            let mut centre = spectral[i * e..(i + 1) * e].to_vec();
+            for &j in &near[i] {
+                let row = &spectral[j as usize * e..(j as usize + 1) * e];
+                for (c, x) in centre.iter_mut().zip(row) {
+                    *c += x;
+                }
+            }
+            let count = (1 + near[i].len()) as f64;
+            centre.iter().map(|c| c / count).collect()
         })
         .collect();
     if options.start_from_kmeans {

@@ -42,11 +42,13 @@
 //! | 5, 3 | 1 | 0.965 | 0.915 | 0.936 | 0.912 | 0.596 |
 //! | 5, no tube | 0 | 0.965 | 0.915 | 0.936 | 0.912 | 0.606 |
 //!
-//! Without the tube the fixtures and the stars do as well, but on the 49,654-point embedded
-//! walk of `cargo xtask bench clustering` one leg's segment creeps along the other's points
-//! round after round, and the adjusted Rand index against the `limbs` falls from 0.767 to
-//! 0.685; with a tube of 5, 8 or 12 it stays at 0.767. Every cluster refined as a segment,
-//! whatever its shape, takes the torso's points into the limbs (walk 0.701, hand 0.501).
+//! Without the tube the fixtures, the stars and the 49,654-point embedded walk of `cargo
+//! xtask bench clustering` do as well. It is a guard: on that walk's sample, when the spectral
+//! k-means still started from single rows and had left one limb's cluster a single point, one
+//! leg's segment crept along the other's points round after round without it (ARI against the
+//! `limbs` 0.767 to 0.685; with a tube of 5, 8 or 12 it stayed at 0.767). Every cluster
+//! refined as a segment, whatever its shape, takes the torso's points into the limbs (walk
+//! 0.701, hand 0.501).
 //!
 //! Tuples per point (`PROTSEG_KWISE_TUPLES=N` with the command above): the mean ARI is 1.000
 //! at 4, 0.999 at 12, 0.999 at 24 (the default) and 0.999 at 48, for 22, 31, 43 and 66 ms,
@@ -57,10 +59,12 @@
 //! Clouds of more than 5,000 points (`max_points` of [`TipOptions`] and [`ClusterOptions`])
 //! are searched for tips and clustered on a uniform random sample of 5,000, and every other
 //! point takes the cluster of its nearest sampled point. On a 49,654-point embedded walk the
-//! stage takes 0.32 s sampled against 9.8 s on every point, with the same 5 tips and an
-//! adjusted Rand index against the fixture's `limbs` of 0.767 sampled and 0.838 on every point
-//! (0.832 and 0.825 on a 14,949-point one; `cargo xtask bench clustering`, which prints both):
-//! on that sample the spectral step leaves one limb's cluster with a single point. On 24
+//! stage takes 0.35 s sampled against 11.3 s on every point, with the same 5 tips and an
+//! adjusted Rand index against the fixture's `limbs` of 0.862 sampled and 0.838 on every point
+//! (0.832 and 0.825 on a 14,949-point one; `cargo xtask bench clustering`, which prints both).
+//! The spectral k-means starts from the mean row of each seed's neighbourhood: from the row
+//! of the single point nearest the seed, that sample's partition left one limb's cluster a
+//! single point (ARI 0.767). On 24
 //! stars of eight times the sweep's density the sample finds the exact tips 17 times and cuts
 //! at ARI 0.95 or more 17 times, every point 14 and 13 times (the `dense_stars` test of
 //! `tests/stars.rs`).
