@@ -2,7 +2,7 @@
 
 use crate::Error;
 use crate::cloud::Cloud;
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use nalgebra::DVector;
 use rayon::prelude::*;
 
 /// How terminations are found.
@@ -98,17 +98,7 @@ impl Branches {
 
 /// The principal direction of a set of points (unit vector).
 fn principal_direction(cloud: &Cloud, members: &[usize]) -> DVector<f64> {
-    let d = cloud.dims;
-    let n = members.len() as f64;
-    let mean = DVector::from_fn(d, |a, _| {
-        members.iter().map(|&i| cloud.point(i)[a]).sum::<f64>() / n
-    });
-    let mut cov = DMatrix::zeros(d, d);
-    for &i in members {
-        let x = DVector::from_row_slice(cloud.point(i)) - &mean;
-        cov += &x * x.transpose();
-    }
-    let eig = SymmetricEigen::new(cov);
+    let (_, eig) = cloud.scatter(members);
     let top = eig.eigenvalues.imax();
     eig.eigenvectors.column(top).into_owned()
 }

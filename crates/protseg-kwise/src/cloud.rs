@@ -1,6 +1,7 @@
 //! Embedded clouds: `n` points of `R^d`, and their neighbourhoods within a radius.
 
 use crate::Error;
+use nalgebra::{DMatrix, DVector, Dyn, SymmetricEigen};
 use rayon::prelude::*;
 
 /// `n` points of `R^d`, row-major.
@@ -130,6 +131,22 @@ impl<'a> Cloud<'a> {
     }
 
     /// The coordinates of the points `indices`, row-major.
+    /// The mean of the points `members` and the eigen-decomposition of their scatter matrix
+    /// (the sum of their outer products about the mean).
+    pub(crate) fn scatter(&self, members: &[usize]) -> (DVector<f64>, SymmetricEigen<f64, Dyn>) {
+        let d = self.dims;
+        let n = members.len().max(1) as f64;
+        let mean = DVector::from_fn(d, |a, _| {
+            members.iter().map(|&i| self.point(i)[a]).sum::<f64>() / n
+        });
+        let mut scatter = DMatrix::zeros(d, d);
+        for &i in members {
+            let x = DVector::from_row_slice(self.point(i)) - &mean;
+            scatter += &x * x.transpose();
+        }
+        (mean, SymmetricEigen::new(scatter))
+    }
+
     pub(crate) fn gather(&self, indices: &[usize]) -> Vec<f64> {
         indices
             .iter()

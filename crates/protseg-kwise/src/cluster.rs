@@ -4,7 +4,7 @@
 
 use crate::Error;
 use crate::cloud::{Cloud, Rng};
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use nalgebra::{DMatrix, DVector};
 use protseg_lle::eigen::{EigenOptions, Factor, smallest};
 use protseg_lle::matrix::SymMatrix;
 use rayon::prelude::*;
@@ -243,8 +243,8 @@ fn summarise(cloud: &Cloud, seeds: &[Vec<f64>], labels: Vec<u32>) -> Clustering 
 /// k-lines from the seeded k-means partition.
 fn klines(cloud: &Cloud, seeds: &[Vec<f64>], max_iter: usize) -> Vec<u32> {
     let d = cloud.dims;
-    let mut labels = lloyd(cloud.coords, d, seeds.to_vec(), max_iter);
-    for _ in 0..max_iter {
+    let start = lloyd(cloud.coords, d, seeds.to_vec(), max_iter);
+    until_stable(start, max_iter, |labels| {
         let lines: Vec<(DVector<f64>, DVector<f64>)> = (0..seeds.len())
             .map(|j| {
                 let members: Vec<usize> = (0..cloud.len())
@@ -259,22 +259,14 @@ fn klines(cloud: &Cloud, seeds: &[Vec<f64>], max_iter: usize) -> Vec<u32> {
                     };
                     return (c, u);
                 }
-                let mean = DVector::from_fn(d, |a, _| {
-                    members.iter().map(|&i| cloud.point(i)[a]).sum::<f64>() / members.len() as f64
-                });
-                let mut cov = DMatrix::zeros(d, d);
-                for &i in &members {
-                    let x = DVector::from_row_slice(cloud.point(i)) - &mean;
-                    cov += &x * x.transpose();
-                }
-                let eig = SymmetricEigen::new(cov);
+                let (mean, eig) = cloud.scatter(&members);
                 (
                     mean,
                     eig.eigenvectors.column(eig.eigenvalues.imax()).into_owned(),
                 )
             })
             .collect();
-        let new: Vec<u32> = (0..cloud.len())
+        (0..cloud.len())
             .into_par_iter()
             .map(|i| {
                 let x = DVector::from_row_slice(cloud.point(i));
@@ -289,7 +281,18 @@ fn klines(cloud: &Cloud, seeds: &[Vec<f64>], max_iter: usize) -> Vec<u32> {
                 }
                 best.1
             })
-            .collect();
+            .collect()
+    })
+}
+
+/// Applies `step` to the labels until they no longer change, at most `rounds` times.
+fn until_stable(
+    mut labels: Vec<u32>,
+    rounds: usize,
+    step: impl Fn(&[u32]) -> Vec<u32>,
+) -> Vec<u32> {
+    for _ in 0..rounds {
+        let new = step(&labels);
         if new == labels {
             break;
         }
@@ -415,16 +418,7 @@ impl Segment {
         if members.len() < 3 {
             return None;
         }
-        let d = cloud.dims;
-        let mean = DVector::from_fn(d, |a, _| {
-            members.iter().map(|&i| cloud.point(i)[a]).sum::<f64>() / members.len() as f64
-        });
-        let mut cov = DMatrix::zeros(d, d);
-        for &i in members {
-            let x = DVector::from_row_slice(cloud.point(i)) - &mean;
-            cov += &x * x.transpose();
-        }
-        let eig = SymmetricEigen::new(cov);
+        let (mean, eig) = cloud.scatter(members);
         let along = eig.eigenvalues.max();
         let across = eig.eigenvalues.sum() - along;
         if along < BRANCH_ELONGATION * across {
@@ -455,15 +449,15 @@ impl Segment {
 
 /// [`ClusterOptions::branch_rounds`] rounds of branch refinement of a partition into `k`
 /// clusters.
-fn refine_branches(cloud: &Cloud, mut labels: Vec<u32>, k: usize, rounds: usize) -> Vec<u32> {
-    for _ in 0..rounds {
+fn refine_branches(cloud: &Cloud, labels: Vec<u32>, k: usize, rounds: usize) -> Vec<u32> {
+    until_stable(labels, rounds, |labels| {
         let mut members = vec![Vec::new(); k];
         for (i, &l) in labels.iter().enumerate() {
             members[l as usize].push(i);
         }
         let segments: Vec<Option<Segment>> =
             members.iter().map(|m| Segment::fit(cloud, m)).collect();
-        let new: Vec<u32> = (0..cloud.len())
+        (0..cloud.len())
             .into_par_iter()
             .map(|i| {
                 if segments[labels[i] as usize].is_none() {
@@ -482,13 +476,8 @@ fn refine_branches(cloud: &Cloud, mut labels: Vec<u32>, k: usize, rounds: usize)
                 }
                 best.1
             })
-            .collect();
-        if new == labels {
-            break;
-        }
-        labels = new;
-    }
-    labels
+            .collect()
+    })
 }
 
 /// The spectral step of k-wise clustering on a cloud whose radius graph `near` is connected.
