@@ -94,7 +94,7 @@ mod cluster;
 
 pub use branch::{Branches, Tip, TipOptions, find_tips, torso_seed};
 pub use cloud::Cloud;
-pub use cluster::{ClusterOptions, Clustering, Method, cluster};
+pub use cluster::{BRANCH_ELONGATION, BRANCH_TUBE, ClusterOptions, Clustering, Method, cluster};
 
 /// What can go wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
