@@ -130,7 +130,6 @@ impl<'a> Cloud<'a> {
         Some(order)
     }
 
-    /// The coordinates of the points `indices`, row-major.
     /// The mean of the points `members` and the eigen-decomposition of their scatter matrix
     /// (the sum of their outer products about the mean).
     pub(crate) fn scatter(&self, members: &[usize]) -> (DVector<f64>, SymmetricEigen<f64, Dyn>) {
@@ -147,6 +146,7 @@ impl<'a> Cloud<'a> {
         (mean, SymmetricEigen::new(scatter))
     }
 
+    /// The coordinates of the points `indices`, row-major.
     pub(crate) fn gather(&self, indices: &[usize]) -> Vec<f64> {
         indices
             .iter()

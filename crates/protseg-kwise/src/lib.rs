@@ -31,7 +31,8 @@
 //!
 //! How the refinement's two constants move the stars and the k-wise consistency of the track
 //! crate's fixtures (its table; wave, jumping-jack, surf and quadruped stay at 0.993, 0.987,
-//! 0.988 and 0.892 throughout):
+//! 0.988 and 0.892 throughout; measured before the neighbourhood-mean start below, which
+//! leaves the stars and this table's defaults as they were):
 //!
 //! | [`BRANCH_ELONGATION`], [`BRANCH_TUBE`] | stars below 0.95 | walk | clap | arm-to-torso | wake-up | hand |
 //! | --- | --- | --- | --- | --- | --- | --- |
@@ -64,10 +65,9 @@
 //! (0.832 and 0.825 on a 14,949-point one; `cargo xtask bench clustering`, which prints both).
 //! The spectral k-means starts from the mean row of each seed's neighbourhood: from the row
 //! of the single point nearest the seed, that sample's partition left one limb's cluster a
-//! single point (ARI 0.767). On 24
-//! stars of eight times the sweep's density the sample finds the exact tips 17 times and cuts
-//! at ARI 0.95 or more 17 times, every point 14 and 13 times (the `dense_stars` test of
-//! `tests/stars.rs`).
+//! single point (ARI 0.767). On 24 stars of eight times the sweep's density the sample finds
+//! the exact tips 17 times and cuts at ARI 0.95 or more 17 times, every point 14 and 13 times
+//! (the `dense_stars` test of `tests/stars.rs`).
 //!
 //! ```
 //! use protseg_kwise::{Cloud, ClusterOptions, TipOptions, cluster, find_tips};
