@@ -15,8 +15,9 @@ rerun with the pinned packages gave eigenvalues up to a relative 7e-7 and embedd
 radians away from the goldens committed earlier, with the same points: wave's smallest
 eigenvalue, 6e-11, lies within a few hundred roundings of an `M` whose entries are of order
 1, so the earlier bounds (1e-8 and 1e-6) failed on rounding alone. A change of the reference
-(k, reg, the solver) moves these eigenvalues far more, and the Rust tests compare against the
-goldens at a relative 1e-6 and 1e-3 radians.
+moves them far more (reg ten times larger: eigenvalues a relative 470 to 1,100 away, the
+embeddings 0.4 to 1.6 radians), and the Rust tests compare against the goldens at a relative
+1e-6 and 1e-3 radians.
 
 Usage: python scripts/make_lle_goldens.py OUT [--check fixtures/lle]
 """
