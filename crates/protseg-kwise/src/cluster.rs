@@ -61,8 +61,9 @@ pub struct ClusterOptions {
     /// propagated centroids after a large motion): on jumping-jack at 200 voxels of height,
     /// every fourth frame, a seed on the hub made the arms one cluster and the ids of an arm
     /// and a leg swap (mean consistency 0.615), and this start gives 0.985. Not for seeds at
-    /// the tips: on the stars it leaves 25 of 103 below ARI 0.95 instead of 13, since seeded
-    /// k-means from tips cuts the branches badly (ARI 0.556).
+    /// the tips: on the stars it leaves 11 of 103 below ARI 0.95 instead of none (25 instead
+    /// of 13 without the branch refinement), since seeded k-means from tips cuts the branches
+    /// badly (ARI 0.556).
     pub start_from_kmeans: bool,
     /// k-wise: rounds of branch refinement after the spectral partition (0: none). Each
     /// cluster shaped like a branch (its variance along its principal axis at least
