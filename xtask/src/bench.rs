@@ -65,7 +65,7 @@ pub fn run(sections: &[String]) -> Result<ExitCode> {
         });
     }
     println!(
-        "protseg benchmarks (release profile; medians; 2-core machine figures vary by a few %)\n"
+        "protseg benchmarks (release profile; medians; the machine's speed varies from run to run, so compare figures within one run)\n"
     );
     let wanted = |name: &str| sections.is_empty() || sections.iter().any(|s| s == name);
     if wanted("io") {
