@@ -121,7 +121,28 @@ fn the_arm_on_the_chest_merges_into_the_torso() {
 /// legs' ids never change.
 #[test]
 fn the_clapping_hands_merge_and_part_within_two_frames() {
-    let seq = protseg_body::generate(&protseg_body::Spec::new("clap")).unwrap();
+    merge_and_part_within_two_frames(protseg_body::Spec::new("clap"));
+}
+
+/// `arm-to-torso` at its full length (44 frames at 64 voxels of height; the committed fixture
+/// stops at 20, with the arm on the chest): the arm merges into the torso and is split off
+/// again within two frames of the contact's start and end, and the head's, the other arm's
+/// and the legs' ids never change. As the arm leaves the chest, seeded k-means carries the
+/// torso's cluster onto it and the head's onto the torso; without the provisional seed at
+/// the head's tip, the arm's part took the head's id and the split gave the head a new one.
+#[test]
+fn the_arm_leaves_the_chest_and_the_head_keeps_its_id() {
+    let mut spec = protseg_body::Spec::new("arm-to-torso");
+    spec.height = 64;
+    merge_and_part_within_two_frames(spec);
+}
+
+/// Segments `spec` with the tips checked in 3-D, and checks that the contact (the frames where
+/// one protrusion fewer is visible) brings one merge within two frames of its start and one
+/// split within two frames of its end, and that every `limbs` segment whose cluster no event
+/// involves is held mostly by that cluster in every frame.
+fn merge_and_part_within_two_frames(spec: protseg_body::Spec) {
+    let seq = protseg_body::generate(&spec).unwrap();
     let visible = &seq.manifest.visible_protrusions;
     let all = visible[0];
     let start = visible.iter().position(|&v| v < all).unwrap();
@@ -133,34 +154,34 @@ fn the_clapping_hands_merge_and_part_within_two_frames() {
         ..Options::default()
     });
     let mut events = Vec::new();
-    // Per frame, the `limbs` segment that holds most of each cluster's voxels.
-    let mut majority: Vec<std::collections::BTreeMap<u32, String>> = Vec::new();
+    // Per frame, the cluster that holds most of each `limbs` segment's voxels.
+    let mut majority: Vec<std::collections::BTreeMap<String, u32>> = Vec::new();
     for (t, frame) in seq.frames.iter().enumerate() {
         let points: Vec<[f64; 3]> = frame.points.iter().map(|p| p.map(f64::from)).collect();
         let r = tracker.step(&points).unwrap();
         events.extend(r.events.into_iter().map(|e| (t, e)));
-        let mut counts: std::collections::BTreeMap<(u32, String), usize> = Default::default();
+        let mut counts: std::collections::BTreeMap<(String, u32), usize> = Default::default();
         for (&l, &link) in r.labels.iter().zip(&frame.truth) {
             if l >= 0 && link >= 0 {
-                *counts.entry((l as u32, limb_of(link))).or_default() += 1;
+                *counts.entry((limb_of(link), l as u32)).or_default() += 1;
             }
         }
-        let mut best: std::collections::BTreeMap<u32, (usize, String)> = Default::default();
-        for ((id, limb), c) in counts {
-            if best.get(&id).is_none_or(|b| b.0 < c) {
-                best.insert(id, (c, limb));
+        let mut best: std::collections::BTreeMap<String, (usize, u32)> = Default::default();
+        for ((limb, id), c) in counts {
+            if best.get(&limb).is_none_or(|b| b.0 < c) {
+                best.insert(limb, (c, id));
             }
         }
-        majority.push(best.into_iter().map(|(id, (_, limb))| (id, limb)).collect());
+        majority.push(best.into_iter().map(|(limb, (_, id))| (limb, id)).collect());
     }
     println!("contact from frame {start} to {end}; events {events:?}");
     let involved: Vec<u32> = events
         .iter()
         .flat_map(|(_, e)| e.clusters.clone())
         .collect();
-    for (id, limb) in majority[0].iter().filter(|(id, _)| !involved.contains(id)) {
+    for (limb, id) in majority[0].iter().filter(|(_, id)| !involved.contains(id)) {
         for (t, frame) in majority.iter().enumerate() {
-            assert_eq!(frame.get(id), Some(limb), "cluster {id} at frame {t}");
+            assert_eq!(frame.get(limb), Some(id), "{limb} at frame {t}");
         }
     }
     let merges: Vec<&(usize, Event)> = events

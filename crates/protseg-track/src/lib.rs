@@ -29,6 +29,10 @@
 //!   [`Options::persistence`] consecutive frames, because tips flicker on coarse frames.
 //! - A part takes the identity of the oldest seed that ends up inside it (the clustering can
 //!   carry a part away from the seed it started from when a contact changes the embedding).
+//!   Under seeded k-means, when a seed ends outside the part named after it (an arm leaving
+//!   the chest pulls the torso's cluster onto it, the torso's onto the head's), the torso's
+//!   tip nearest to that seed anchors a provisional seed, the frame is clustered again, and
+//!   the provisional part goes back to the torso, to be split off when the split is due.
 //! - Clustering from the seeds: seeded k-means by default, k-wise behind
 //!   [`protseg_kwise::Method::KWise`] (see below).
 //!
@@ -50,10 +54,8 @@
 //!
 //! With the tips checked in 3-D, clap and arm-to-torso merge their arms on contact; each
 //! merge and split lowers the consistency of the parts it touches for the rest of the run (an
-//! id is never reused), and arm-to-torso also loses the head's id when the arm's branch comes
-//! back: clustered from the propagated seeds alone, the torso's seed moves onto the new
-//! branch, the head's and the torso's seeds end in one part, and the new branch's part takes
-//! the head's id.
+//! id is never reused). At their full lengths (64 voxels of height) both also split the arm
+//! off again within two frames of the contact ending, and no other id changes.
 //!
 //! The segmentation itself, k-means against k-wise (persistence 2): adjusted Rand index and
 //! purity against the `limbs` segmentation, mean over frames, and seconds for the 20 frames
@@ -447,18 +449,7 @@ fn distance2(a: &[f64], b: &[f64]) -> f64 {
 #[allow(clippy::needless_range_loop)] // parts and seeds are matched by index
 fn follow_seeds(cloud: &Cloud, part_of_row: &[u32], seeds: Vec<Seed>) -> Vec<Seed> {
     let m = seeds.len();
-    let inside: Vec<usize> = seeds
-        .iter()
-        .map(|s| {
-            let row = (0..cloud.len())
-                .min_by(|&a, &b| {
-                    distance2(cloud.point(a), &s.position)
-                        .total_cmp(&distance2(cloud.point(b), &s.position))
-                })
-                .unwrap_or(0);
-            part_of_row[row] as usize
-        })
-        .collect();
+    let inside = part_of_seeds(cloud, part_of_row, &seeds);
     let mut seed_of_part: Vec<Option<usize>> = vec![None; m];
     let mut taken = vec![false; m];
     let age = |j: usize| seeds[j].id.unwrap_or(u32::MAX);
@@ -490,6 +481,93 @@ fn follow_seeds(cloud: &Cloud, part_of_row: &[u32], seeds: Vec<Seed>) -> Vec<See
         .map(|j| j.and_then(|j| slots[j].take()))
         .collect::<Option<Vec<Seed>>>()
         .unwrap_or_default()
+}
+
+/// The part each seed lies in: the part of the embedded row nearest to it.
+fn part_of_seeds(cloud: &Cloud, part_of_row: &[u32], seeds: &[Seed]) -> Vec<usize> {
+    seeds
+        .iter()
+        .map(|s| {
+            let row = (0..cloud.len())
+                .min_by(|&a, &b| {
+                    distance2(cloud.point(a), &s.position)
+                        .total_cmp(&distance2(cloud.point(b), &s.position))
+                })
+                .unwrap_or(0);
+            part_of_row[row] as usize
+        })
+        .collect()
+}
+
+/// Provisional seeds for the parts that seeded k-means carried off (METHOD.md 4). When a
+/// branch comes back (an arm leaving the chest) with no seed on it, Lloyd's iterations can
+/// move a seed's cluster onto it: the torso's cluster moves onto the arm, the head's onto
+/// the torso, and the part left without a seed of its own takes the head's
+/// ([`follow_seeds`]). For each seed whose part does not hold it, the tip of the torso's part
+/// nearest to the seed anchors a provisional seed, whose part [`fold_anchors`] gives back
+/// to the torso once the frame is clustered again.
+fn anchors_of_carried(
+    cloud: &Cloud,
+    branches: &Branches,
+    part_of_row: &[u32],
+    seeds: &[Seed],
+    torso_part: usize,
+) -> Vec<Seed> {
+    let Some(torso_id) = seeds.get(torso_part).and_then(|s| s.id) else {
+        return Vec::new();
+    };
+    let inside = part_of_seeds(cloud, part_of_row, seeds);
+    let mut rows: Vec<usize> = Vec::new();
+    for (p, seed) in seeds.iter().enumerate() {
+        if inside[p] == p || seed.id.is_none() {
+            continue;
+        }
+        let nearest = branches
+            .tips
+            .iter()
+            .map(|t| t.point)
+            .filter(|&r| part_of_row[r] as usize == torso_part)
+            .min_by(|&a, &b| {
+                distance2(cloud.point(a), &seed.position)
+                    .total_cmp(&distance2(cloud.point(b), &seed.position))
+            });
+        if let Some(r) = nearest.filter(|r| !rows.contains(r)) {
+            rows.push(r);
+        }
+    }
+    rows.into_iter()
+        .map(|r| Seed {
+            id: None,
+            parent: Some(torso_id),
+            position: cloud.point(r).to_vec(),
+        })
+        .collect()
+}
+
+/// Gives the parts of the provisional seeds of [`anchors_of_carried`] back to their parent's
+/// part, and drops those seeds.
+fn fold_anchors(part_of_row: &mut [u32], seeds: &mut Vec<Seed>) {
+    let m = seeds.len();
+    let mut target: Vec<usize> = (0..m).collect();
+    for (q, seed) in seeds.iter().enumerate() {
+        let parent = seed.parent.filter(|_| seed.id.is_none());
+        if let Some(p) = parent.and_then(|pid| seeds.iter().position(|s| s.id == Some(pid))) {
+            target[q] = p;
+        }
+    }
+    let kept: Vec<usize> = (0..m).filter(|&q| target[q] == q).collect();
+    let mut new_index = vec![0u32; m];
+    for (i, &q) in kept.iter().enumerate() {
+        new_index[q] = i as u32;
+    }
+    for l in part_of_row.iter_mut() {
+        *l = new_index[target[*l as usize]];
+    }
+    let mut q = 0;
+    seeds.retain(|_| {
+        q += 1;
+        target[q - 1] == q - 1
+    });
 }
 
 fn positions_of(seeds: &[Seed]) -> Vec<Vec<f64>> {
@@ -675,6 +753,19 @@ impl Tracker {
         cluster_options.start_from_kmeans = !propagated.is_empty();
         let mut parts = cluster(&cloud, &positions_of(&seeds), &cluster_options)?;
         seeds = follow_seeds(&cloud, &parts.labels, seeds);
+        // Seeds that Lloyd's iterations carried off their parts are anchored at a tip and the
+        // frame clustered again. Not under k-wise, whose spectral step carries seeds off for
+        // other reasons: there the quadruped's legs traded ids (ARCHITECTURE.md).
+        if self.options.cluster.method == Method::KMeans && !propagated.is_empty() {
+            let torso_part = parts.labels[torso_row] as usize;
+            let anchors = anchors_of_carried(&cloud, &branches, &parts.labels, &seeds, torso_part);
+            if !anchors.is_empty() {
+                seeds.extend(anchors);
+                parts = cluster(&cloud, &positions_of(&seeds), &cluster_options)?;
+                seeds = follow_seeds(&cloud, &parts.labels, seeds);
+                fold_anchors(&mut parts.labels, &mut seeds);
+            }
+        }
         timings.cluster = clock.elapsed().as_secs_f64();
 
         let clock = Instant::now();
