@@ -176,9 +176,9 @@ impl Default for Options {
     /// against 0.782) but keeps identities less well on four (consistency on `hand` 0.606
     /// against 0.759, `wake-up` 0.912 against 0.950, the lowest `arm-to-torso` frame 0.551
     /// against 0.817 and `clap` frame 0.620 against 0.773) and takes twice the time: the
-    /// tables in the crate docs. At 200 voxels of height it is the better one, but on large
-    /// motions and corrupted data at 64 voxels it loses identities that k-means keeps
-    /// (ARCHITECTURE.md, `protseg-track`). A persistence of two
+    /// tables in the crate docs. At 200 voxels of height it is the better one on clean
+    /// bodies, but on large motions at 64 voxels and on corrupted data at 64 and 200 it loses
+    /// identities that k-means keeps (ARCHITECTURE.md, `protseg-track`). A persistence of two
     /// frames: one frame of evidence makes spurious merges and splits of flickering tips
     /// (walk: mean consistency 0.765 at 1, 0.937 at 2, 0.972 at 3); three acts later on a
     /// contact than the two frames a user would accept.
