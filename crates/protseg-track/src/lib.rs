@@ -519,7 +519,7 @@ fn anchors_of_carried(
     let inside = part_of_seeds(cloud, part_of_row, seeds);
     let mut rows: Vec<usize> = Vec::new();
     for (p, seed) in seeds.iter().enumerate() {
-        if inside[p] == p || seed.id.is_none() {
+        if inside[p] == p {
             continue;
         }
         let nearest = branches
@@ -563,11 +563,11 @@ fn fold_anchors(part_of_row: &mut [u32], seeds: &mut Vec<Seed>) {
     for l in part_of_row.iter_mut() {
         *l = new_index[target[*l as usize]];
     }
-    let mut q = 0;
-    seeds.retain(|_| {
-        q += 1;
-        target[q - 1] == q - 1
-    });
+    *seeds = std::mem::take(seeds)
+        .into_iter()
+        .enumerate()
+        .filter_map(|(q, seed)| (target[q] == q).then_some(seed))
+        .collect();
 }
 
 fn positions_of(seeds: &[Seed]) -> Vec<Vec<f64>> {
