@@ -1,7 +1,7 @@
 //! Branch terminations on the LLE embedding of fixture frames: the number of tips equals the
 //! number of visible protrusions (the kwise issue's acceptance), for k chosen from the data
 //! and the four first eigenvectors (with three, the head is usually no branch of its own:
-//! METHOD.md 9 and the paper's figure 12).
+//! docs/method.md 9 and the paper's figure 12).
 #![allow(clippy::unwrap_used, clippy::print_stdout)]
 
 use protseg_graph::{DEFAULT_JUMP, DEFAULT_K_CANDIDATES, DEFAULT_TOLERANCE, choose_k};

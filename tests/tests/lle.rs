@@ -169,7 +169,7 @@ fn failure_modes_are_errors() {
         ..Params::default()
     };
     match embed(&points, &starved) {
-        Err(Error::NotConverged { pairs, .. }) => {
+        Err(Error::Solver(protseg_linalg::Error::NotConverged { pairs, .. })) => {
             assert_eq!(pairs.len(), 3, "residuals of every asked pair")
         }
         other => panic!(

@@ -68,7 +68,7 @@ fn eigenvalues_and_subspaces_match_scikit_learn() {
                 "{case}: principal angle {angle:e} with relative gap {gap}"
             );
         }
-        // Unit covariance (METHOD.md 1.5).
+        // Unit covariance (docs/method.md 1.5).
         let cov = ours_d.transpose() * &ours_d / n as f64;
         assert!((cov - DMatrix::identity(d, d)).amax() < 1e-8);
     }

@@ -1,4 +1,4 @@
-//! Bottom-up model recovery (METHOD.md 8) on the committed fixtures: the stick model of a
+//! Bottom-up model recovery (docs/method.md 8) on the committed fixtures: the stick model of a
 //! segmentation is a tree whose joints sit at the articulations.
 #![allow(clippy::unwrap_used)]
 
@@ -105,7 +105,7 @@ fn the_hand_is_a_star_on_the_palm_with_joints_at_the_knuckles() {
 /// and the joint graph a star on the palm. At 64 voxels k-wise gives the model in 10 of the
 /// motion's 30 frames with five fingers visible but not at frame 0 (the palm is cut in two),
 /// and seeded k-means, the default, in none at either resolution (`hand_model_table`;
-/// ARCHITECTURE.md, `protseg-model`).
+/// docs/experiments/2026-12-18-palm-and-hand.md).
 #[test]
 fn our_segmentation_of_the_hand_is_a_star_on_the_palm() {
     let spec = protseg_body::Spec {
@@ -118,7 +118,7 @@ fn our_segmentation_of_the_hand_is_a_star_on_the_palm() {
     let frame = &seq.frames[0];
     let points: Vec<[f64; 3]> = frame.points.iter().map(|p| p.map(f64::from)).collect();
     let mut options = Options::default();
-    options.cluster.method = protseg_kwise::Method::KWise;
+    options.cluster.clustering = protseg_kwise::Clustering::KWise;
     let r = Tracker::new(options).step(&points).unwrap();
     let limbs = Apriori::all(&m.links, &m.apriori)
         .into_iter()
@@ -215,9 +215,12 @@ fn hand_model_table() {
             .find(|a| a.name == "limbs")
             .unwrap();
         let mut row = format!("| {height} |");
-        for method in [protseg_kwise::Method::KMeans, protseg_kwise::Method::KWise] {
+        for method in [
+            protseg_kwise::Clustering::KMeans,
+            protseg_kwise::Clustering::KWise,
+        ] {
             let mut options = Options::default();
-            options.cluster.method = method;
+            options.cluster.clustering = method;
             let mut tracker = Tracker::new(options);
             let (mut held, mut visible) = (0, 0);
             for (t, frame) in seq.frames.iter().enumerate() {

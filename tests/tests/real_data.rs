@@ -72,7 +72,7 @@ fn crane_keeps_its_vertices_in_their_clusters() {
     let input = data.join("crane").join("mesh_000[0-4].obj");
     let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("crane-first-frames");
     let _ = std::fs::remove_dir_all(&out);
-    let config = protseg::segment::Config {
+    let config = protseg::config::Config {
         voxel_size: Some(0.025),
         model: true,
         ..Default::default()
@@ -82,7 +82,7 @@ fn crane_keeps_its_vertices_in_their_clusters() {
     assert_eq!(outcome.frames.len(), 5);
     assert!(outcome.frames.iter().all(|f| f.error.is_none()));
     // The torso and four limbs at the least (at 72 voxels of height the head may stay in
-    // the torso's branch, as METHOD.md 9 says).
+    // the torso's branch, as docs/method.md 9 says).
     assert!(
         outcome.frames.iter().all(|f| f.clusters >= 5),
         "{:?}",

@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used, clippy::print_stdout)]
 
 use protseg_eval::{Apriori, Evaluator, MeanScores};
-use protseg_kwise::Method;
+use protseg_kwise::Clustering;
 use protseg_track::{Event, EventKind, Options, Tracker};
 use protseg_voxel::fixture::FixtureDir;
 
@@ -306,18 +306,18 @@ fn consistency_table() {
     for name in names {
         let mut row = format!("| {name} |");
         for (method, persistence, extremity_reach) in [
-            (Method::KMeans, 2, 0.0),
-            (Method::KMeans, 1, 0.0),
-            (Method::KMeans, 3, 0.0),
-            (Method::KWise, 2, 0.0),
-            (Method::KMeans, 2, 0.1),
+            (Clustering::KMeans, 2, 0.0),
+            (Clustering::KMeans, 1, 0.0),
+            (Clustering::KMeans, 3, 0.0),
+            (Clustering::KWise, 2, 0.0),
+            (Clustering::KMeans, 2, 0.1),
         ] {
             let mut o = Options {
                 persistence,
                 extremity_reach,
                 ..Options::default()
             };
-            o.cluster.method = method;
+            o.cluster.clustering = method;
             let m = run(name, o, usize::MAX).mean;
             row += &format!(
                 " {:.3} ({:.3}) |",

@@ -252,7 +252,8 @@ fn sklearn_python() -> Option<std::path::PathBuf> {
 /// The LLE of bodies of 15k, 50k and 100k voxels, stage by stage, next to scikit-learn.
 /// Returns scikit-learn's seconds per frame size it measured (voxels, seconds).
 fn lle() -> Result<Vec<(usize, f64)>> {
-    use protseg_lle::{EigenOptions, eigen, matrix, weights};
+    use protseg_linalg::{EigenOptions, eigen};
+    use protseg_lle::{matrix, weights};
     let python = if std::env::var_os("PROTSEG_NO_SKLEARN").is_some() {
         None
     } else {
@@ -302,7 +303,7 @@ fn lle() -> Result<Vec<(usize, f64)>> {
         #[cfg(feature = "arpack")]
         let arpack = {
             let t = Instant::now();
-            let p = protseg_lle::arpack::smallest(&m, &factor, 3, &[constant], &options)?;
+            let p = protseg_linalg::arpack::smallest(&m, &factor, 3, &[constant], &options)?;
             format!(
                 "{:.3} s ({} solves)",
                 t.elapsed().as_secs_f64(),
@@ -535,7 +536,7 @@ fn neighbours() -> Result<()> {
 fn clustering() -> Result<()> {
     use protseg::eval::adjusted_rand_index;
     use protseg_kwise::{
-        Cloud, ClusterOptions, Method, TipOptions, cluster, find_tips, torso_seed,
+        Cloud, ClusterOptions, Clustering, TipOptions, cluster, find_tips, torso_seed,
     };
     println!(
         "\nBranch tips and seeded clustering of an embedded walk frame (k = 15, eigenvectors 1..4)"
@@ -613,13 +614,13 @@ fn clustering() -> Result<()> {
                 &cloud,
                 &sampled.seeds,
                 &ClusterOptions {
-                    method,
+                    clustering: method,
                     ..ClusterOptions::default()
                 },
             )?;
             Ok(t.elapsed().as_secs_f64())
         };
-        let (t_means, t_lines) = (time(Method::KMeans)?, time(Method::KLines)?);
+        let (t_means, t_lines) = (time(Clustering::KMeans)?, time(Clustering::KLines)?);
         let every = stage(
             &TipOptions {
                 max_points: usize::MAX,
@@ -652,8 +653,9 @@ fn clustering() -> Result<()> {
 /// `protseg render` on a 200-frame, 50k-voxel run (PNG per frame and a GIF, with the
 /// trajectories and the stick model drawn), next to segmenting frames of the same sequence.
 fn render() -> Result<()> {
+    use protseg::config::Config;
     use protseg::pictures::{Options, render_run};
-    use protseg::segment::{Config, segment};
+    use protseg::segment::segment;
     let dir = std::env::temp_dir().join(format!("protseg-bench-render-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let frames_dir = dir.join("frames");

@@ -5,9 +5,10 @@
 //! behind `protseg segment` and scored by the one behind `protseg eval`.
 
 use anyhow::{Context, Result};
+use protseg::config::{Config, Method, Neighbors};
 use protseg::eval::{FrameScores, MeanScores};
 use protseg::report::{plot_scores, score};
-use protseg::segment::{Config, SegmentMethod, segment};
+use protseg::segment::segment;
 use protseg_body::{Corruption, Spec, generate};
 use protseg_voxel::fixture::write_fixture;
 use std::fmt::Write as _;
@@ -30,11 +31,8 @@ pub struct Args {
     full_resolution: bool,
 }
 
-const METHODS: [(SegmentMethod, &str); 3] = [
-    (SegmentMethod::LleKwise, "lle-kwise"),
-    (SegmentMethod::Em, "em"),
-    (SegmentMethod::Isomap, "isomap"),
-];
+/// The methods compared: ours with its defaults, then the competing ones.
+const METHODS: [Method; 3] = [Method::LleKmeans, Method::Em, Method::Isomap];
 
 /// A scratch directory under `target/`.
 fn scratch() -> PathBuf {
@@ -113,7 +111,7 @@ pub fn run_all(args: &Args) -> Result<()> {
         "# Results\n\nWritten by `cargo xtask experiments{}` (do not edit by hand); the committed \
          fixtures (64 voxels of height, 20 frames) unless said otherwise, every method with its \
          defaults. EM and ISOMAP start from our first frame's segmentation, so all methods have \
-         the same clusters at frame 0 (METHOD.md 7).\n",
+         the same clusters at frame 0 (docs/method.md 7).\n",
         if args.quick { " --quick" } else { "" }
     )?;
 
@@ -142,7 +140,8 @@ pub fn run_all(args: &Args) -> Result<()> {
     let mut near_one = Vec::new();
     for name in &motions {
         let mut best = (f64::NEG_INFINITY, "");
-        for (method, label) in METHODS {
+        for method in METHODS {
+            let label = method.name();
             let config = Config {
                 method,
                 ..Config::default()
@@ -152,12 +151,12 @@ pub fn run_all(args: &Args) -> Result<()> {
             if c > best.0 {
                 best = (c, label);
             }
-            if method == SegmentMethod::LleKwise && c >= 0.95 {
+            if method.is_ours() && c >= 0.95 {
                 near_one.push(*name);
             }
             md += &row(name, label, &m);
         }
-        if best.1 == "lle-kwise" {
+        if best.1 == Method::LleKmeans.name() {
             wins += 1;
         }
         eprintln!(
@@ -186,7 +185,8 @@ pub fn run_all(args: &Args) -> Result<()> {
     writeln!(md, "## Topology changes\n")?;
     for name in &topology {
         let mut series = Vec::new();
-        for (method, label) in METHODS {
+        for method in METHODS {
+            let label = method.name();
             let config = Config {
                 method,
                 ..Config::default()
@@ -247,7 +247,7 @@ fn finish(mut md: String, started: Instant, path: &Path) -> Result<()> {
 
 /// A fixture motion generated at `height` voxels (20 frames), written to the scratch
 /// directory `<name>-h<height>`.
-fn fixture_at(name: &str, height: u32) -> Result<(protseg_body::Sequence, PathBuf)> {
+fn fixture_at(name: &str, height: u32) -> Result<(protseg_body::Generated, PathBuf)> {
     let mut spec = Spec::new(name);
     spec.height = height;
     spec.frames = Some(20);
@@ -356,7 +356,7 @@ Every fourth frame of each motion's whole length (64 voxels of height), so that 
     let names = ["walk", "jumping-jack", "wave", "clap"];
     let mut wins = 0;
     for name in names {
-        let mut best = (f64::NEG_INFINITY, SegmentMethod::Em);
+        let mut best = (f64::NEG_INFINITY, Method::Em);
         let mut spec = Spec::new(name);
         spec.height = 64;
         let mut seq = generate(&spec)?;
@@ -377,7 +377,8 @@ Every fourth frame of each motion's whole length (64 voxels of height), so that 
             std::fs::remove_dir_all(&dir)?;
         }
         write_fixture(&dir, &seq.manifest, &frames)?;
-        for (method, label) in METHODS {
+        for method in METHODS {
+            let label = method.name();
             let config = Config {
                 method,
                 ..Config::default()
@@ -389,7 +390,7 @@ Every fourth frame of each motion's whole length (64 voxels of height), so that 
             }
             *md += &row(&format!("{name}, every 4th frame"), label, &mean);
         }
-        if best.1 == SegmentMethod::LleKwise {
+        if best.1.is_ours() {
             wins += 1;
         }
     }
@@ -435,7 +436,8 @@ fn corrupted(md: &mut String) -> Result<()> {
             std::fs::remove_dir_all(&dir)?;
         }
         write_fixture(&dir, &seq.manifest, &seq.frames)?;
-        for (method, label) in METHODS {
+        for method in METHODS {
+            let label = method.name();
             let config = Config {
                 method,
                 ..Config::default()
@@ -470,7 +472,7 @@ fn sensitivity(md: &mut String, fixtures: &Path) -> Result<()> {
             *md += &format!("| {k} |");
             for d in ds {
                 let config = Config {
-                    neighbors: Some(k),
+                    neighbors: Neighbors::Fixed(k),
                     dims: d,
                     ..Config::default()
                 };
@@ -498,7 +500,7 @@ fn resolution(md: &mut String) -> Result<()> {
         let (seq, dir) = fixture_at("walk", height)?;
         let k = (2.0 * (8.0 * height as f64 / 64.0).round()) as usize;
         let fixed = Config {
-            neighbors: Some(k),
+            neighbors: Neighbors::Fixed(k),
             ..Config::default()
         };
         let (_, a) = run(&dir, &fixed, &format!("walk-h{height}-k{k}"))?;
@@ -672,7 +674,8 @@ fn real_data(md: &mut String, plots: &Path, quick: bool) -> Result<()> {
         let input = data.join(name).join(pattern);
         let bones = bones.map(|b| data.join(name).join(b));
         let mut series = Vec::new();
-        for (method, label) in METHODS {
+        for method in METHODS {
+            let label = method.name();
             let out = scratch().join("runs").join(format!("{name}-{label}"));
             if out.exists() {
                 std::fs::remove_dir_all(&out)?;
@@ -715,7 +718,7 @@ fn real_data(md: &mut String, plots: &Path, quick: bool) -> Result<()> {
             if let Some(v) = mean.vertex_consistency.filter(|v| *v > best.0) {
                 best = (v, label);
             }
-            if method == SegmentMethod::LleKwise {
+            if method.is_ours() {
                 let first = outcome.events.first().map(|e| e.frame);
                 let before = frames
                     .iter()
@@ -731,7 +734,7 @@ fn real_data(md: &mut String, plots: &Path, quick: bool) -> Result<()> {
                 });
             }
         }
-        if best.1 == "lle-kwise" {
+        if best.1 == Method::LleKmeans.name() {
             ahead.push(name);
         }
         plot_series(

@@ -1,7 +1,7 @@
 //! `cargo xtask fixtures`: the synthetic sequences, their committed subset and previews.
 
 use anyhow::{Context, Result, bail};
-use protseg_body::{Corruption, Corruptions, FIXTURES, Sequence, Spec, Up, generate};
+use protseg_body::{Corruption, Corruptions, FIXTURES, Generated, Spec, Up, generate};
 use protseg_render::{Camera, Image, View, Viewport, render};
 use protseg_voxel::{fixture, palette};
 use std::path::{Path, PathBuf};
@@ -149,9 +149,9 @@ impl Args {
 }
 
 /// Generates the sequences on all cores, keeping their order.
-fn generate_all(specs: &[(String, Spec)]) -> Result<Vec<Sequence>> {
+fn generate_all(specs: &[(String, Spec)]) -> Result<Vec<Generated>> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let mut results: Vec<Option<Result<Sequence>>> = (0..specs.len()).map(|_| None).collect();
+    let mut results: Vec<Option<Result<Generated>>> = (0..specs.len()).map(|_| None).collect();
     std::thread::scope(|scope| {
         for (chunk_specs, chunk_results) in specs
             .chunks(specs.len().div_ceil(threads).max(1))
@@ -260,7 +260,7 @@ fn check(dir: &Path) -> Result<ExitCode> {
 
 /// Four evenly spaced frames, each from the front and from the side, coloured by link; every
 /// panel at one scale (the one that fits the largest frame), each centred on its own frame.
-fn preview(seq: &Sequence) -> Result<Vec<u8>> {
+fn preview(seq: &Generated) -> Result<Vec<u8>> {
     const PANEL: (u32, u32) = (240, 320);
     let n = seq.frames.len();
     let picks: Vec<usize> = (0..4).map(|k| k * (n - 1) / 3).collect();

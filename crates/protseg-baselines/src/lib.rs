@@ -1,4 +1,4 @@
-//! The competing methods the paper measures against (METHOD.md 7; the paper's section 4.1),
+//! The competing methods the paper measures against (docs/method.md 7; the paper's section 4.1),
 //! made time-consistent the same way:
 //!
 //! - [`EmTracker`]: a Gaussian mixture in 3-D fitted by EM ([`em`]), each frame's fit started
@@ -31,7 +31,7 @@ pub mod isomap;
 
 use em::{EmOptions, Mixture};
 use isomap::{IsomapOptions, isomap};
-use protseg_kwise::{Cloud, ClusterOptions, Method, cluster};
+use protseg_kwise::{Cloud, ClusterOptions, Clustering, cluster};
 use serde::{Deserialize, Serialize};
 
 /// What can go wrong.
@@ -69,7 +69,7 @@ fn index_labels(labels: &[i32]) -> (Vec<u32>, Vec<Option<usize>>) {
     (ids, index)
 }
 
-/// Time-consistent EM (METHOD.md 7): one Gaussian per cluster of the first frame.
+/// Time-consistent EM (docs/method.md 7): one Gaussian per cluster of the first frame.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EmTracker {
     ids: Vec<u32>,
@@ -132,7 +132,7 @@ impl EmTracker {
     }
 }
 
-/// Time-consistent ISOMAP (METHOD.md 7).
+/// Time-consistent ISOMAP (docs/method.md 7).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct IsomapTracker {
     /// The cluster ids and their 3-D centroids (propagated seeds).
@@ -178,7 +178,7 @@ impl IsomapTracker {
             &cloud,
             &seeds,
             &ClusterOptions {
-                method: Method::KMeans,
+                clustering: Clustering::KMeans,
                 seed: self.seed,
                 ..ClusterOptions::default()
             },

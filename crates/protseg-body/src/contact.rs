@@ -1,8 +1,8 @@
 //! Visible protrusions: a protrusion is visible when, in the voxelised frame, it touches no
 //! other part of the body away from its own base.
 
-use crate::grid::{EMPTY, Grid, neighbours26};
-use crate::model::Model;
+use crate::grid::{EMPTY, LabelGrid, neighbours26};
+use crate::model::Body;
 use crate::shape::Transform;
 
 /// Fraction of a protrusion's length, measured from its base joint, within which contact
@@ -16,7 +16,7 @@ pub const BASE_CLEARANCE: f64 = 0.3;
 /// a protrusion that touches the core of the body (an arm resting on the torso), or touches
 /// one that does, is not seen at all; a protrusion with no voxels (a missing head) is not
 /// seen. Two cells touch when they are among each other's 26 neighbours.
-pub fn visible_protrusions(grid: &Grid, model: &Model, world: &[Transform]) -> u32 {
+pub fn visible_protrusions(grid: &LabelGrid, model: &Body, world: &[Transform]) -> u32 {
     let n = model.protrusions.len();
     let mut group = vec![n; model.links.len()]; // n = the core
     for (p, prot) in model.protrusions.iter().enumerate() {

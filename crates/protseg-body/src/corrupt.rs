@@ -3,8 +3,8 @@
 //! Each acts on a voxelised frame with a strength and a seed; the same strength, seed and
 //! frame always give the same result.
 
-use crate::grid::{EMPTY, Grid, NEIGHBOURS6};
-use crate::model::Model;
+use crate::grid::{EMPTY, LabelGrid, NEIGHBOURS6};
+use crate::model::Body;
 use crate::rng::Rng;
 use crate::shape::{Primitive, Transform};
 use nalgebra::Vector3;
@@ -84,7 +84,7 @@ impl Corruptions {
 }
 
 /// Removes each occupied cell with probability `p`.
-pub fn dropout(grid: &mut Grid, p: f64, rng: &mut Rng) {
+pub fn dropout(grid: &mut LabelGrid, p: f64, rng: &mut Rng) {
     for label in grid.labels.iter_mut() {
         if *label != EMPTY && rng.uniform() < p {
             *label = EMPTY;
@@ -94,7 +94,7 @@ pub fn dropout(grid: &mut Grid, p: f64, rng: &mut Rng) {
 
 /// Removes boundary cells and fills empty cells next to the boundary, each with probability
 /// `p`; decisions are taken on the frame as it was, so the order of cells does not matter.
-pub fn surface_noise(grid: &mut Grid, p: f64, rng: &mut Rng) {
+pub fn surface_noise(grid: &mut LabelGrid, p: f64, rng: &mut Rng) {
     let mut changes = Vec::new();
     for i in 0..grid.labels.len() {
         let c = grid.cell(i);
@@ -122,8 +122,8 @@ pub fn surface_noise(grid: &mut Grid, p: f64, rng: &mut Rng) {
 /// Cuts a slab `width` voxels thick across the first primitive of `link`, at position `u`
 /// along its axis, removing the cells within 1.5 radii of the axis.
 pub fn cut_hole(
-    grid: &mut Grid,
-    model: &Model,
+    grid: &mut LabelGrid,
+    model: &Body,
     world: &[Transform],
     link: usize,
     u: f64,
@@ -166,7 +166,7 @@ pub fn cut_hole(
 }
 
 /// Removes every cell labelled with one of `links`.
-pub fn remove_links(grid: &mut Grid, links: &[usize]) {
+pub fn remove_links(grid: &mut LabelGrid, links: &[usize]) {
     for label in grid.labels.iter_mut() {
         if *label >= 0 && links.contains(&(*label as usize)) {
             *label = EMPTY;
@@ -176,12 +176,12 @@ pub fn remove_links(grid: &mut Grid, links: &[usize]) {
 
 /// Adds about `mean` blobs (balls of radius 1 to 3 voxels, label -1) at random places in
 /// the grid that are at least three voxels from any occupied cell.
-pub fn clutter(grid: &mut Grid, mean: f64, rng: &mut Rng) {
+pub fn clutter(grid: &mut LabelGrid, mean: f64, rng: &mut Rng) {
     let mut count = mean.floor() as usize;
     if rng.uniform() < mean.fract() {
         count += 1;
     }
-    let occupied = |grid: &Grid, c: [i32; 3], reach: i32| {
+    let occupied = |grid: &LabelGrid, c: [i32; 3], reach: i32| {
         for dx in -reach..=reach {
             for dy in -reach..=reach {
                 for dz in -reach..=reach {
@@ -219,8 +219,8 @@ pub fn clutter(grid: &mut Grid, mean: f64, rng: &mut Rng) {
 
 /// Bridges two chains of capsule links along `fraction` of their length, from their bases.
 pub fn fuse(
-    grid: &mut Grid,
-    model: &Model,
+    grid: &mut LabelGrid,
+    model: &Body,
     world: &[Transform],
     chains: &(Vec<usize>, Vec<usize>),
     fraction: f64,

@@ -11,10 +11,10 @@ pub const EMPTY: i32 = i32::MIN;
 
 /// A box of cells `origin .. origin + dims`; the centre of cell `c` is `c * voxel_size`.
 #[derive(Debug, Clone)]
-pub struct Grid {
+pub struct LabelGrid {
     /// Edge of a cell, metres.
     pub voxel_size: f64,
-    /// Grid coordinates of the first cell.
+    /// LabelGrid coordinates of the first cell.
     pub origin: GridPoint,
     /// Number of cells along each axis.
     pub dims: [usize; 3],
@@ -41,7 +41,7 @@ pub const NEIGHBOURS6: [[i32; 3]; 6] = [
     [0, 0, -1],
 ];
 
-impl Grid {
+impl LabelGrid {
     /// An empty grid covering the box `lo .. hi` (metres) plus `margin` cells on every side.
     pub fn covering(lo: Vector3<f64>, hi: Vector3<f64>, voxel_size: f64, margin: i32) -> Self {
         let first = |v: f64| (v / voxel_size).ceil() as i32 - margin;
@@ -50,7 +50,7 @@ impl Grid {
         let end = [last(hi.x), last(hi.y), last(hi.z)];
         let dims = [0, 1, 2].map(|k| (end[k] - origin[k] + 1).max(1) as usize);
         let cells = dims[0] * dims[1] * dims[2];
-        Grid {
+        LabelGrid {
             voxel_size,
             origin,
             dims,

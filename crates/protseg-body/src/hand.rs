@@ -3,7 +3,7 @@
 //!
 //! Axes: fingers point along `z`, the palm faces `-y`, the thumb is on the `+x` side.
 
-use crate::model::{CorruptionSites, Link, Model, Pose, Protrusion};
+use crate::model::{Body, CorruptionSites, Link, Pose, Protrusion};
 use crate::motion::{Motion, key};
 use crate::shape::Primitive;
 use nalgebra::Vector3;
@@ -56,7 +56,7 @@ const FINGERS: [Finger; 5] = [
 ];
 
 /// The hand model at rest: open, fingers slightly spread.
-pub fn model() -> Model {
+pub fn model() -> Body {
     let mut links = vec![Link::new(
         "palm",
         None,
@@ -100,7 +100,7 @@ pub fn model() -> Model {
             links: vec![first, first + 1, first + 2],
         });
     }
-    let mut model = Model {
+    let mut model = Body {
         name: "hand",
         links,
         protrusions,
@@ -157,7 +157,7 @@ fn apriori() -> Vec<(&'static str, Vec<(&'static str, &'static str)>)> {
 }
 
 /// The hand's motion: `open-close`.
-pub fn motions(m: &Model) -> Vec<Motion> {
+pub fn motions(m: &Body) -> Vec<Motion> {
     let pose = |t: f64, closed: f64| {
         key(m, t, move |p| {
             for f in &FINGERS {

@@ -3,13 +3,13 @@
 //!
 //! Axes: `z` up, `y` forward, `x` to the body's right (right-handed). Units: metres.
 
-use crate::model::{CorruptionSites, Link, Model, Pose, Protrusion};
+use crate::model::{Body, CorruptionSites, Link, Pose, Protrusion};
 use crate::motion::{Motion, key};
 use crate::shape::Primitive;
 use nalgebra::Vector3;
 
 /// The human model at rest: standing, arms hanging 10 degrees away from the body.
-pub fn model() -> Model {
+pub fn model() -> Body {
     let mut links = vec![
         Link::new(
             "pelvis",
@@ -95,7 +95,7 @@ pub fn model() -> Model {
             )],
         ));
     }
-    let mut model = Model {
+    let mut model = Body {
         name: "human",
         links,
         protrusions: Vec::new(),
@@ -202,7 +202,7 @@ fn apriori() -> Vec<(&'static str, Vec<(&'static str, &'static str)>)> {
 
 /// The human motions: `walk`, `wave`, `clap`, `wake-up`, `jumping-jack`, `surf`,
 /// `arm-to-torso`.
-pub fn motions(m: &Model) -> Vec<Motion> {
+pub fn motions(m: &Body) -> Vec<Motion> {
     vec![
         walk(m),
         wave(m),
@@ -219,7 +219,7 @@ fn still() -> Vector3<f64> {
 }
 
 /// One gait cycle (two steps), walking forward at 1.25 m/s with counter-swinging arms.
-fn walk(m: &Model) -> Motion {
+fn walk(m: &Body) -> Motion {
     // (hip flexion, knee flexion, ankle) of the leading and trailing leg at heel strike and
     // at mid-stance, mirrored half a cycle later.
     let strike = |lead: &str, trail: &str, sign: f64| {
@@ -264,7 +264,7 @@ fn walk(m: &Model) -> Motion {
 }
 
 /// The right arm rises overhead and waves side to side three times, then comes down.
-fn wave(m: &Model) -> Motion {
+fn wave(m: &Body) -> Motion {
     let arm = |t: f64, abd: f64, elbow: f64| {
         key(m, t, move |p| {
             p.joint("r_upper_arm", [10.0, abd, 0.0])
@@ -292,7 +292,7 @@ fn wave(m: &Model) -> Motion {
 
 /// Arms reach forward, open wide, and the hands meet in front of the chest for a few frames
 /// (the two arms touch: one protrusion fewer), then part again.
-fn clap(m: &Model) -> Motion {
+fn clap(m: &Body) -> Motion {
     let arms = |t: f64, flex: f64, abd: f64| {
         key(m, t, move |p| {
             p.both("upper_arm", [flex, abd, 0.0])
@@ -318,7 +318,7 @@ fn clap(m: &Model) -> Motion {
 
 /// Lying on the back, legs together, the body sits up: the trunk pitches by 90 degrees while
 /// the hips flex so that the legs stay on the floor.
-fn wake_up(m: &Model) -> Motion {
+fn wake_up(m: &Body) -> Motion {
     let pose = |t: f64, pitch: f64, lean: f64, reach: f64| {
         key(m, t, move |p| {
             p.root([pitch, 0.0, 0.0])
@@ -349,7 +349,7 @@ fn wake_up(m: &Model) -> Motion {
 
 /// Two jumping jacks: arms swing from the sides to overhead while the legs spread and the
 /// body leaves the ground.
-fn jumping_jack(m: &Model) -> Motion {
+fn jumping_jack(m: &Body) -> Motion {
     let pose = |t: f64, arms: f64, legs: f64, lift: f64| {
         key(m, t, move |p| {
             p.both("upper_arm", [0.0, arms, 0.0])
@@ -379,7 +379,7 @@ fn jumping_jack(m: &Model) -> Motion {
 }
 
 /// A crouched surfing stance, feet apart front to back, arms out, swaying for balance.
-fn surf(m: &Model) -> Motion {
+fn surf(m: &Body) -> Motion {
     let pose = |t: f64, sway: f64| {
         key(m, t, move |p| {
             p.root([0.0, 4.0 * sway, 10.0 * sway])
@@ -413,7 +413,7 @@ fn surf(m: &Model) -> Motion {
 
 /// The right arm, held out, comes to rest with the forearm across the belly for several
 /// frames (a protrusion disappears into the torso), then leaves again (figure 15f).
-fn arm_to_torso(m: &Model) -> Motion {
+fn arm_to_torso(m: &Body) -> Motion {
     let out = |t: f64| {
         key(m, t, |p| {
             p.joint("r_upper_arm", [0.0, 55.0, 0.0])

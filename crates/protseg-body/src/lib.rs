@@ -2,7 +2,7 @@
 //!
 //! The paper's first experiment (section 4.1) segments synthetic sequences of a kinematic
 //! human whose voxels carry the label of the link that generated them. This crate builds
-//! such sequences: a [`Model`] is a tree of rigid links, each a union of solid capsules and
+//! such sequences: a [`Body`] is a tree of rigid links, each a union of solid capsules and
 //! ellipsoids; a [`Motion`] interpolates keyframed joint angles; [`generate`] voxelises every
 //! frame on a regular grid, labels each voxel with its closest generating link, counts the
 //! visible protrusions, applies the requested [`Corruptions`] and returns the frames with
@@ -37,9 +37,9 @@ pub mod sequence;
 pub mod shape;
 
 pub use corrupt::{Corruption, Corruptions};
-pub use model::{Model, Pose};
+pub use model::{Body, Pose};
 pub use motion::Motion;
-pub use sequence::{FIXTURES, Sequence, Spec, Up, generate};
+pub use sequence::{FIXTURES, Generated, Spec, Up, generate};
 
 /// What can go wrong when asking for a sequence.
 #[derive(Debug, thiserror::Error)]

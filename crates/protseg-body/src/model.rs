@@ -60,7 +60,7 @@ pub struct CorruptionSites {
 
 /// An articulated model with its ground-truth annotations.
 #[derive(Debug, Clone)]
-pub struct Model {
+pub struct Body {
     /// `human`, `hand` or `quadruped`.
     pub name: &'static str,
     /// Links; id = index. The root is link 0.
@@ -120,7 +120,7 @@ impl Pose {
     }
 }
 
-impl Model {
+impl Body {
     /// The id of the link called `name`.
     ///
     /// # Panics

@@ -1,6 +1,6 @@
 //! Motions: keyframed poses interpolated smoothly over a number of frames.
 
-use crate::model::{Model, Pose};
+use crate::model::{Body, Pose};
 use nalgebra::Vector3;
 
 /// A keyframe: a time in `[0, 1]` of the motion and the pose there.
@@ -34,7 +34,7 @@ pub const FRAME_RATE: f64 = 25.0;
 
 /// Writes keyframe poses by link name, starting from a model's rest pose.
 pub struct PoseEdit<'a> {
-    model: &'a Model,
+    model: &'a Body,
     /// The pose being written.
     pub pose: Pose,
 }
@@ -67,7 +67,7 @@ impl PoseEdit<'_> {
 }
 
 /// A keyframe at time `t`, written from the rest pose by `edit`.
-pub fn key(model: &Model, t: f64, edit: impl FnOnce(&mut PoseEdit)) -> Key {
+pub fn key(model: &Body, t: f64, edit: impl FnOnce(&mut PoseEdit)) -> Key {
     let mut e = PoseEdit {
         model,
         pose: model.rest.clone(),

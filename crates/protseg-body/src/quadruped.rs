@@ -3,7 +3,7 @@
 //!
 //! Axes: `z` up, `y` forward, `x` to the animal's right.
 
-use crate::model::{CorruptionSites, Link, Model, Pose, Protrusion};
+use crate::model::{Body, CorruptionSites, Link, Pose, Protrusion};
 use crate::motion::{Key, Motion, key};
 use crate::shape::Primitive;
 use nalgebra::Vector3;
@@ -16,7 +16,7 @@ const LEGS: [(&str, f64, f64); 4] = [
 ];
 
 /// The quadruped at rest: standing square.
-pub fn model() -> Model {
+pub fn model() -> Body {
     let mut links = vec![
         Link::new(
             "trunk",
@@ -96,7 +96,7 @@ pub fn model() -> Model {
             links: vec![first, first + 1, first + 2],
         });
     }
-    let mut model = Model {
+    let mut model = Body {
         name: "quadruped",
         links,
         protrusions,
@@ -160,7 +160,7 @@ fn apriori() -> Vec<(&'static str, Vec<(&'static str, &'static str)>)> {
 
 /// The quadruped's motion: `walk`, a lateral-sequence walk (left hind, left fore, right hind,
 /// right fore, a quarter cycle apart) at 0.6 m/s with a wagging tail and a nodding head.
-pub fn motions(m: &Model) -> Vec<Motion> {
+pub fn motions(m: &Body) -> Vec<Motion> {
     const KEYS: usize = 8;
     let keys: Vec<Key> = (0..KEYS)
         .map(|k| {

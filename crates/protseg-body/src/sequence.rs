@@ -3,8 +3,8 @@
 
 use crate::contact::visible_protrusions;
 use crate::corrupt::{self, Corruptions};
-use crate::grid::Grid;
-use crate::model::{Model, Pose};
+use crate::grid::LabelGrid;
+use crate::model::{Body, Pose};
 use crate::motion::{FRAME_RATE, Motion};
 use crate::rng::Rng;
 use crate::{Error, hand, human, quadruped};
@@ -94,7 +94,7 @@ pub const FIXTURES: [(&str, &str, &str); 9] = [
 ];
 
 /// The model and motion of a fixture name.
-pub fn model_and_motion(fixture: &str) -> Result<(Model, Motion), Error> {
+pub fn model_and_motion(fixture: &str) -> Result<(Body, Motion), Error> {
     let (_, model_name, motion_name) = FIXTURES
         .iter()
         .find(|f| f.0 == fixture)
@@ -125,7 +125,7 @@ pub fn model_and_motion(fixture: &str) -> Result<(Model, Motion), Error> {
 
 /// A generated sequence: its manifest and its frames (voxels with link ids).
 #[derive(Debug, Clone)]
-pub struct Sequence {
+pub struct Generated {
     /// What `manifest.json` holds.
     pub manifest: Manifest,
     /// One frame per manifest stem.
@@ -134,7 +134,7 @@ pub struct Sequence {
 
 /// The pose of `motion` at `frame`, moved forward by its velocity and, for grounded motions,
 /// dropped so that its lowest point touches the floor.
-pub fn placed_pose(model: &Model, motion: &Motion, frame: usize) -> Pose {
+pub fn placed_pose(model: &Body, motion: &Motion, frame: usize) -> Pose {
     let mut pose = motion.pose_at(frame);
     let lift = pose.root_shift.z;
     pose.root_shift += motion.velocity * frame as f64;
@@ -147,7 +147,7 @@ pub fn placed_pose(model: &Model, motion: &Motion, frame: usize) -> Pose {
 }
 
 /// Generates a whole sequence.
-pub fn generate(spec: &Spec) -> Result<Sequence, Error> {
+pub fn generate(spec: &Spec) -> Result<Generated, Error> {
     if spec.height < 8 {
         return Err(Error::Spec(format!(
             "height {} is too small: at least 8 voxels are needed to draw a body",
@@ -187,7 +187,7 @@ pub fn generate(spec: &Spec) -> Result<Sequence, Error> {
         let world = model.forward(&pose);
         let prims = model.posed_primitives(&world);
         let (lo, hi) = model.bounds(&pose);
-        let mut grid = Grid::covering(lo, hi, voxel_size, margin);
+        let mut grid = LabelGrid::covering(lo, hi, voxel_size, margin);
         for (link, shape) in &prims {
             grid.rasterise(*link, shape);
         }
@@ -283,7 +283,7 @@ pub fn generate(spec: &Spec) -> Result<Sequence, Error> {
         joints: model.links.iter().map(|l| l.name.clone()).collect(),
         joint_positions: joints,
     };
-    Ok(Sequence {
+    Ok(Generated {
         manifest,
         frames: out,
     })
@@ -293,7 +293,7 @@ fn round3(v: f64) -> f64 {
     (v * 1000.0).round() / 1000.0
 }
 
-fn generator_json(spec: &Spec, model: &Model, motion: &Motion, frames: usize) -> serde_json::Value {
+fn generator_json(spec: &Spec, model: &Body, motion: &Motion, frames: usize) -> serde_json::Value {
     let corruptions: serde_json::Map<String, serde_json::Value> = spec
         .corruptions
         .describe()

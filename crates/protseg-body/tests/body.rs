@@ -1,7 +1,7 @@
 //! Tests of the synthetic bodies against what they are built to be.
 #![allow(clippy::unwrap_used)]
 
-use protseg_body::grid::Grid;
+use protseg_body::grid::LabelGrid;
 use protseg_body::sequence::{model_and_motion, placed_pose};
 use protseg_body::shape::Primitive;
 use protseg_body::{Corruption, Corruptions, FIXTURES, Spec, Up, generate, hand, human, quadruped};
@@ -34,7 +34,7 @@ fn link_volumes_match_closed_form_within_voxelisation_error() {
                 };
                 let shape = shape.transformed(&world[id]);
                 let (lo, hi) = shape.aabb();
-                let mut grid = Grid::covering(lo, hi, h, 1);
+                let mut grid = LabelGrid::covering(lo, hi, h, 1);
                 grid.rasterise(id, &shape);
                 let volume = grid.labels.iter().filter(|&&l| l >= 0).count() as f64 * h.powi(3);
                 let (low, high) = match &shape {
@@ -180,7 +180,7 @@ fn same_arguments_give_the_same_bytes() {
     assert_ne!(bytes(&s), bytes(&other), "the seed must matter");
 }
 
-fn corrupted(name: &str, height: u32, frames: usize, c: Corruptions) -> protseg_body::Sequence {
+fn corrupted(name: &str, height: u32, frames: usize, c: Corruptions) -> protseg_body::Generated {
     let mut s = spec(name, height, Some(frames));
     s.corruptions = c;
     generate(&s).unwrap()

@@ -1,4 +1,4 @@
-//! Scores of a segmentation against ground truth (METHOD.md 6; the paper's section 4.2).
+//! Scores of a segmentation against ground truth (docs/method.md 6; the paper's section 4.2).
 //!
 //! - The paper's scores: [`max_fraction_score`] (the *coarsening score* against the rigid
 //!   links, the *segmentation score* against an a-priori segmentation) and [`consistency`]
@@ -36,7 +36,7 @@ pub use scores::{
 use serde::Serialize;
 use std::collections::{BTreeMap, HashSet};
 
-/// An a-priori segmentation of the links (METHOD.md 6: `limbs`, `extremities`, `bulk`).
+/// An a-priori segmentation of the links (docs/method.md 6: `limbs`, `extremities`, `bulk`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Apriori {
     /// Its name.
@@ -153,7 +153,7 @@ pub struct MeanScores {
     pub nmi: BTreeMap<String, f64>,
 }
 
-/// Scores a sequence frame by frame (METHOD.md 6), holding only the first frame.
+/// Scores a sequence frame by frame (docs/method.md 6), holding only the first frame.
 #[derive(Debug, Clone)]
 pub struct Evaluator {
     apriori: Vec<Apriori>,

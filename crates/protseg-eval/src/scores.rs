@@ -1,4 +1,4 @@
-//! The per-frame scores of METHOD.md 6 and the clustering indices beside them.
+//! The per-frame scores of docs/method.md 6 and the clustering indices beside them.
 //!
 //! Conventions shared by every function here: `pred` holds one produced label per voxel, `-1`
 //! for unassigned voxels, which count as one more label (so leaving voxels out never raises a
@@ -55,7 +55,7 @@ fn check_lengths(a: &[i32], b: &[i32]) {
 
 /// The mean over groups `g` of `max_l hist_g(l)`: the *coarsening score* when `groups` are the
 /// rigid links, the *segmentation score* when they are the segments of an a-priori
-/// segmentation (METHOD.md 6; the paper's section 4.2). `None` when no voxel has a group.
+/// segmentation (docs/method.md 6; the paper's section 4.2). `None` when no voxel has a group.
 pub fn max_fraction_score(pred: &[i32], groups: &[i32]) -> Option<f64> {
     check_lengths(pred, groups);
     let c = Contingency::new(pred, groups);
@@ -71,7 +71,7 @@ pub fn max_fraction_score(pred: &[i32], groups: &[i32]) -> Option<f64> {
     Some(sum / c.groups.len() as f64)
 }
 
-/// The *consistency score* of frame `t` against frame 0 (METHOD.md 6): for each group present
+/// The *consistency score* of frame `t` against frame 0 (docs/method.md 6): for each group present
 /// in both frames, `1 - TV(hist_g(t), hist_g(0))` with TV the total-variation distance (half
 /// the L1 distance between the label histograms), averaged over those groups. Labels are
 /// compared by value, so the score measures whether each link keeps its cluster ids. `None`
@@ -121,7 +121,7 @@ pub fn consistency(
     Some(scores.iter().sum::<f64>() / scores.len() as f64)
 }
 
-/// *Purity* (METHOD.md 6): the mean over produced clusters, weighted by size, of the fraction of
+/// *Purity* (docs/method.md 6): the mean over produced clusters, weighted by size, of the fraction of
 /// their voxels in their majority group; equivalently `sum_l max_g n(g, l) / N`. "One cluster
 /// for everything" scores the largest group's share; one cluster per voxel scores 1. `None`
 /// when no voxel has a group.

@@ -1,4 +1,4 @@
-//! Branch terminations, tips and the number of clusters (METHOD.md 2; the paper's section 3.2).
+//! Branch terminations, tips and the number of clusters (docs/method.md 2; the paper's section 3.2).
 
 use crate::Error;
 use crate::cloud::Cloud;
@@ -306,7 +306,7 @@ fn tips_of(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error> {
     })
 }
 
-/// The torso seed (METHOD.md 4): the embedded point nearest to the origin of the embedding
+/// The torso seed (docs/method.md 4): the embedded point nearest to the origin of the embedding
 /// (its centroid, for a unit-covariance LLE embedding).
 pub fn torso_seed(cloud: &Cloud) -> usize {
     let norm = |i: usize| cloud.point(i).iter().map(|x| x * x).sum::<f64>();

@@ -1,17 +1,17 @@
-//! Seeded clustering of an embedded cloud: k-wise (hypergraph) clustering (METHOD.md 3; the
-//! paper's section 3.1, after Agarwal et al., *Beyond Pairwise Clustering*), and two simpler
+//! Seeded clustering of an embedded cloud: k-wise (hypergraph) clustering (docs/method.md 3; the
+//! paper's section 3.1, after Agarwal et al., *Beyond Pairwise Partition*), and two simpler
 //! alternatives behind the same call, seeded k-means and k-lines.
 
 use crate::Error;
 use crate::cloud::{Cloud, Rng};
 use nalgebra::{DMatrix, DVector};
-use protseg_lle::eigen::{EigenOptions, Factor, smallest};
-use protseg_lle::matrix::SymMatrix;
+use protseg_linalg::SymMatrix;
+use protseg_linalg::eigen::{EigenOptions, Factor, smallest};
 use rayon::prelude::*;
 
-/// The clustering method.
+/// A clustering algorithm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Method {
+pub enum Clustering {
     /// d-wise affinities of collinear tuples, clique averaging, normalised spectral
     /// clustering, k-means started from the seeds.
     #[default]
@@ -26,8 +26,8 @@ pub enum Method {
 /// Options of [`cluster`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClusterOptions {
-    /// The method.
-    pub method: Method,
+    /// The clustering algorithm.
+    pub clustering: Clustering,
     /// Tuples sampled per point (k-wise). Each point's tuples are drawn inside its own
     /// neighbourhood, so every point takes part in at least this many, and each of its
     /// neighbours in about `tuples_per_point * (d - 1) / |neighbourhood|` of them on its own
@@ -95,7 +95,7 @@ pub const BRANCH_TUBE: f64 = 5.0;
 impl Default for ClusterOptions {
     fn default() -> Self {
         ClusterOptions {
-            method: Method::KWise,
+            clustering: Clustering::KWise,
             tuples_per_point: 24,
             radius_factor: 1.5,
             seed: 0,
@@ -111,12 +111,12 @@ impl Default for ClusterOptions {
 
 /// A partition of the cloud into as many clusters as seeds, cluster `j` grown from seed `j`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Clustering {
+pub struct Partition {
     /// The cluster of each point.
     pub labels: Vec<u32>,
     /// The mean of each cluster's points (the seed's position for an empty cluster).
     pub centroids: Vec<Vec<f64>>,
-    /// For each cluster, the point nearest to its centroid (METHOD.md 4's "3-D centroid": the
+    /// For each cluster, the point nearest to its centroid (docs/method.md 4's "3-D centroid": the
     /// data point whose embedding is nearest to the cluster's centroid).
     pub representatives: Vec<usize>,
     /// Points per cluster.
@@ -167,12 +167,12 @@ fn lloyd(rows: &[f64], dims: usize, mut centres: Vec<Vec<f64>>, max_iter: usize)
 }
 
 /// Clusters `cloud` into `seeds.len()` clusters, cluster `j` started from the seed position
-/// `seeds[j]` (METHOD.md 3.4 and 4). Deterministic for a given `options.seed`.
+/// `seeds[j]` (docs/method.md 3.4 and 4). Deterministic for a given `options.seed`.
 pub fn cluster(
     cloud: &Cloud,
     seeds: &[Vec<f64>],
     options: &ClusterOptions,
-) -> Result<Clustering, Error> {
+) -> Result<Partition, Error> {
     if seeds.is_empty() {
         return Err(Error::NoSeeds);
     }
@@ -186,15 +186,15 @@ pub fn cluster(
     if cloud.len() < seeds.len() {
         return Err(Error::TooFewPoints(cloud.len()));
     }
-    let labels = match options.method {
-        Method::KMeans => lloyd(cloud.coords, cloud.dims, seeds.to_vec(), options.max_iter),
-        Method::KLines => klines(cloud, seeds, options.max_iter),
-        Method::KWise => kwise(cloud, seeds, options)?,
+    let labels = match options.clustering {
+        Clustering::KMeans => lloyd(cloud.coords, cloud.dims, seeds.to_vec(), options.max_iter),
+        Clustering::KLines => klines(cloud, seeds, options.max_iter),
+        Clustering::KWise => kwise(cloud, seeds, options)?,
     };
     Ok(summarise(cloud, seeds, labels))
 }
 
-fn summarise(cloud: &Cloud, seeds: &[Vec<f64>], labels: Vec<u32>) -> Clustering {
+fn summarise(cloud: &Cloud, seeds: &[Vec<f64>], labels: Vec<u32>) -> Partition {
     let k = seeds.len();
     let mut sizes = vec![0usize; k];
     let mut sums = vec![vec![0.0; cloud.dims]; k];
@@ -233,7 +233,7 @@ fn summarise(cloud: &Cloud, seeds: &[Vec<f64>], labels: Vec<u32>) -> Clustering 
                 .unwrap_or(0);
         }
     }
-    Clustering {
+    Partition {
         labels,
         centroids,
         representatives,
@@ -313,7 +313,7 @@ fn simplex_volume(cloud: &Cloud, tuple: &[usize]) -> f64 {
     det.sqrt() / factorial
 }
 
-/// k-wise clustering (METHOD.md 3). The tuples are drawn inside radius neighbourhoods,
+/// k-wise clustering (docs/method.md 3). The tuples are drawn inside radius neighbourhoods,
 /// grown like the tips' (by half, at most `max_growth` times) until they join
 /// `connect_fraction` of the points: LLE collapses a limb's cross-sections into slices
 /// farther apart than the first radius, and a component of the graph that the tuples leave

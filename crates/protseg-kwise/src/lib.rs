@@ -1,5 +1,5 @@
 //! Branch terminations, the number of clusters and seeded k-wise clustering of an embedded
-//! cloud (METHOD.md 2 and 3; the paper's sections 3.1 and 3.2).
+//! cloud (docs/method.md 2 and 3; the paper's sections 3.1 and 3.2).
 //!
 //! - [`find_tips`]: each embedded point whose neighbours all project on one side of it along
 //!   their best line is a *termination*; terminations group into *tips*; the number of
@@ -94,7 +94,7 @@ mod cluster;
 
 pub use branch::{Branches, Tip, TipOptions, find_tips, torso_seed};
 pub use cloud::Cloud;
-pub use cluster::{BRANCH_ELONGATION, BRANCH_TUBE, ClusterOptions, Clustering, Method, cluster};
+pub use cluster::{BRANCH_ELONGATION, BRANCH_TUBE, ClusterOptions, Clustering, Partition, cluster};
 
 /// What can go wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -113,5 +113,5 @@ pub enum Error {
     Graph(#[from] protseg_graph::Error),
     /// The spectral step's eigensolver failed.
     #[error("spectral clustering: {0}")]
-    Eigen(#[from] protseg_lle::Error),
+    Eigen(#[from] protseg_linalg::Error),
 }

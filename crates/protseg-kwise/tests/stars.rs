@@ -3,7 +3,7 @@
 //! clustering (seeded by the tips) recover the segments with adjusted Rand index >= 0.95.
 #![allow(clippy::unwrap_used, clippy::print_stdout)]
 
-use protseg_kwise::{Cloud, ClusterOptions, Method, TipOptions, cluster, find_tips};
+use protseg_kwise::{Cloud, ClusterOptions, Clustering, TipOptions, cluster, find_tips};
 
 struct Rng(u64);
 impl Rng {
@@ -140,10 +140,10 @@ fn star_segments_are_recovered() {
             .collect();
         let mut scores = [0.0; 4];
         for (slot, (method, branch_rounds)) in [
-            (Method::KWise, ClusterOptions::default().branch_rounds),
-            (Method::KMeans, 0),
-            (Method::KLines, 0),
-            (Method::KWise, 0),
+            (Clustering::KWise, ClusterOptions::default().branch_rounds),
+            (Clustering::KMeans, 0),
+            (Clustering::KLines, 0),
+            (Clustering::KWise, 0),
         ]
         .into_iter()
         .enumerate()
@@ -153,7 +153,7 @@ fn star_segments_are_recovered() {
                 &cloud,
                 &seeds,
                 &ClusterOptions {
-                    method,
+                    clustering: method,
                     tuples_per_point: tuples,
                     branch_rounds,
                     ..ClusterOptions::default()
@@ -222,7 +222,7 @@ fn k_wise_cuts_opposite_branches_that_k_lines_cannot() {
             &cloud,
             &seeds,
             &ClusterOptions {
-                method,
+                clustering: method,
                 ..ClusterOptions::default()
             },
         )
@@ -233,9 +233,9 @@ fn k_wise_cuts_opposite_branches_that_k_lines_cannot() {
         )
     };
     let (kwise, kmeans, klines) = (
-        score(Method::KWise),
-        score(Method::KMeans),
-        score(Method::KLines),
+        score(Clustering::KWise),
+        score(Clustering::KMeans),
+        score(Clustering::KLines),
     );
     println!("ARI: k-wise {kwise:.3}, k-means {kmeans:.3}, k-lines {klines:.3}");
     assert!(kwise >= 0.95);

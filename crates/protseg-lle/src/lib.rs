@@ -1,4 +1,4 @@
-//! Locally linear embedding (LLE) of voxel sets (METHOD.md 1; the paper's section 2.1).
+//! Locally linear embedding (LLE) of voxel sets (docs/method.md 1; the paper's section 2.1).
 //!
 //! [`embed`] maps a frame's points into `R^d` where every protrusion of the body becomes a
 //! thin branch:
@@ -13,7 +13,7 @@
 //! 6. a disconnected neighbourhood graph is split into components; the largest is embedded and
 //!    the others' points are left out (reported as unassigned).
 //!
-//! [`extend`] places new points by the out-of-sample extension (METHOD.md 1.7).
+//! [`extend`] places new points by the out-of-sample extension (docs/method.md 1.7).
 //!
 //! ```
 //! use protseg_lle::{Params, embed};
@@ -29,14 +29,13 @@
 //! assert_eq!(e.coords.len(), 600 * 3);
 //! ```
 
-#[cfg(feature = "arpack")]
-pub mod arpack;
-pub mod eigen;
 pub mod matrix;
 pub mod weights;
 
-pub use eigen::EigenOptions;
 use protseg_graph::{Neighbours, components, knn, knn_between};
+#[cfg(feature = "arpack")]
+use protseg_linalg::arpack;
+pub use protseg_linalg::{EigenOptions, eigen};
 
 /// What can go wrong computing an embedding.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -53,21 +52,9 @@ pub enum Error {
     /// An eigenvector index list was refused.
     #[error("{0}")]
     Selection(String),
-    /// The sparse Cholesky factorisation failed.
-    #[error("the factorisation of M failed: {0}")]
-    Factorisation(String),
-    /// The eigensolver did not converge.
-    #[error(
-        "the eigensolver did not converge in {iterations} iterations: residuals (eigenvalue, |Mv - λv|) {pairs:?} above {tolerance:e}"
-    )]
-    NotConverged {
-        /// Matrix solves used.
-        iterations: usize,
-        /// The best (eigenvalue, residual) pairs reached.
-        pairs: Vec<(f64, f64)>,
-        /// The residual asked for.
-        tolerance: f64,
-    },
+    /// The factorisation of `M` or its eigen-solve failed.
+    #[error(transparent)]
+    Solver(#[from] protseg_linalg::Error),
 }
 
 /// LLE parameters.
@@ -181,7 +168,7 @@ fn check_spread(points: &[[f64; 3]]) -> Result<(), Error> {
     Ok(())
 }
 
-/// The LLE embedding of `points` (METHOD.md 1).
+/// The LLE embedding of `points` (docs/method.md 1).
 pub fn embed(points: &[[f64; 3]], params: &Params) -> Result<Embedding, Error> {
     embed_warm(points, params, None)
 }
@@ -309,7 +296,7 @@ pub fn embed_warm(
     })
 }
 
-/// The out-of-sample extension (Bengio et al. 2003; METHOD.md 1.7): each new point's
+/// The out-of-sample extension (Bengio et al. 2003; docs/method.md 1.7): each new point's
 /// embedding is the weighted sum of the embeddings of its `k` nearest reference points, with
 /// its own reconstruction weights (scikit-learn's convention, `reg`).
 pub fn extend(

@@ -1,4 +1,4 @@
-//! Reconstruction weights (METHOD.md 1.2), in scikit-learn's convention.
+//! Reconstruction weights (docs/method.md 1.2), in scikit-learn's convention.
 
 use nalgebra::{Matrix3, Vector3};
 use protseg_graph::Neighbours;

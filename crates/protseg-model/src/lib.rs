@@ -1,4 +1,4 @@
-//! Bottom-up model recovery (METHOD.md 8, the paper's section 5): from one segmented frame,
+//! Bottom-up model recovery (docs/method.md 8, the paper's section 5): from one segmented frame,
 //! per cluster the moment ellipsoid and a stick along its main axis, and the joints between
 //! clusters that touch.
 //!

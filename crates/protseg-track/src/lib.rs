@@ -1,5 +1,5 @@
 //! Temporally coherent segmentation of a sequence: seeds, propagation, merge and split of
-//! clusters, stable cluster identities and events (METHOD.md 4; the paper's sections 3.3 to
+//! clusters, stable cluster identities and events (docs/method.md 4; the paper's sections 3.3 to
 //! 3.5).
 //!
 //! A [`Tracker`] takes the frames one at a time ([`Tracker::step`]) and keeps only what the
@@ -7,7 +7,7 @@
 //! the length of the sequence.
 //!
 //! - Frame 0: the seeds are the branch tips of the embedding plus a torso seed (the embedded
-//!   point nearest to the embedding's centroid, METHOD.md 4).
+//!   point nearest to the embedding's centroid, docs/method.md 4).
 //! - Frame `t > 0`: the 3-D centroids of frame `t - 1` (for each cluster the data point whose
 //!   embedding is nearest to the cluster's centroid in the embedding) are appended to the
 //!   frame's points and embedded with them; their embeddings are the propagated seeds
@@ -33,8 +33,8 @@
 //!   the chest pulls the torso's cluster onto it, the torso's onto the head's), the torso's
 //!   tip nearest to that seed anchors a provisional seed, the frame is clustered again, and
 //!   the provisional part goes back to the torso, to be split off when the split is due.
-//! - Clustering from the seeds: seeded k-means by default, k-wise behind
-//!   [`protseg_kwise::Method::KWise`] (see below).
+//! - Partition from the seeds: seeded k-means by default, k-wise behind
+//!   [`protseg_kwise::Clustering::KWise`] (see below).
 //!
 //! Mean (minimum) consistency on the committed fixtures (64 voxels of height, 20 frames,
 //! k from the data, eigenvectors 1..4; `cargo test -p protseg-tests --test track --
@@ -91,11 +91,10 @@
 //! }
 //! ```
 
+use ids::Seed;
 use protseg_graph::{DEFAULT_JUMP, DEFAULT_K_CANDIDATES, DEFAULT_TOLERANCE, choose_k};
-use protseg_kwise::{
-    Branches, Cloud, ClusterOptions, Method, TipOptions, cluster, find_tips, torso_seed,
-};
-use protseg_lle::{Embedding, Params, embed, extend};
+use protseg_kwise::{Cloud, ClusterOptions, Clustering, TipOptions, find_tips, torso_seed};
+use protseg_lle::Params;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -116,8 +115,9 @@ pub enum Error {
     Cluster(#[from] protseg_kwise::Error),
 }
 
-/// How the seeds are carried from one frame to the next (METHOD.md 4).
+/// How the seeds are carried from one frame to the next (docs/method.md 4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum Propagation {
     /// Append the previous 3-D centroids to the frame before embedding it (the paper's way).
@@ -130,14 +130,14 @@ pub enum Propagation {
 /// Options of the tracker.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Options {
-    /// Neighbours per point; `None` chooses k on the first frame from the data (METHOD.md 7)
+    /// Neighbours per point; `None` chooses k on the first frame from the data (docs/method.md 7)
     /// and keeps it for the sequence.
     pub k: Option<usize>,
     /// LLE parameters (`k` is overridden by the field above).
     pub lle: Params,
     /// Branch detection.
     pub tips: TipOptions,
-    /// Clustering.
+    /// Partition.
     pub cluster: ClusterOptions,
     /// Seed propagation.
     pub propagation: Propagation,
@@ -162,15 +162,15 @@ pub struct Options {
     /// splitting its legs (the 64-voxel walk 0.937 to 0.972), but every merge and split
     /// brings new ids, some early or wrong: arm-to-torso 0.950 to 0.940, crane at pitch 0.018
     /// 0.949 to 0.879 (at 0.009 0.942 to 0.905), walk with holes at the wrists 0.932 to 0.813
-    /// (ARCHITECTURE.md, `protseg-track`).
+    /// (docs/experiments/2026-12-18-extremity-reach.md).
     pub extremity_reach: f64,
 }
 
 impl Default for Options {
-    /// Eigenvectors 1..4: with 1..3 the head is usually no branch of its own (METHOD.md 9, the
+    /// Eigenvectors 1..4: with 1..3 the head is usually no branch of its own (docs/method.md 9, the
     /// paper's figure 12), and the fourth resolves it on every fixture motion.
     ///
-    /// Clustering by seeded k-means, with k-wise behind [`Method::KWise`]. On the nine 64-voxel
+    /// Partition by seeded k-means, with k-wise behind [`Clustering::KWise`]. On the nine 64-voxel
     /// fixtures k-wise cuts the limbs better (adjusted Rand index against the `limbs`
     /// segmentation higher on eight of them, e.g. jumping-jack 0.934 against 0.763, wave 0.903
     /// against 0.782) but keeps identities less well on four (consistency on `hand` 0.606
@@ -178,7 +178,7 @@ impl Default for Options {
     /// against 0.817 and `clap` frame 0.620 against 0.773) and takes twice the time: the
     /// tables in the crate docs. At 200 voxels of height it is the better one on clean
     /// bodies, but on large motions at 64 voxels and on corrupted data at 64 and 200 it loses
-    /// identities that k-means keeps (ARCHITECTURE.md, `protseg-track`). A persistence of two
+    /// identities that k-means keeps (docs/experiments/2026-12-18-kmeans-vs-kwise.md). A persistence of two
     /// frames: one frame of evidence makes spurious merges and splits of flickering tips
     /// (walk: mean consistency 0.765 at 1, 0.937 at 2, 0.972 at 3); three acts later on a
     /// contact than the two frames a user would accept.
@@ -191,7 +191,7 @@ impl Default for Options {
             },
             tips: TipOptions::default(),
             cluster: ClusterOptions {
-                method: Method::KMeans,
+                clustering: Clustering::KMeans,
                 ..ClusterOptions::default()
             },
             propagation: Propagation::default(),
@@ -288,299 +288,23 @@ pub struct FrameResult {
     pub timings: Timings,
 }
 
-/// What the tracker carries between frames: enough to resume a sequence.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-pub struct State {
-    /// The neighbourhood size, once chosen.
-    pub k: Option<usize>,
-    /// The live clusters: id and 3-D centroid (seed point).
-    pub live: Vec<(u32, [f64; 3])>,
-    /// The next id a split will take.
-    pub next_id: u32,
-    /// Merges seen in the last frames but not yet made: the ids and for how many
-    /// consecutive frames.
-    pub pending_merges: Vec<(Vec<u32>, usize)>,
-    /// Splits seen but not yet made: the parent id and for how many consecutive frames.
-    pub pending_splits: Vec<(Vec<u32>, usize)>,
-    /// For each pair of clusters (ids ascending), the fewest touching voxel pairs seen
-    /// between them.
-    pub least_contact: Vec<((u32, u32), usize)>,
-    /// For each live cluster that has held a tip, the voxel of its last tip: where its
-    /// branch ended.
-    #[serde(default)]
-    pub ends: Vec<(u32, [f64; 3])>,
-}
+mod cluster;
+mod ids;
+mod propagate;
+mod state;
+mod topology;
 
-/// For each tip, whether it ends a protrusion of its own in 3-D ([`Options::extremity_reach`]).
-/// With `g` the geodesic distance along the 8-neighbour graph from the voxel nearest the
-/// centroid, and `h` the reach (`reach` times the largest finite `g`), a tip is dropped when,
-/// from its voxel, the voxel of another tip more than `h` higher can be reached without
-/// descending more than `h`: it lies on the way to that tip, not at an end. A tip on an
-/// appended seed, or off the centre's component, is kept.
-fn extremities(
-    points: &[[f64; 3]],
-    branches: &Branches,
-    input_of_row: &[usize],
-    reach: f64,
-) -> Result<Vec<bool>, Error> {
-    let n = points.len();
-    if branches.tips.len() < 2 || n < 9 {
-        return Ok(vec![true; branches.tips.len()]);
-    }
-    let centroid = [0, 1, 2].map(|a| points.iter().map(|p| p[a]).sum::<f64>() / n as f64);
-    let d2 = |p: &[f64; 3], q: &[f64; 3]| (0..3).map(|a| (p[a] - q[a]).powi(2)).sum::<f64>();
-    let centre = (0..n)
-        .min_by(|&a, &b| d2(&points[a], &centroid).total_cmp(&d2(&points[b], &centroid)))
-        .unwrap_or(0);
-    let nb = protseg_graph::knn(points, 8)?;
-    let g = protseg_graph::geodesic_distances(points, &nb, &[centre]);
-    let reverse = nb.reverse();
-    let h = reach
-        * g.iter()
-            .copied()
-            .filter(|x| x.is_finite())
-            .fold(0.0, f64::max);
-    let voxel: Vec<Option<usize>> = branches
-        .tips
-        .iter()
-        .map(|tip| {
-            input_of_row
-                .get(tip.point)
-                .copied()
-                .filter(|&i| i != usize::MAX && g[i].is_finite())
-        })
-        .collect();
-    Ok(voxel
-        .iter()
-        .map(|&start| {
-            let Some(start) = start else { return true };
-            let higher: Vec<usize> = voxel
-                .iter()
-                .flatten()
-                .copied()
-                .filter(|&j| g[j] > g[start] + h)
-                .collect();
-            if higher.is_empty() {
-                return true;
-            }
-            // The voxels reachable from the tip's without descending more than h below it.
-            let floor = g[start] - h;
-            let mut seen = vec![false; n];
-            let mut stack = vec![start];
-            seen[start] = true;
-            while let Some(a) = stack.pop() {
-                for &b in nb.of(a).iter().chain(&reverse[a]) {
-                    let b = b as usize;
-                    if !seen[b] && g[b] >= floor {
-                        seen[b] = true;
-                        stack.push(b);
-                    }
-                }
-            }
-            !higher.iter().any(|&j| seen[j])
-        })
-        .collect())
-}
+pub use state::State;
 
-/// The root of `p` in a union-find forest.
-fn root(parent: &mut [usize], mut p: usize) -> usize {
-    while parent[p] != p {
-        parent[p] = parent[parent[p]];
-        p = parent[p];
-    }
-    p
-}
-
-/// Touching voxel pairs between parts: `(a, b)` with `a < b` to the number of pairs of input
-/// points, one in each, closer than 1.75 times the voxel spacing (the 26-neighbourhood on a
-/// grid, whose farthest neighbour is at sqrt 3).
-fn contacts(
-    points: &[[f64; 3]],
-    input_of_row: &[usize],
-    part_of_row: &[u32],
-    n_parts: usize,
-) -> Result<std::collections::HashMap<(usize, usize), usize>, Error> {
-    let mut part_of_input = vec![usize::MAX; points.len()];
-    for (row, &input) in input_of_row.iter().enumerate() {
-        if input != usize::MAX {
-            part_of_input[input] = part_of_row[row] as usize;
-        }
-    }
-    let nearest = protseg_graph::knn(points, 1)?;
-    let radius = 1.75 * protseg_graph::spacing(&nearest);
-    let around = protseg_graph::within(points, radius)?;
-    let mut out = std::collections::HashMap::new();
-    for (i, others) in around.iter().enumerate() {
-        let a = part_of_input[i];
-        for &j in others {
-            let b = part_of_input[j as usize];
-            if (j as usize) > i && a != b && a < n_parts && b < n_parts {
-                *out.entry((a.min(b), a.max(b))).or_insert(0) += 1;
-            }
-        }
-    }
-    Ok(out)
-}
-
-/// For how many consecutive frames up to the last one `key` has been pending.
-fn streak_of(pending: &[(Vec<u32>, usize)], key: &[u32]) -> usize {
-    pending
-        .iter()
-        .find(|(k, _)| k == key)
-        .map_or(0, |(_, n)| *n)
-}
-
-/// Segments a sequence frame by frame with stable cluster ids (METHOD.md 4).
+/// Segments a sequence frame by frame with stable cluster ids (docs/method.md 4).
 #[derive(Debug, Clone)]
 pub struct Tracker {
     options: Options,
     state: State,
 }
 
-fn distance2(a: &[f64], b: &[f64]) -> f64 {
+pub(crate) fn distance2(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
-}
-
-/// The seeds reordered so that `seeds[p]` names part `p`: a part takes the identity of the
-/// oldest seed that lies inside it, because the clustering may
-/// carry a part away from the seed it started from (when the embedding changes with a
-/// contact, a torso started at the chest can end on the head). Parts that hold no seed keep
-/// their own, or any seed left over. Only a permutation: nothing is merged or split here.
-#[allow(clippy::needless_range_loop)] // parts and seeds are matched by index
-fn follow_seeds(cloud: &Cloud, part_of_row: &[u32], seeds: Vec<Seed>) -> Vec<Seed> {
-    let m = seeds.len();
-    let inside = part_of_seeds(cloud, part_of_row, &seeds);
-    let mut seed_of_part: Vec<Option<usize>> = vec![None; m];
-    let mut taken = vec![false; m];
-    let age = |j: usize| seeds[j].id.unwrap_or(u32::MAX);
-    for p in 0..m {
-        let oldest = (0..m)
-            .filter(|&j| inside[j] == p)
-            .min_by_key(|&j| (age(j), j));
-        if let Some(j) = oldest {
-            seed_of_part[p] = Some(j);
-            taken[j] = true;
-        }
-    }
-    for p in 0..m {
-        if seed_of_part[p].is_none() {
-            let j = if taken[p] {
-                (0..m).find(|&j| !taken[j])
-            } else {
-                Some(p)
-            };
-            if let Some(j) = j {
-                seed_of_part[p] = Some(j);
-                taken[j] = true;
-            }
-        }
-    }
-    let mut slots: Vec<Option<Seed>> = seeds.into_iter().map(Some).collect();
-    seed_of_part
-        .into_iter()
-        .map(|j| j.and_then(|j| slots[j].take()))
-        .collect::<Option<Vec<Seed>>>()
-        .unwrap_or_default()
-}
-
-/// The part each seed lies in: the part of the embedded row nearest to it.
-fn part_of_seeds(cloud: &Cloud, part_of_row: &[u32], seeds: &[Seed]) -> Vec<usize> {
-    seeds
-        .iter()
-        .map(|s| {
-            let row = (0..cloud.len())
-                .min_by(|&a, &b| {
-                    distance2(cloud.point(a), &s.position)
-                        .total_cmp(&distance2(cloud.point(b), &s.position))
-                })
-                .unwrap_or(0);
-            part_of_row[row] as usize
-        })
-        .collect()
-}
-
-/// Provisional seeds for the parts that seeded k-means carried off (METHOD.md 4). When a
-/// branch comes back (an arm leaving the chest) with no seed on it, Lloyd's iterations can
-/// move a seed's cluster onto it: the torso's cluster moves onto the arm, the head's onto
-/// the torso, and the part left without a seed of its own takes the head's
-/// ([`follow_seeds`]). For each seed whose part does not hold it, the tip of the torso's part
-/// nearest to the seed anchors a provisional seed, whose part [`fold_anchors`] gives back
-/// to the torso once the frame is clustered again.
-fn anchors_of_carried(
-    cloud: &Cloud,
-    branches: &Branches,
-    part_of_row: &[u32],
-    seeds: &[Seed],
-    torso_part: usize,
-) -> Vec<Seed> {
-    let Some(torso_id) = seeds.get(torso_part).and_then(|s| s.id) else {
-        return Vec::new();
-    };
-    let inside = part_of_seeds(cloud, part_of_row, seeds);
-    let mut rows: Vec<usize> = Vec::new();
-    for (p, seed) in seeds.iter().enumerate() {
-        if inside[p] == p {
-            continue;
-        }
-        let nearest = branches
-            .tips
-            .iter()
-            .map(|t| t.point)
-            .filter(|&r| part_of_row[r] as usize == torso_part)
-            .min_by(|&a, &b| {
-                distance2(cloud.point(a), &seed.position)
-                    .total_cmp(&distance2(cloud.point(b), &seed.position))
-            });
-        if let Some(r) = nearest.filter(|r| !rows.contains(r)) {
-            rows.push(r);
-        }
-    }
-    rows.into_iter()
-        .map(|r| Seed {
-            id: None,
-            parent: Some(torso_id),
-            position: cloud.point(r).to_vec(),
-        })
-        .collect()
-}
-
-/// Gives the parts of the provisional seeds of [`anchors_of_carried`] back to their parent's
-/// part, and drops those seeds.
-fn fold_anchors(part_of_row: &mut [u32], seeds: &mut Vec<Seed>) {
-    let m = seeds.len();
-    let mut target: Vec<usize> = (0..m).collect();
-    for (q, seed) in seeds.iter().enumerate() {
-        let parent = seed.parent.filter(|_| seed.id.is_none());
-        if let Some(p) = parent.and_then(|pid| seeds.iter().position(|s| s.id == Some(pid))) {
-            target[q] = p;
-        }
-    }
-    let kept: Vec<usize> = (0..m).filter(|&q| target[q] == q).collect();
-    let mut new_index = vec![0u32; m];
-    for (i, &q) in kept.iter().enumerate() {
-        new_index[q] = i as u32;
-    }
-    for l in part_of_row.iter_mut() {
-        *l = new_index[target[*l as usize]];
-    }
-    *seeds = std::mem::take(seeds)
-        .into_iter()
-        .enumerate()
-        .filter_map(|(q, seed)| (target[q] == q).then_some(seed))
-        .collect();
-}
-
-fn positions_of(seeds: &[Seed]) -> Vec<Vec<f64>> {
-    seeds.iter().map(|s| s.position.clone()).collect()
-}
-
-/// A seed of the frame being segmented: its id (`None` for a split not yet numbered) and
-/// position in the embedding.
-struct Seed {
-    id: Option<u32>,
-    /// For a split: the cluster it splits from.
-    parent: Option<u32>,
-    position: Vec<f64>,
 }
 
 impl Tracker {
@@ -684,18 +408,9 @@ impl Tracker {
             ..self.options.lle.clone()
         };
 
-        // Embed, with the propagated seeds (METHOD.md 4).
+        // Embed, with the propagated seeds (docs/method.md 4).
         let clock = Instant::now();
-        let previous: Vec<[f64; 3]> = self.state.live.iter().map(|(_, p)| *p).collect();
-        let append = self.options.propagation == Propagation::Append && !previous.is_empty();
-        let embedding = if append {
-            let mut extended = points.to_vec();
-            extended.extend_from_slice(&previous);
-            embed(&extended, &params)?
-        } else {
-            embed(points, &params)?
-        };
-        let propagated = self.place_previous(points, &embedding, &previous, &params)?;
+        let (embedding, propagated) = self.embed_with_seeds(points, &params)?;
         timings.embed = clock.elapsed().as_secs_f64();
 
         // Rows of the embedding that are input points (appended seeds come last).
@@ -710,7 +425,7 @@ impl Tracker {
         let clock = Instant::now();
         let mut branches = find_tips(&cloud, &self.options.tips)?;
         if self.options.extremity_reach > 0.0 {
-            let ends = extremities(
+            let ends = topology::extremities(
                 points,
                 &branches,
                 &input_of_row,
@@ -724,7 +439,7 @@ impl Tracker {
 
         let clock = Instant::now();
         let mut events = Vec::new();
-        let mut seeds: Vec<Seed> = if propagated.is_empty() {
+        let seeds: Vec<Seed> = if propagated.is_empty() {
             // Frame 0 (or nothing survived): the torso seed, then the tips.
             std::iter::once(torso_row)
                 .chain(branches.tips.iter().map(|t| t.point))
@@ -751,21 +466,14 @@ impl Tracker {
         // partition rather than from the rows of the points nearest them.
         let mut cluster_options = self.options.cluster;
         cluster_options.start_from_kmeans = !propagated.is_empty();
-        let mut parts = cluster(&cloud, &positions_of(&seeds), &cluster_options)?;
-        seeds = follow_seeds(&cloud, &parts.labels, seeds);
-        // Seeds that Lloyd's iterations carried off their parts are anchored at a tip and the
-        // frame clustered again. Not under k-wise, whose spectral step carries seeds off for
-        // other reasons: there the quadruped's legs traded ids (ARCHITECTURE.md).
-        if self.options.cluster.method == Method::KMeans && !propagated.is_empty() {
-            let torso_part = parts.labels[torso_row] as usize;
-            let anchors = anchors_of_carried(&cloud, &branches, &parts.labels, &seeds, torso_part);
-            if !anchors.is_empty() {
-                seeds.extend(anchors);
-                parts = cluster(&cloud, &positions_of(&seeds), &cluster_options)?;
-                seeds = follow_seeds(&cloud, &parts.labels, seeds);
-                fold_anchors(&mut parts.labels, &mut seeds);
-            }
-        }
+        let (mut parts, mut seeds) = cluster::first_pass(
+            &cloud,
+            &branches,
+            seeds,
+            torso_row,
+            !propagated.is_empty(),
+            &cluster_options,
+        )?;
         timings.cluster = clock.elapsed().as_secs_f64();
 
         let clock = Instant::now();
@@ -777,8 +485,7 @@ impl Tracker {
             if !splits.is_empty() {
                 seeds.extend(splits);
                 let again = Instant::now();
-                parts = cluster(&cloud, &positions_of(&seeds), &cluster_options)?;
-                seeds = follow_seeds(&cloud, &parts.labels, seeds);
+                (parts, seeds) = cluster::from_seeds(&cloud, seeds, &cluster_options)?;
                 recluster = again.elapsed().as_secs_f64();
                 timings.cluster += recluster;
             }
@@ -815,407 +522,6 @@ impl Tracker {
         result.timings = timings;
         self.state.k = Some(k);
         Ok(result)
-    }
-
-    /// The embedding of each previous 3-D centroid in this frame's embedding.
-    fn place_previous(
-        &self,
-        points: &[[f64; 3]],
-        embedding: &Embedding,
-        previous: &[[f64; 3]],
-        params: &Params,
-    ) -> Result<Vec<Vec<f64>>, Error> {
-        if previous.is_empty() {
-            return Ok(Vec::new());
-        }
-        let dims = embedding.dims;
-        let append = self.options.propagation == Propagation::Append;
-        let appended = |j: usize| {
-            let row = embedding.row_of.get(points.len() + j).copied().flatten();
-            row.filter(|_| append)
-        };
-        // Extension for every seed not appended (or appended outside the largest component),
-        // in one search over the embedded input points.
-        let missing: Vec<usize> = (0..previous.len())
-            .filter(|&j| appended(j).is_none())
-            .collect();
-        let mut placed = Vec::new();
-        if !missing.is_empty() {
-            let mut reference = Vec::new();
-            let mut rows = Vec::new();
-            for (i, row) in embedding.row_of.iter().enumerate().take(points.len()) {
-                if let Some(r) = row {
-                    reference.push(points[i]);
-                    rows.extend_from_slice(embedding.row(*r as usize));
-                }
-            }
-            let new: Vec<[f64; 3]> = missing.iter().map(|&j| previous[j]).collect();
-            let k = params.k.min(reference.len());
-            placed = extend(&reference, &rows, dims, &new, k, params.reg)?;
-        }
-        let mut out = Vec::with_capacity(previous.len());
-        let mut next = 0;
-        for j in 0..previous.len() {
-            match appended(j) {
-                Some(r) => out.push(embedding.row(r as usize).to_vec()),
-                None => {
-                    out.push(placed[next * dims..(next + 1) * dims].to_vec());
-                    next += 1;
-                }
-            }
-        }
-        Ok(out)
-    }
-
-    /// Splits (METHOD.md 4; the paper's section 3.4, read for robustness): a tip that falls in
-    /// the torso's cluster, or in a cluster that already holds a nearer tip, is a branch
-    /// without a seed of its own. Seen for `persistence` consecutive frames (keyed by the
-    /// cluster it falls in), it becomes the seed of a new cluster.
-    fn find_splits(
-        &mut self,
-        cloud: &Cloud,
-        branches: &Branches,
-        part_of_row: &[u32],
-        seeds: &[Seed],
-        torso_part: usize,
-    ) -> Vec<Seed> {
-        let persistence = self.options.persistence.max(1);
-        let mut claimed: Vec<Option<(f64, usize)>> = vec![None; seeds.len()];
-        let mut orphans = Vec::new();
-        for tip in &branches.tips {
-            let part = part_of_row[tip.point] as usize;
-            if part == torso_part {
-                orphans.push((part, tip.point));
-                continue;
-            }
-            let d = distance2(cloud.point(tip.point), &seeds[part].position);
-            match claimed[part] {
-                Some((best, _)) if best <= d => orphans.push((part, tip.point)),
-                Some((_, other)) => {
-                    orphans.push((part, other));
-                    claimed[part] = Some((d, tip.point));
-                }
-                None => claimed[part] = Some((d, tip.point)),
-            }
-        }
-        let mut pending = Vec::new();
-        let mut out = Vec::new();
-        for (part, row) in orphans {
-            let Some(parent) = seeds[part].id else {
-                continue;
-            };
-            let streak = 1 + streak_of(&self.state.pending_splits, &[parent]);
-            if pending
-                .iter()
-                .any(|(k, _): &(Vec<u32>, usize)| k == &vec![parent])
-            {
-                continue; // one split per cluster and frame
-            }
-            pending.push((vec![parent], streak));
-            if streak >= persistence {
-                out.push(Seed {
-                    id: None,
-                    parent: Some(parent),
-                    position: cloud.point(row).to_vec(),
-                });
-            }
-        }
-        self.state.pending_splits = pending;
-        out
-    }
-
-    /// Merges (METHOD.md 4): a limb's cluster that holds no tip has lost its branch end,
-    /// because it touches another part. Seen for `persistence` consecutive frames, it joins a
-    /// cluster its voxels touch over more than their usual contact (three times the least
-    /// contact seen between the two, plus three voxel pairs: a limb always touches the torso
-    /// at its base, two hands never do until they meet), under the older id: of those, the
-    /// one touched most among the ones that come near where its branch ended. A tip that
-    /// merely flickers (a hand that grazes the thigh on a coarse frame) brings no new contact
-    /// and makes no merge. Returns the group (the part whose id the group keeps) of each
-    /// part, and updates the least contacts.
-    #[allow(clippy::too_many_arguments)]
-    fn find_merges(
-        &mut self,
-        points: &[[f64; 3]],
-        input_of_row: &[usize],
-        part_of_row: &[u32],
-        branches: &Branches,
-        seeds: &[Seed],
-        torso_part: usize,
-        events: &mut Vec<Event>,
-    ) -> Result<Vec<usize>, Error> {
-        let n_parts = seeds.len();
-        let persistence = self.options.persistence.max(1);
-        let contacts = contacts(points, input_of_row, part_of_row, n_parts)?;
-        let id_of = |p: usize| seeds[p].id;
-        let count = |a: usize, b: usize| contacts.get(&(a.min(b), a.max(b))).copied().unwrap_or(0);
-        let least = |a: u32, b: u32| {
-            self.state
-                .least_contact
-                .iter()
-                .find(|(k, _)| *k == (a.min(b), a.max(b)))
-                .map(|(_, c)| *c)
-        };
-        let mut has_tip = vec![false; n_parts];
-        for tip in &branches.tips {
-            has_tip[part_of_row[tip.point] as usize] = true;
-        }
-        let mut group: Vec<usize> = (0..n_parts).collect();
-        let mut pending = Vec::new();
-        for (p, &tipped) in has_tip.iter().enumerate() {
-            let Some(id) = id_of(p) else { continue };
-            if p == torso_part || tipped {
-                continue;
-            }
-            let streak = 1 + streak_of(&self.state.pending_merges, &[id]);
-            pending.push((vec![id], streak));
-            if streak < persistence {
-                continue;
-            }
-            // The partner: of the parts it touches beyond their usual contact (three times
-            // the least contact seen, plus three voxel pairs), the one it touches most. Once
-            // its branch is lost, the cluster can take voxels of parts that never met the
-            // limb (an arm pressed on the chest takes torso down to the thigh, and so touches
-            // the leg beyond their usual nothing), so when the branch's end is known, only
-            // parts that come within twice the distance to the end of the nearest one
-            // compete: the one the limb met lies at its end.
-            let mut touched: Vec<(usize, usize)> = (0..n_parts)
-                .filter(|&q| q != p)
-                .filter_map(|q| {
-                    let usual = least(id, id_of(q)?)?;
-                    (count(p, q) >= 3 * usual + 3).then_some((count(p, q), q))
-                })
-                .collect();
-            if let Some(end) = self.state.ends.iter().find(|e| e.0 == id).map(|e| e.1) {
-                let mut nearest = vec![f64::INFINITY; n_parts];
-                for (row, &input) in input_of_row.iter().enumerate() {
-                    if input != usize::MAX {
-                        let q = part_of_row[row] as usize;
-                        nearest[q] = nearest[q].min(distance2(&points[input], &end).sqrt());
-                    }
-                }
-                let reach = 2.0
-                    * touched
-                        .iter()
-                        .map(|&(_, q)| nearest[q])
-                        .fold(f64::INFINITY, f64::min);
-                touched.retain(|&(_, q)| nearest[q] <= reach);
-            }
-            let partner = touched.into_iter().max().map(|(_, q)| q);
-            if let Some(q) = partner {
-                let (gp, gq) = (root(&mut group, p), root(&mut group, q));
-                if gp != gq {
-                    // The group keeps the part of the older (lower) id.
-                    let (keep, gone) = if id_of(gp) < id_of(gq) {
-                        (gp, gq)
-                    } else {
-                        (gq, gp)
-                    };
-                    group[gone] = keep;
-                }
-            }
-        }
-        self.state.pending_merges = pending;
-        let roots: Vec<usize> = (0..n_parts).map(|p| root(&mut group, p)).collect();
-        for r in 0..n_parts {
-            let mut ids: Vec<u32> = (0..n_parts)
-                .filter(|&p| roots[p] == r)
-                .filter_map(id_of)
-                .collect();
-            if ids.len() >= 2 {
-                ids.sort_unstable();
-                events.push(Event {
-                    kind: EventKind::Merge,
-                    clusters: ids.clone(),
-                    into: ids[0],
-                });
-            }
-        }
-        // The least contact of every pair of clusters that exist in this frame.
-        let mut least_contact = std::mem::take(&mut self.state.least_contact);
-        for a in 0..n_parts {
-            for b in a + 1..n_parts {
-                let (Some(ia), Some(ib)) = (id_of(a), id_of(b)) else {
-                    continue;
-                };
-                let key = (ia.min(ib), ia.max(ib));
-                let c = count(a, b);
-                match least_contact.iter_mut().find(|(k, _)| *k == key) {
-                    Some((_, old)) => *old = (*old).min(c),
-                    None => least_contact.push((key, c)),
-                }
-            }
-        }
-        least_contact.sort_unstable();
-        self.state.least_contact = least_contact;
-        Ok(roots)
-    }
-
-    /// Keeps, for each live cluster, the voxel of its tip farthest from its centroid in this
-    /// frame, or the end it had when it holds no tip ([`State::ends`]).
-    fn record_ends(
-        &mut self,
-        points: &[[f64; 3]],
-        branches: &Branches,
-        input_of_row: &[usize],
-        result: &FrameResult,
-    ) {
-        let mut ends: Vec<(u32, [f64; 3], f64)> = Vec::new();
-        for tip in &branches.tips {
-            let Some(&input) = input_of_row.get(tip.point).filter(|&&i| i != usize::MAX) else {
-                continue;
-            };
-            let Ok(id) = u32::try_from(result.labels[input]) else {
-                continue;
-            };
-            let Some(cluster) = result.clusters.iter().find(|c| c.id == id) else {
-                continue;
-            };
-            let d = distance2(&points[input], &cluster.centroid);
-            match ends.iter_mut().find(|e| e.0 == id) {
-                Some(e) if e.2 >= d => {}
-                Some(e) => *e = (id, points[input], d),
-                None => ends.push((id, points[input], d)),
-            }
-        }
-        let mut next: Vec<(u32, [f64; 3])> = Vec::new();
-        for (id, _) in &self.state.live {
-            let now = ends.iter().find(|e| e.0 == *id).map(|e| e.1);
-            let before = self.state.ends.iter().find(|e| e.0 == *id).map(|e| e.1);
-            if let Some(end) = now.or(before) {
-                next.push((*id, end));
-            }
-        }
-        self.state.ends = next;
-    }
-
-    /// Labels, clusters and the next state from the clustering of this frame: `group_of_row`
-    /// is the group (a part index) of each embedded row.
-    fn summarise(
-        &mut self,
-        points: &[[f64; 3]],
-        embedding: &Embedding,
-        input_of_row: &[usize],
-        group_of_row: &[u32],
-        seeds: &[Seed],
-        events: &mut Vec<Event>,
-    ) -> FrameResult {
-        let n_parts = seeds.len();
-        let dims = embedding.dims;
-        let mut sums = vec![[0.0f64; 3]; n_parts];
-        let mut sizes = vec![0usize; n_parts];
-        let mut centres = vec![vec![0.0; dims]; n_parts];
-        for (row, &input) in input_of_row.iter().enumerate() {
-            if input == usize::MAX {
-                continue;
-            }
-            let j = group_of_row[row] as usize;
-            sizes[j] += 1;
-            for a in 0..3 {
-                sums[j][a] += points[input][a];
-            }
-            for (c, x) in centres[j].iter_mut().zip(embedding.row(row)) {
-                *c += x;
-            }
-        }
-        for (c, &n) in centres.iter_mut().zip(&sizes) {
-            c.iter_mut().for_each(|x| *x /= n.max(1) as f64);
-        }
-        let mut best = vec![(f64::INFINITY, usize::MAX); n_parts];
-        for (row, &input) in input_of_row.iter().enumerate() {
-            if input == usize::MAX {
-                continue;
-            }
-            let j = group_of_row[row] as usize;
-            let d = distance2(embedding.row(row), &centres[j]);
-            if d < best[j].0 {
-                best[j] = (d, input);
-            }
-        }
-        let in_group: Vec<bool> = {
-            let mut seen = vec![false; n_parts];
-            group_of_row.iter().for_each(|&g| seen[g as usize] = true);
-            seen
-        };
-        let mut id_by_part: Vec<Option<u32>> = vec![None; n_parts];
-        let mut clusters = Vec::new();
-        for (j, seed) in seeds.iter().enumerate() {
-            if sizes[j] == 0 {
-                continue;
-            }
-            let centroid = sums[j].map(|s| s / sizes[j] as f64);
-            let id = match seed.id {
-                Some(id) => id,
-                None => {
-                    let id = self.state.next_id;
-                    self.state.next_id += 1;
-                    if let Some(pid) = seed.parent {
-                        events.push(Event {
-                            kind: EventKind::Split,
-                            clusters: vec![pid, id],
-                            into: id,
-                        });
-                    }
-                    id
-                }
-            };
-            id_by_part[j] = Some(id);
-            clusters.push(Cluster {
-                id,
-                centroid,
-                seed_point: points[best[j].1],
-                voxels: sizes[j],
-            });
-        }
-        // A propagated seed that won no voxel (and was not merged): its cluster ends, absorbed
-        // by the nearest one.
-        let merged: Vec<u32> = events
-            .iter()
-            .filter(|e| e.kind == EventKind::Merge)
-            .flat_map(|e| e.clusters.clone())
-            .collect();
-        for (j, seed) in seeds.iter().enumerate() {
-            let Some(id) = seed
-                .id
-                .filter(|id| sizes[j] == 0 && !in_group[j] && !merged.contains(id))
-            else {
-                continue;
-            };
-            let into = (0..n_parts).filter(|&o| sizes[o] > 0).min_by(|&a, &b| {
-                distance2(&seed.position, &centres[a])
-                    .total_cmp(&distance2(&seed.position, &centres[b]))
-            });
-            if let Some(into) = into.and_then(|o| id_by_part[o]) {
-                let mut ids = vec![id, into];
-                ids.sort_unstable();
-                events.push(Event {
-                    kind: EventKind::Merge,
-                    clusters: ids,
-                    into,
-                });
-            }
-        }
-        let mut labels = vec![-1i32; points.len()];
-        for (row, &input) in input_of_row.iter().enumerate() {
-            if input != usize::MAX {
-                labels[input] = id_by_part[group_of_row[row] as usize].map_or(-1, |id| id as i32);
-            }
-        }
-        let unassigned = labels.iter().filter(|&&l| l < 0).count();
-        clusters.sort_by_key(|c| c.id);
-        self.state.live = clusters.iter().map(|c| (c.id, c.seed_point)).collect();
-        FrameResult {
-            labels,
-            clusters,
-            events: Vec::new(),
-            tips: 0,
-            k: 0,
-            components: 0,
-            unassigned,
-            sampled: 0,
-            stride: 1,
-            timings: Timings::default(),
-        }
     }
 }
 

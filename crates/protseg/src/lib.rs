@@ -8,6 +8,7 @@
 //! | --- | --- |
 //! | voxel and fixture I/O | [`voxel`] |
 //! | neighbourhood graphs | [`graph`] |
+//! | sparse factorisation and eigen-solves | [`linalg`] |
 //! | locally linear embedding | [`lle`] |
 //! | branch terminations, k-wise clustering | [`kwise`] |
 //! | propagation, merge and split | [`track`] |
@@ -24,12 +25,15 @@ pub use protseg_body as body;
 pub use protseg_eval as eval;
 pub use protseg_graph as graph;
 pub use protseg_kwise as kwise;
+pub use protseg_linalg as linalg;
 pub use protseg_lle as lle;
 pub use protseg_model as model;
 pub use protseg_render as render;
 pub use protseg_track as track;
 pub use protseg_voxel as voxel;
 
+pub mod config;
+pub mod method;
 pub mod pictures;
 pub mod report;
 pub mod segment;

@@ -51,7 +51,7 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
-    /// Score a segmentation against ground truth (METHOD.md 6): JSON with the scores of every
+    /// Score a segmentation against ground truth (docs/method.md 6): JSON with the scores of every
     /// frame and their means, on stdout or in --out.
     Eval {
         /// The output directory of `protseg segment` (its labels/ are read); repeat to compare
@@ -105,49 +105,23 @@ enum Command {
     },
 }
 
-/// The options of `protseg segment`; each can also be given in --config FILE.toml under the
-/// same name (a flag on the command line wins over the file).
+/// The options of `protseg segment`. Those of the segmentation ([`protseg::config::Config`])
+/// and --threads and --quiet can also be given in --config FILE.toml under the same names
+/// (a flag on the command line wins over the file).
 #[derive(Debug, clap::Args)]
 struct SegmentArgs {
     /// A directory of frame files, a glob, or a manifest.json.
-    input: PathBuf,
+    #[arg(required_unless_present = "print_config")]
+    input: Option<PathBuf>,
     /// Where the labels, trajectories, events and summary go.
-    #[arg(long)]
-    out: PathBuf,
-    /// Neighbours per point: a number, or "auto" for the largest of 10, 12, ..., 22 that gives
-    /// no anomalous neighbourhoods on the first frame (the paper's section 4.4.1) [default: auto]
-    #[arg(long)]
-    neighbors: Option<String>,
-    /// Dimension of the embedding (eigenvectors 1..D) unless --eigenvectors is given [default: 4]
-    #[arg(long)]
-    dims: Option<usize>,
-    /// Indices of the eigenvectors kept, 1 = the first after the constant one, e.g. 2,3,4.
-    #[arg(long, value_delimiter = ',')]
-    eigenvectors: Option<Vec<usize>>,
-    /// Regularisation of the reconstruction weights (scikit-learn's convention) [default: 0.001]
-    #[arg(long)]
-    reg: Option<f64>,
-    /// Voxel size for mesh input (input units).
-    #[arg(long)]
-    voxel_size: Option<f64>,
-    /// Seed of every random choice [default: 0]
-    #[arg(long)]
-    seed: Option<u64>,
-    /// Clustering from the seeds: kmeans, kwise (the paper's k-wise clustering) or klines
-    /// [default: kmeans]
-    #[arg(long)]
+    #[arg(long, required_unless_present = "print_config")]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    config: protseg::config::Config,
+    /// Deprecated: the clustering is named by --method (kmeans is lle-kmeans, kwise is
+    /// lle-kwise, klines is lle-klines).
+    #[arg(long, hide = true)]
     clustering: Option<String>,
-    /// Seed propagation: append (the paper's) or extend (out-of-sample extension) [default: append]
-    #[arg(long)]
-    propagation: Option<String>,
-    /// Consecutive frames a merge or split must be seen in [default: 2]
-    #[arg(long)]
-    persistence: Option<usize>,
-    /// The method: lle-kwise (the paper's), or the competing em (time-consistent Gaussian
-    /// mixture in 3-D) and isomap (time-consistent ISOMAP with seeded k-means), both started
-    /// from lle-kwise's first frame [default: lle-kwise]
-    #[arg(long)]
-    method: Option<String>,
     /// Worker threads [default: all cores]
     #[arg(long)]
     threads: Option<usize>,
@@ -155,27 +129,15 @@ struct SegmentArgs {
     #[arg(long)]
     quiet: bool,
     /// A TOML file with any of these options (kebab-case names, e.g. `neighbors = 16`).
+    #[arg(long = "config")]
+    config_file: Option<PathBuf>,
+    /// Print the effective configuration (defaults, then --config, then the flags) as TOML
+    /// that --config reads back, and exit.
     #[arg(long)]
-    config: Option<PathBuf>,
+    print_config: bool,
     /// Continue the interrupted run in --out from its last finished frame.
     #[arg(long)]
     resume: bool,
-    /// Also recover the stick model of every frame: DIR/model.json (per cluster id the moment
-    /// ellipsoid and its main-axis stick; joints between clusters that touch) and the
-    /// ellipsoids as meshes, DIR/ellipsoids/<stem>.obj and .ply.
-    #[arg(long)]
-    model: bool,
-    /// Frames with more voxels are segmented on a grid sub-sample of at most this many (one
-    /// voxel per cell of a coarser grid; every voxel takes its cell's label), or "all" for
-    /// every voxel [default: 25000]
-    #[arg(long)]
-    max_points: Option<String>,
-    /// A tip is dropped when another tip more than this share of the body's geodesic extent
-    /// higher can be reached from it without descending as much: it lies on the way to that
-    /// tip (a shoulder while the hands are joined); 0 keeps every tip [default: 0; 0.1 makes
-    /// the merge and split of a clap on time]
-    #[arg(long)]
-    extremity_reach: Option<f64>,
 }
 
 /// The options of `protseg render`.
@@ -247,7 +209,10 @@ impl From<protseg::lle::Error> for Failure {
         use protseg::lle::Error as E;
         // Bad or unusable input is status 2; a solver that fails on good input is status 1.
         let status = match e {
-            E::NotConverged { .. } | E::Factorisation(_) => 1,
+            E::Solver(
+                protseg::linalg::Error::NotConverged { .. }
+                | protseg::linalg::Error::Factorisation(_),
+            ) => 1,
             _ => 2,
         };
         Failure {
@@ -273,14 +238,22 @@ impl From<protseg::voxel::Error> for Failure {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    use clap::{CommandFactory, FromArgMatches};
+    let matches = Cli::command().get_matches();
+    let cli = match Cli::from_arg_matches(&matches) {
+        Ok(cli) => cli,
+        Err(e) => e.exit(),
+    };
     let result = match cli.command {
         Command::Info {
             file,
             voxel_size,
             surface,
         } => commands::info(&file, voxel_size, surface),
-        Command::Segment(args) => commands::segment(&args),
+        Command::Segment(args) => match matches.subcommand_matches("segment") {
+            Some(given) => commands::segment(&args, given),
+            None => Err(Failure::other("the segment command lost its arguments")),
+        },
         Command::Embed {
             frame,
             out,
@@ -332,6 +305,7 @@ impl From<protseg::segment::Error> for Failure {
         match e {
             E::Voxel(v) => v.into(),
             E::Usage(m) => Failure::usage(m),
+            E::Config(m) => Failure::usage(m.0),
             E::AllFailed(_) => Failure::other(e.to_string()),
         }
     }

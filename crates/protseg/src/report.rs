@@ -28,7 +28,7 @@ pub enum Error {
 }
 
 /// Scores the labels in `pred/labels` (a `protseg segment` output) against the fixture at
-/// `truth` (METHOD.md 6), frame by frame.
+/// `truth` (docs/method.md 6), frame by frame.
 pub fn score(pred: &Path, truth: &Path) -> Result<(Vec<FrameScores>, MeanScores), Error> {
     let fx = FixtureDir::open(truth)?;
     let m = &fx.manifest;
@@ -67,7 +67,7 @@ pub struct MeshFrameScores {
     /// The fraction of mesh vertices whose label (that of the voxel nearest to the vertex) is
     /// their label of frame 0.
     pub vertex_consistency: Option<f64>,
-    /// With bone labels: the scores of METHOD.md 6, each voxel's truth the bone of its nearest
+    /// With bone labels: the scores of docs/method.md 6, each voxel's truth the bone of its nearest
     /// vertex.
     pub bones: Option<FrameScores>,
 }

@@ -3,161 +3,85 @@
 
 use super::{Failure, RenderArgs, SegmentArgs};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use protseg::config::{Config, Method};
 use protseg::eval::FrameScores;
-use protseg::segment::{Clustering, Config, FrameSummary, SegmentMethod};
-use protseg::track::Propagation;
+use protseg::segment::FrameSummary;
 use protseg::voxel::{npy, write_atomic};
-use serde::Deserialize;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
-/// The options a `--config` file may hold: those of the command line, same names.
-#[derive(Debug, Default, Deserialize)]
-#[serde(rename_all = "kebab-case", deny_unknown_fields)]
-struct FileOptions {
-    neighbors: Option<toml::Value>,
-    dims: Option<usize>,
-    eigenvectors: Option<Vec<usize>>,
-    reg: Option<f64>,
-    voxel_size: Option<f64>,
-    seed: Option<u64>,
-    clustering: Option<String>,
-    propagation: Option<String>,
-    persistence: Option<usize>,
-    method: Option<String>,
-    threads: Option<usize>,
-    quiet: Option<bool>,
-    model: Option<bool>,
-    max_points: Option<toml::Value>,
-    extremity_reach: Option<f64>,
-}
-
-fn parse_neighbors(text: &str) -> Result<Option<usize>, Failure> {
-    match text {
-        "auto" => Ok(None),
-        _ => text.parse().map(Some).map_err(|_| {
-            Failure::usage(format!(
-                "--neighbors '{text}' is neither a number nor 'auto'"
-            ))
-        }),
-    }
-}
-
-fn parse_max_points(text: &str) -> Result<Option<usize>, Failure> {
-    match text {
-        "all" => Ok(None),
-        _ => text.parse().map(Some).map_err(|_| {
-            Failure::usage(format!(
-                "--max-points '{text}' is neither a number nor 'all'"
-            ))
-        }),
-    }
-}
-
-/// A configuration value that is a positive number or a word (`"auto"`, `"all"`) that
-/// `parse` reads.
-fn count_or_word(
-    key: &str,
-    value: &toml::Value,
-    word: &str,
-    parse: fn(&str) -> Result<Option<usize>, Failure>,
-) -> Result<Option<usize>, Failure> {
-    match value {
-        toml::Value::Integer(n) if *n > 0 => Ok(Some(*n as usize)),
-        toml::Value::String(s) => parse(s),
-        other => Err(Failure::usage(format!(
-            "{key} = {other:?}: expected a positive number or \"{word}\""
-        ))),
-    }
-}
-
-fn parse_clustering(text: &str) -> Result<Clustering, Failure> {
-    match text {
-        "kmeans" => Ok(Clustering::Kmeans),
-        "kwise" => Ok(Clustering::Kwise),
-        "klines" => Ok(Clustering::Klines),
-        _ => Err(Failure::usage(format!(
-            "--clustering '{text}': expected kmeans, kwise or klines"
-        ))),
-    }
-}
-
-fn parse_method(text: &str) -> Result<SegmentMethod, Failure> {
-    match text {
-        "lle-kwise" => Ok(SegmentMethod::LleKwise),
-        "em" => Ok(SegmentMethod::Em),
-        "isomap" => Ok(SegmentMethod::Isomap),
-        _ => Err(Failure::usage(format!(
-            "--method '{text}': expected lle-kwise, em or isomap"
-        ))),
-    }
-}
-
-fn parse_propagation(text: &str) -> Result<Propagation, Failure> {
-    match text {
-        "append" => Ok(Propagation::Append),
-        "extend" => Ok(Propagation::Extend),
-        _ => Err(Failure::usage(format!(
-            "--propagation '{text}': expected append or extend"
-        ))),
-    }
-}
-
-/// The configuration: defaults, then the file, then the command line.
-fn configure(args: &SegmentArgs) -> Result<(Config, Option<usize>, bool), Failure> {
-    let file = match &args.config {
-        None => FileOptions::default(),
+/// The configuration: defaults, then the `--config` file, then the flags given on the command
+/// line (`given` tells which). Also returns the threads and quiet options, which the file may
+/// hold too.
+fn configure(
+    args: &SegmentArgs,
+    given: &clap::ArgMatches,
+) -> Result<(Config, Option<usize>, bool), Failure> {
+    use clap::parser::ValueSource;
+    let on_command_line =
+        |key: &str| given.value_source(&key.replace('-', "_")) == Some(ValueSource::CommandLine);
+    let (mut config, file) = match &args.config_file {
+        None => (args.config.clone(), toml::Table::new()),
         Some(path) => {
             let text = std::fs::read_to_string(path)
                 .map_err(|e| Failure::usage(format!("{}: {e}", path.display())))?;
-            toml::from_str(&text).map_err(|e| {
+            let file: toml::Table = text.parse().map_err(|e: toml::de::Error| {
                 Failure::usage(format!("{}: {}", path.display(), e.to_string().trim()))
-            })?
+            })?;
+            args.config
+                .overlay(&file, &["threads", "quiet", "clustering"], &on_command_line)
+                .map_err(|e| Failure::usage(format!("{}: {e}", path.display())))?
         }
     };
-    let mut c = Config::default();
-    if let Some(v) = &file.neighbors {
-        c.neighbors = count_or_word("neighbors", v, "auto", parse_neighbors)?;
+    let clustering = match (&args.clustering, file.get("clustering")) {
+        (Some(text), _) => Some(text.clone()),
+        (None, Some(toml::Value::String(text))) => Some(text.clone()),
+        (None, Some(other)) => {
+            return Err(Failure::usage(format!(
+                "clustering = {other}: expected \"kmeans\", \"kwise\" or \"klines\""
+            )));
+        }
+        (None, None) => None,
+    };
+    if let Some(text) = clustering {
+        let Some(method) = Method::from_clustering(&text) else {
+            return Err(Failure::usage(format!(
+                "--clustering '{text}': expected kmeans, kwise or klines (or, better, --method lle-kmeans, lle-kwise or lle-klines)"
+            )));
+        };
+        if !config.method.is_ours() {
+            return Err(Failure::usage(format!(
+                "--clustering is for our methods; --method {} has its own",
+                config.method
+            )));
+        }
+        eprintln!(
+            "protseg segment: warning: --clustering {text} is deprecated; it is --method {method}"
+        );
+        config.method = method;
     }
-    let string_or = |flag: &Option<String>, file: &Option<String>| flag.clone().or(file.clone());
-    if let Some(text) = &args.neighbors {
-        c.neighbors = parse_neighbors(text)?;
-    }
-    c.dims = args.dims.or(file.dims).unwrap_or(c.dims);
-    c.eigenvectors = args.eigenvectors.clone().or(file.eigenvectors);
-    c.reg = args.reg.or(file.reg).unwrap_or(c.reg);
-    c.extremity_reach = args
-        .extremity_reach
-        .or(file.extremity_reach)
-        .unwrap_or(c.extremity_reach);
-    c.voxel_size = args.voxel_size.or(file.voxel_size);
-    c.seed = args.seed.or(file.seed).unwrap_or(c.seed);
-    if let Some(text) = string_or(&args.clustering, &file.clustering) {
-        c.clustering = parse_clustering(&text)?;
-    }
-    if let Some(text) = string_or(&args.propagation, &file.propagation) {
-        c.propagation = parse_propagation(&text)?;
-    }
-    if let Some(text) = string_or(&args.method, &file.method) {
-        c.method = parse_method(&text)?;
-    }
-    c.model = args.model || file.model.unwrap_or(false);
-    if let Some(v) = &file.max_points {
-        c.max_points = count_or_word("max-points", v, "all", parse_max_points)?;
-    }
-    if let Some(text) = &args.max_points {
-        c.max_points = parse_max_points(text)?;
-    }
-    c.persistence = args
-        .persistence
-        .or(file.persistence)
-        .unwrap_or(c.persistence);
-    if c.persistence == 0 {
-        return Err(Failure::usage("--persistence must be at least 1"));
-    }
-    let threads = args.threads.or(file.threads);
-    let quiet = args.quiet || file.quiet.unwrap_or(false);
-    Ok((c, threads, quiet))
+    let threads = match (args.threads, file.get("threads")) {
+        (Some(n), _) => Some(n),
+        (None, Some(toml::Value::Integer(n))) if *n > 0 => Some(*n as usize),
+        (None, Some(other)) => {
+            return Err(Failure::usage(format!(
+                "threads = {other}: expected a positive number"
+            )));
+        }
+        (None, None) => None,
+    };
+    let quiet = match (args.quiet, file.get("quiet")) {
+        (true, _) => true,
+        (false, Some(toml::Value::Boolean(q))) => *q,
+        (false, Some(other)) => {
+            return Err(Failure::usage(format!(
+                "quiet = {other}: expected true or false"
+            )));
+        }
+        (false, None) => false,
+    };
+    config.validate().map_err(|e| Failure::usage(e.0))?;
+    Ok((config, threads, quiet))
 }
 
 fn progress_bar(total: usize, quiet: bool, what: &str) -> ProgressBar {
@@ -189,13 +113,21 @@ fn report_failure(e: protseg::report::Error) -> Failure {
 }
 
 /// `protseg segment`.
-pub fn segment(args: &SegmentArgs) -> Result<(), Failure> {
-    let (config, threads, quiet) = configure(args)?;
+pub fn segment(args: &SegmentArgs, given: &clap::ArgMatches) -> Result<(), Failure> {
+    let (config, threads, quiet) = configure(args, given)?;
+    if args.print_config {
+        let text = config.to_toml().map_err(|e| Failure::other(e.0))?;
+        print!("{text}");
+        return Ok(());
+    }
+    let (Some(input), Some(out)) = (&args.input, &args.out) else {
+        return Err(Failure::usage("segment needs an INPUT and --out DIR"));
+    };
     super::commands::set_threads(threads)?;
     let bar = progress_bar(0, quiet, "segment");
     let outcome = protseg::segment::segment(
-        &args.input,
-        &args.out,
+        input,
+        out,
         &config,
         args.resume,
         &mut |done, total, summary| {
@@ -224,7 +156,7 @@ pub fn segment(args: &SegmentArgs) -> Result<(), Failure> {
             outcome.resumed_from,
             failed.len(),
             outcome.events.len(),
-            args.out.display()
+            out.display()
         );
     }
     Ok(())
@@ -387,14 +319,7 @@ pub fn demo(out: &Path, quiet: bool) -> Result<(), Failure> {
     write_atomic(&scores, format!("{text}\n").as_bytes())?;
     let picture = out.join("demo.png");
     draw(&walk, &segmentation, &picture)?;
-    let seconds: f64 = outcome
-        .frames
-        .iter()
-        .map(|f| {
-            let s = f.seconds;
-            s.choose_k + s.embed + s.tips + s.merge_split + s.cluster
-        })
-        .sum();
+    let seconds: f64 = outcome.frames.iter().map(|f| f.seconds.segmenting()).sum();
     let show = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.3}"));
     println!("input (fixture with ground truth): {}", input.display());
     println!(
@@ -490,7 +415,7 @@ pub fn render(args: &RenderArgs) -> Result<(), Failure> {
 
 /// The first, middle and last frames of the demo, front and side, coloured by cluster id.
 fn draw(
-    walk: &protseg::body::Sequence,
+    walk: &protseg::body::Generated,
     segmentation: &Path,
     picture: &Path,
 ) -> Result<(), Failure> {

@@ -3,17 +3,17 @@
 //! `summary.json`), and with `model` the stick model of every frame (`model.json`, and the
 //! ellipsoids as meshes in `ellipsoids/<stem>.obj` and `.ply`).
 //!
-//! Frames are streamed: one frame is in memory at a time, and the tracker carries only the
-//! live clusters. After each frame `progress.json` (the tracker's state and what the final
+//! Frames are streamed: one frame is in memory at a time, and the method
+//! ([`crate::method::FrameSegmenter`]) carries only the live clusters. After each frame
+//! `progress.json` (the method's [`crate::method::Snapshot`] and what the final
 //! files will hold) is replaced atomically, so an interrupted run can be continued with
 //! `resume`; the final files are written at the end, each atomically, and `progress.json` is
 //! then removed: a directory with `summary.json` holds a finished run.
 
-use protseg_baselines::{EmTracker, IsomapTracker};
-use protseg_kwise::Method;
-use protseg_lle::Params;
+use crate::config::Config;
+use crate::method::{Seconds, Snapshot, segmenter};
 use protseg_model::Model;
-use protseg_track::{Event, Options, Propagation, State, Tracker};
+use protseg_track::Event;
 use protseg_voxel::frame::ReadOptions;
 use protseg_voxel::mesh::Fill;
 use protseg_voxel::sequence::Sequence;
@@ -28,162 +28,15 @@ pub enum Error {
     /// Unusable options or an output directory that holds something else.
     #[error("{0}")]
     Usage(String),
+    /// A configuration the checks refuse.
+    #[error(transparent)]
+    Config(#[from] crate::config::Error),
     /// A file could not be read or written.
     #[error(transparent)]
     Voxel(#[from] protseg_voxel::Error),
     /// Every frame failed.
     #[error("no frame could be segmented; the first failure: {0}")]
     AllFailed(String),
-}
-
-/// Every option of a run; the names are those of the command line and of the TOML
-/// configuration file (kebab-case).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case", deny_unknown_fields, default)]
-pub struct Config {
-    /// Neighbours per point; `None` (`"auto"` on the command line) chooses k on the first
-    /// frame (METHOD.md 7).
-    pub neighbors: Option<usize>,
-    /// Dimension of the embedding: eigenvectors `1..=dims` unless `eigenvectors` is given.
-    pub dims: usize,
-    /// Indices of the eigenvectors kept, 1 = the first after the constant one.
-    pub eigenvectors: Option<Vec<usize>>,
-    /// Regularisation of the reconstruction weights.
-    pub reg: f64,
-    /// Voxel size for mesh input.
-    pub voxel_size: Option<f64>,
-    /// Seed of every random choice.
-    pub seed: u64,
-    /// Clustering from the seeds: `kmeans` (default), `kwise` (the paper's), `klines`.
-    pub clustering: Clustering,
-    /// Seed propagation: `append` (the paper's) or `extend` (out-of-sample extension).
-    pub propagation: Propagation,
-    /// Consecutive frames a merge or split must be seen in.
-    pub persistence: usize,
-    /// The method: `lle-kwise` (ours), or the competing `em` and `isomap`.
-    pub method: SegmentMethod,
-    /// Recover the stick model of every frame (METHOD.md 8).
-    pub model: bool,
-    /// Frames with more voxels are segmented on a grid sub-sample of at most this many
-    /// (`None`, `"all"` on the command line: every voxel), each voxel taking its cell's label.
-    pub max_points: Option<usize>,
-    /// A tip is dropped when another tip more than this share of the body's geodesic extent
-    /// higher can be reached from it without descending as much (it lies on the way to that
-    /// tip, not at an end); `0` keeps every tip.
-    pub extremity_reach: f64,
-}
-
-/// The segmentation method, as named in options.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum SegmentMethod {
-    /// LLE, tips, clustering from propagated seeds, merge and split (the paper's method).
-    #[default]
-    LleKwise,
-    /// Time-consistent EM of a 3-D Gaussian mixture, started from our first frame.
-    Em,
-    /// Time-consistent ISOMAP with seeded k-means, started from our first frame's seeds.
-    Isomap,
-}
-
-/// A competing method's state between frames.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-enum Baseline {
-    Em(EmTracker),
-    Isomap(IsomapTracker),
-}
-
-/// The clustering method, as named in options.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Clustering {
-    /// Seeded k-means in the embedding.
-    Kmeans,
-    /// k-wise hypergraph clustering (the paper's section 3.1).
-    Kwise,
-    /// k-lines.
-    Klines,
-}
-
-impl Default for Config {
-    fn default() -> Self {
-        let options = Options::default();
-        Config {
-            neighbors: None,
-            dims: options.lle.eigenvectors.len(),
-            eigenvectors: None,
-            reg: options.lle.reg,
-            voxel_size: None,
-            seed: 0,
-            clustering: Clustering::Kmeans,
-            propagation: options.propagation,
-            persistence: options.persistence,
-            method: SegmentMethod::default(),
-            model: false,
-            max_points: options.max_points,
-            extremity_reach: options.extremity_reach,
-        }
-    }
-}
-
-impl Config {
-    /// The eigenvectors kept.
-    pub fn selection(&self) -> Vec<usize> {
-        self.eigenvectors
-            .clone()
-            .unwrap_or_else(|| (1..=self.dims).collect())
-    }
-
-    /// The tracker's options.
-    pub fn tracker_options(&self) -> Options {
-        let mut o = Options {
-            k: self.neighbors,
-            lle: Params {
-                eigenvectors: self.selection(),
-                reg: self.reg,
-                ..Params::default()
-            },
-            propagation: self.propagation,
-            persistence: self.persistence,
-            max_points: self.max_points,
-            extremity_reach: self.extremity_reach,
-            ..Options::default()
-        };
-        o.cluster.method = match self.clustering {
-            Clustering::Kmeans => Method::KMeans,
-            Clustering::Kwise => Method::KWise,
-            Clustering::Klines => Method::KLines,
-        };
-        o.cluster.seed = self.seed;
-        o
-    }
-
-    /// Checks what the type system does not.
-    pub fn validate(&self) -> Result<(), Error> {
-        if self.dims == 0 && self.eigenvectors.is_none() {
-            return Err(Error::Usage("--dims must be at least 1".into()));
-        }
-        if self.neighbors == Some(0) {
-            return Err(Error::Usage("--neighbors must be at least 1".into()));
-        }
-        if !(self.reg.is_finite() && self.reg > 0.0) {
-            return Err(Error::Usage(format!("--reg {} must be positive", self.reg)));
-        }
-        if self.max_points.is_some_and(|m| m < 2) {
-            return Err(Error::Usage("--max-points must be at least 2".into()));
-        }
-        if !(self.extremity_reach.is_finite() && (0.0..1.0).contains(&self.extremity_reach)) {
-            return Err(Error::Usage(format!(
-                "--extremity-reach {} must be at least 0 and below 1",
-                self.extremity_reach
-            )));
-        }
-        if let Some(v) = self.voxel_size.filter(|v| !(v.is_finite() && *v > 0.0)) {
-            return Err(Error::Usage(format!("--voxel-size {v} must be positive")));
-        }
-        Ok(())
-    }
 }
 
 /// One frame's line of `summary.json`.
@@ -214,30 +67,6 @@ pub struct FrameSummary {
     /// Why the frame failed (its labels are then all `-1` and the next frame is seeded from
     /// the last good one).
     pub error: Option<String>,
-}
-
-/// Seconds per stage of a frame.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Seconds {
-    /// Reading the frame file.
-    pub read: f64,
-    /// The grid sub-sample of a frame above `max-points`.
-    #[serde(default)]
-    pub sample: f64,
-    /// Choosing k.
-    pub choose_k: f64,
-    /// The embedding and seed placement.
-    pub embed: f64,
-    /// Tips.
-    pub tips: f64,
-    /// Merge and split.
-    pub merge_split: f64,
-    /// Clustering.
-    pub cluster: f64,
-    /// A competing method's whole step (EM or ISOMAP and its k-means).
-    pub method: f64,
-    /// Writing the labels.
-    pub write: f64,
 }
 
 /// One row of `trajectories.csv`.
@@ -279,19 +108,29 @@ pub struct FrameModel {
     pub error: Option<String>,
 }
 
+/// The version of the run directory's files (`progress.json`, `summary.json`): raised
+/// whenever what they hold changes, so that a run directory of another version is refused
+/// with a clear error rather than misread. Version 1 files carry no `format` key.
+pub const FORMAT: u64 = 2;
+
 /// What `progress.json` holds: enough to continue an interrupted run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct Progress {
+    /// [`FORMAT`].
+    format: u64,
+    /// The effective configuration.
     config: Config,
+    /// The input, absolute when it could be made so.
     input: PathBuf,
+    /// The frame stems of the whole sequence, in order.
     stems: Vec<String>,
-    state: State,
-    #[serde(default)]
-    baseline: Option<Baseline>,
+    /// What the next frame starts from.
+    snapshot: Snapshot,
+    /// The lines of the summary, trajectories, events and models so far.
     frames: Vec<FrameSummary>,
     trajectories: Vec<TrajectoryRow>,
     events: Vec<FrameEvent>,
-    #[serde(default)]
     models: Vec<FrameModel>,
 }
 
@@ -338,7 +177,7 @@ pub fn segment(
     let mut progress = start(input, out, config, resume, &sequence)?;
     let resumed_from = progress.frames.len();
     std::fs::create_dir_all(out.join("labels")).map_err(|e| protseg_voxel::Error::io(out, e))?;
-    let mut tracker = Tracker::resume(config.tracker_options(), progress.state.clone());
+    let mut method = segmenter(config, progress.snapshot.clone());
     let read_options = ReadOptions {
         voxel_size: config.voxel_size,
         fill: Fill::Solid,
@@ -365,53 +204,23 @@ pub fn segment(
             seconds,
             error: None,
         };
-        let clock = Instant::now();
-        let labels: Result<Vec<i32>, String> = if config.method == SegmentMethod::LleKwise {
-            tracker
-                .step(&frame.points)
-                .map(|r| {
-                    let t = r.timings;
-                    seconds.sample = t.sample;
-                    seconds.choose_k = t.choose_k;
-                    seconds.embed = t.embed;
-                    seconds.tips = t.tips;
-                    seconds.merge_split = t.merge_split;
-                    seconds.cluster = t.cluster;
-                    summary.tips = r.tips;
-                    summary.k = r.k;
-                    summary.sampled = r.sampled;
-                    summary.components = r.components;
-                    progress
-                        .events
-                        .extend(r.events.into_iter().map(|event| FrameEvent {
-                            frame: index,
-                            event,
-                        }));
-                    r.labels
-                })
-                .map_err(|e| e.to_string())
-        } else {
-            let step = match progress.baseline.as_mut() {
-                Some(Baseline::Em(em)) => em.step(&frame.points).map_err(|e| e.to_string()),
-                Some(Baseline::Isomap(iso)) => iso.step(&frame.points).map_err(|e| e.to_string()),
-                // The first good frame: ours, and the competing method started from it.
-                None => match tracker.step(&frame.points) {
-                    Err(e) => Err(e.to_string()),
-                    Ok(r) => {
-                        summary.k = r.k;
-                        summary.sampled = r.sampled;
-                        start_baseline(config, &frame.points, &r)
-                            .map(|(baseline, labels)| {
-                                progress.baseline = Some(baseline);
-                                labels
-                            })
-                            .map_err(|e| e.to_string())
-                    }
-                },
+        let labels = method.step(&frame.points).map(|r| {
+            seconds = Seconds {
+                read: seconds.read,
+                ..r.seconds
             };
-            seconds.method = clock.elapsed().as_secs_f64();
-            step
-        };
+            summary.tips = r.tips;
+            summary.k = r.k;
+            summary.sampled = r.sampled;
+            summary.components = r.components;
+            progress
+                .events
+                .extend(r.events.into_iter().map(|event| FrameEvent {
+                    frame: index,
+                    event,
+                }));
+            r.labels
+        });
         let labels = match labels {
             Ok(labels) => {
                 let clusters = clusters_of(&frame.points, &labels);
@@ -451,7 +260,7 @@ pub fn segment(
         summary.seconds = seconds;
         on_frame(index + 1, total, &summary);
         progress.frames.push(summary);
-        progress.state = tracker.state().clone();
+        progress.snapshot = method.snapshot();
         let path = out.join(PROGRESS);
         write_atomic(&path, &json_bytes(&progress, &path)?)?;
     }
@@ -521,24 +330,6 @@ fn write_ellipsoids(dir: &Path, stem: &str, model: &Model) -> Result<(), Error> 
     Ok(())
 }
 
-/// A competing method started from our segmentation `r` of the first good frame, and its
-/// labels of that frame.
-fn start_baseline(
-    config: &Config,
-    points: &[[f64; 3]],
-    r: &protseg_track::FrameResult,
-) -> Result<(Baseline, Vec<i32>), protseg_baselines::Error> {
-    if config.method == SegmentMethod::Em {
-        let em = EmTracker::start(points, &r.labels)?;
-        let labels = em.labels(points)?;
-        return Ok((Baseline::Em(em), labels));
-    }
-    let seeds = r.clusters.iter().map(|c| (c.id, c.seed_point)).collect();
-    let mut iso = IsomapTracker::new(seeds, r.k, config.selection().len(), config.seed);
-    let labels = iso.step(points)?;
-    Ok((Baseline::Isomap(iso), labels))
-}
-
 /// Each cluster's id, mean and size, by ascending id.
 fn clusters_of(points: &[[f64; 3]], labels: &[i32]) -> Vec<(u32, [f64; 3], usize)> {
     let mut by_id: std::collections::BTreeMap<u32, ([f64; 3], usize)> = Default::default();
@@ -569,12 +360,12 @@ fn start(
 ) -> Result<Progress, Error> {
     let progress_path = out.join(PROGRESS);
     let fresh = Progress {
+        format: FORMAT,
         config: config.clone(),
         // Absolute, so that `protseg render` finds the frames from anywhere.
         input: std::fs::canonicalize(input).unwrap_or_else(|_| input.to_path_buf()),
         stems: sequence.stems.clone(),
-        state: State::default(),
-        baseline: None,
+        snapshot: Snapshot::default(),
         frames: Vec::new(),
         trajectories: Vec::new(),
         events: Vec::new(),
@@ -600,7 +391,10 @@ fn start(
         return Ok(fresh);
     }
     let bytes = protseg_voxel::read_file(&progress_path)?;
-    let saved: Progress = serde_json::from_slice(&bytes)
+    let value: serde_json::Value = serde_json::from_slice(&bytes)
+        .map_err(|e| protseg_voxel::Error::content(&progress_path, e.to_string()))?;
+    check_format(&progress_path, &value)?;
+    let saved: Progress = serde_json::from_value(value)
         .map_err(|e| protseg_voxel::Error::content(&progress_path, e.to_string()))?;
     if saved.config != *config {
         return Err(Error::Usage(format!(
@@ -618,6 +412,19 @@ fn start(
         )));
     }
     Ok(saved)
+}
+
+/// Refuses a `progress.json` of another format, saying what to do.
+fn check_format(path: &Path, value: &serde_json::Value) -> Result<(), Error> {
+    let format = value["format"].as_u64().unwrap_or(1);
+    if format == FORMAT {
+        return Ok(());
+    }
+    Err(Error::Usage(format!(
+        "{}: an interrupted run of run directory format {format}; this protseg resumes format {FORMAT} only: \
+         finish it with the protseg that started it, or segment again into a new --out",
+        path.display()
+    )))
 }
 
 /// What `summary.json` records of a finished run that later commands need.
@@ -643,6 +450,15 @@ pub fn recorded(dir: &Path) -> Result<Recorded, protseg_voxel::Error> {
     }
     let summary: serde_json::Value = serde_json::from_slice(&protseg_voxel::read_file(&path)?)
         .map_err(|e| E::content(&path, e.to_string()))?;
+    if summary["format"].as_u64().unwrap_or(1) > FORMAT {
+        return Err(E::content(
+            &path,
+            format!(
+                "written by a newer protseg (run directory format {}); this one reads formats 1 to {FORMAT}: update protseg",
+                summary["format"]
+            ),
+        ));
+    }
     let input = summary["input"]
         .as_str()
         .ok_or_else(|| E::content(&path, "no \"input\""))?;
@@ -683,18 +499,19 @@ fn finish(out: &Path, progress: &Progress) -> Result<(), Error> {
     let summary = serde_json::json!({
         "tool": "protseg",
         "version": crate::VERSION,
+        "format": FORMAT,
         "input": progress.input,
         "parameters": {
             "config": progress.config,
             "eigenvectors": progress.config.selection(),
-            "k": progress.state.k,
+            "k": progress.snapshot.tracker.k,
         },
         "frames": progress.frames,
         "failed_frames": failed,
         "events": progress.events.len(),
         "seconds": progress.frames.iter().map(|f| {
             let s = f.seconds;
-            s.read + s.choose_k + s.embed + s.tips + s.merge_split + s.cluster + s.method + s.write
+            s.read + s.segmenting() + s.write
         }).sum::<f64>(),
     });
     let path = out.join(SUMMARY);

@@ -168,7 +168,7 @@ fn an_interrupted_run_resumes_to_the_same_outputs() {
     let dir = scratch("resume");
     let input = first_frames("clap", 6, &dir);
     let whole = dir.join("whole");
-    let config = protseg::segment::Config {
+    let config = protseg::config::Config {
         model: true,
         ..Default::default()
     };
@@ -222,7 +222,7 @@ fn a_config_file_sets_every_option_and_flags_win() {
     let config = dir.join("run.toml");
     std::fs::write(
         &config,
-        "neighbors = 14\ndims = 3\nseed = 7\nclustering = \"klines\"\npropagation = \"extend\"\npersistence = 3\nthreads = 1\nquiet = true\nmodel = true\nmax-points = \"all\"\nextremity-reach = 0.2\n",
+        "neighbors = 14\ndims = 3\nseed = 7\nmethod = \"lle-klines\"\npropagation = \"extend\"\npersistence = 3\nthreads = 1\nquiet = true\nmodel = true\nmax-points = \"all\"\nextremity-reach = 0.2\n",
     )
     .unwrap();
     let out = dir.join("out");
@@ -241,13 +241,13 @@ fn a_config_file_sets_every_option_and_flags_win() {
     let p = &json(&out.join("summary.json"))["parameters"];
     assert_eq!(p["k"], 14);
     assert_eq!(p["eigenvectors"], serde_json::json!([1, 2, 3, 4]));
-    assert_eq!(p["config"]["clustering"], "klines");
+    assert_eq!(p["config"]["method"], "lle-klines");
     assert_eq!(p["config"]["propagation"], "extend");
     assert_eq!(p["config"]["persistence"], 3);
     assert_eq!(p["config"]["seed"], 7);
     assert_eq!(p["config"]["model"], true);
     assert!(out.join("model.json").exists());
-    assert!(p["config"]["max-points"].is_null());
+    assert_eq!(p["config"]["max-points"], "all");
     assert_eq!(p["config"]["extremity-reach"], 0.2);
     let frames = json(&out.join("summary.json"))["frames"].clone();
     assert_eq!(frames[0]["sampled"], frames[0]["voxels"]);
@@ -275,6 +275,93 @@ fn a_config_file_sets_every_option_and_flags_win() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("run.toml"), "{}", stderr(&o));
     assert!(stderr(&o).contains("neighbours"), "{}", stderr(&o));
+}
+
+#[test]
+fn the_printed_configuration_is_what_config_reads_back() {
+    let dir = scratch("print-config");
+    let file = dir.join("run.toml");
+    std::fs::write(
+        &file,
+        "neighbors = 14\nmethod = \"lle-kwise\"\nthreads = 1\n",
+    )
+    .unwrap();
+    let o = protseg(&[
+        "segment",
+        "--print-config",
+        "--config",
+        file.to_str().unwrap(),
+        "--persistence",
+        "3",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let printed = String::from_utf8(o.stdout).unwrap();
+    assert!(printed.contains("neighbors = 14\n"), "{printed}");
+    assert!(printed.contains("method = \"lle-kwise\"\n"), "{printed}");
+    assert!(printed.contains("persistence = 3\n"), "{printed}");
+    assert!(printed.contains("max-points = 25000\n"), "{printed}");
+    // Read back, it prints itself.
+    let again = dir.join("printed.toml");
+    std::fs::write(&again, &printed).unwrap();
+    let o = protseg(&[
+        "segment",
+        "--print-config",
+        "--config",
+        again.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(String::from_utf8(o.stdout).unwrap(), printed);
+}
+
+#[test]
+fn old_spellings_still_work_with_a_warning() {
+    let dir = scratch("aliases");
+    let file = dir.join("run.toml");
+    std::fs::write(&file, "clustering = \"kwise\"\n").unwrap();
+    for args in [
+        vec!["--clustering", "kwise"],
+        vec!["--config", file.to_str().unwrap()],
+    ] {
+        let mut all = vec!["segment", "--print-config"];
+        all.extend(args);
+        let o = protseg(&all);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(String::from_utf8_lossy(&o.stdout).contains("method = \"lle-kwise\"\n"));
+        assert!(stderr(&o).contains("deprecated"), "{}", stderr(&o));
+    }
+    let o = protseg(&[
+        "segment",
+        "--print-config",
+        "--method",
+        "em",
+        "--clustering",
+        "kwise",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+#[test]
+fn a_run_directory_of_another_format_is_refused_with_what_to_do() {
+    let dir = scratch("format");
+    let input = first_frames("walk", 2, &dir);
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    // An interrupted run written by an earlier protseg: no "format" key.
+    std::fs::write(
+        out.join("progress.json"),
+        r#"{"config": {}, "input": "x", "stems": [], "state": {}, "frames": []}"#,
+    )
+    .unwrap();
+    let o = protseg(&[
+        "segment",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--resume",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("format 1"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("new --out"), "{}", stderr(&o));
 }
 
 #[test]

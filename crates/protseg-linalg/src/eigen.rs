@@ -1,4 +1,4 @@
-//! The smallest eigenpairs of `M` (METHOD.md 1.4) by shift-invert Lanczos.
+//! The smallest eigenpairs of `M` (docs/method.md 1.4) by shift-invert Lanczos.
 //!
 //! `A = M + shift I` (a tiny shift: `M` is semi-definite) is factorised once by faer's
 //! supernodal sparse Cholesky (AMD ordering); Lanczos with full reorthogonalisation then builds
@@ -8,7 +8,7 @@
 //! Rayleigh-Ritz with `M` itself, and accepted on their true residuals (see [`smallest`]).
 
 use crate::Error;
-use crate::matrix::SymMatrix;
+use crate::SymMatrix;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{
     LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
@@ -328,7 +328,7 @@ pub fn smallest(
     let n = m.n;
     let available = n.saturating_sub(deflate.len());
     if count == 0 || count > available {
-        return Err(Error::TooFewPoints(format!(
+        return Err(Error::TooSmall(format!(
             "{count} eigenvectors asked of a matrix of order {n} with {} deflated",
             deflate.len()
         )));

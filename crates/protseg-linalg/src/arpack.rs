@@ -9,8 +9,8 @@
 #![allow(unsafe_code)]
 
 use crate::Error;
+use crate::SymMatrix;
 use crate::eigen::{EigenOptions, Eigenpairs, Factor};
-use crate::matrix::SymMatrix;
 use arpack_ng_sys::{dsaupd_c, dseupd_c};
 
 /// ARPACK's integer (`a_int`: a C `int` in the LP64 build Debian ships).
@@ -38,7 +38,7 @@ pub fn smallest(
 ) -> Result<Eigenpairs, Error> {
     let n = m.n;
     if count == 0 || count + 1 >= n.saturating_sub(deflate.len()) {
-        return Err(Error::TooFewPoints(format!(
+        return Err(Error::TooSmall(format!(
             "{count} eigenvectors asked of a matrix of order {n}"
         )));
     }

@@ -1,0 +1,216 @@
+//! One interface for every segmentation method.
+//!
+//! A [`FrameSegmenter`] takes a sequence one frame at a time: a frame's points in, one label
+//! per point (a cluster id stable along the sequence, or `-1`), the frame's merge and split
+//! events and its per-stage figures out. Our methods ([`Method::LleKmeans`],
+//! [`Method::LleKwise`], [`Method::LleKlines`]) are the [`Tracker`]; the competing ones
+//! ([`Method::Em`], [`Method::Isomap`]) start from the tracker's segmentation of their first
+//! good frame, so that every method has the same clusters at the start (docs/method.md 7).
+//! [`segmenter`] builds any of them from a [`Config`]; the driver, `cargo xtask experiments`
+//! and `cargo xtask bench` hold nothing method-specific.
+//!
+//! [`Snapshot`] is what a segmenter carries between frames, in a documented form that
+//! `progress.json` stores so that an interrupted run can be resumed; its layout is part of the
+//! run directory's format ([`crate::segment::FORMAT`]).
+//!
+//! To add a method: a variant of [`Method`] (its name, and the clustering of the frame it
+//! starts from), a type implementing [`FrameSegmenter`] here, and its arm in [`segmenter`].
+
+use crate::config::{Config, Method};
+use protseg_baselines::{EmTracker, IsomapTracker};
+use protseg_track::{Event, State, Tracker};
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Seconds per stage of a frame; a stage a method does not have stays 0.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Seconds {
+    /// Reading the frame file.
+    pub read: f64,
+    /// The grid sub-sample of a frame above `max-points`.
+    #[serde(default)]
+    pub sample: f64,
+    /// Choosing k.
+    pub choose_k: f64,
+    /// The embedding and seed placement.
+    pub embed: f64,
+    /// Tips.
+    pub tips: f64,
+    /// Merge and split.
+    pub merge_split: f64,
+    /// Clustering.
+    pub cluster: f64,
+    /// A competing method's whole step (EM or ISOMAP and its k-means).
+    pub method: f64,
+    /// Writing the labels.
+    pub write: f64,
+}
+
+impl Seconds {
+    /// The time spent segmenting (without reading and writing).
+    pub fn segmenting(&self) -> f64 {
+        self.choose_k + self.embed + self.tips + self.merge_split + self.cluster + self.method
+    }
+}
+
+/// One frame segmented.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Segmented {
+    /// One label per input point, in input order: a cluster id, or `-1`.
+    pub labels: Vec<i32>,
+    /// The merges and splits at this frame.
+    pub events: Vec<Event>,
+    /// Tips found in the embedding (0 for a method without one).
+    pub tips: usize,
+    /// The neighbourhood size used (0 for a method without one).
+    pub k: usize,
+    /// Connected components of the neighbourhood graph (0 when not computed).
+    pub components: usize,
+    /// Points segmented: all of them, or a grid sub-sample (0 when not reported).
+    pub sampled: usize,
+    /// Seconds per stage (`read` and `write` are the driver's).
+    pub seconds: Seconds,
+}
+
+/// A method that segments a sequence frame by frame with stable cluster ids.
+pub trait FrameSegmenter {
+    /// Segments the next frame. On error the segmenter is unchanged as far as the next frame
+    /// is concerned: it is seeded from the last good frame.
+    fn step(&mut self, points: &[[f64; 3]]) -> Result<Segmented, String>;
+
+    /// What the next frame will start from.
+    fn snapshot(&self) -> Snapshot;
+}
+
+/// What a segmenter carries between frames (stored in `progress.json`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Snapshot {
+    /// The tracker's state: the live clusters (id and 3-D centroid), the next new id, the
+    /// pending merge and split evidence, the least contacts and the branch ends
+    /// ([`protseg_track::State`]). For a competing method, that of its first frame.
+    pub tracker: State,
+    /// A competing method's own state once it has started: `{"em": ...}` (ids, weights,
+    /// means and covariances of the mixture) or `{"isomap": ...}` (the live ids and 3-D
+    /// centroids, k, the dimension and the seed).
+    pub baseline: Option<Baseline>,
+}
+
+/// A competing method's state between frames.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Baseline {
+    /// Time-consistent EM.
+    Em(EmTracker),
+    /// Time-consistent ISOMAP.
+    Isomap(IsomapTracker),
+}
+
+/// The segmenter of `config.method`, continuing from `snapshot`
+/// ([`Snapshot::default`] for a new sequence).
+pub fn segmenter(config: &Config, snapshot: Snapshot) -> Box<dyn FrameSegmenter> {
+    let tracker = Tracker::resume(config.tracker_options(), snapshot.tracker);
+    let dims = config.selection().len();
+    match config.method {
+        Method::LleKmeans | Method::LleKwise | Method::LleKlines => Box::new(Ours { tracker }),
+        Method::Em | Method::Isomap => Box::new(Competing {
+            first: tracker,
+            method: config.method,
+            baseline: snapshot.baseline,
+            dims,
+            seed: config.seed,
+        }),
+    }
+}
+
+/// Our method: the tracker.
+struct Ours {
+    tracker: Tracker,
+}
+
+impl FrameSegmenter for Ours {
+    fn step(&mut self, points: &[[f64; 3]]) -> Result<Segmented, String> {
+        let r = self.tracker.step(points).map_err(|e| e.to_string())?;
+        let t = r.timings;
+        Ok(Segmented {
+            labels: r.labels,
+            events: r.events,
+            tips: r.tips,
+            k: r.k,
+            components: r.components,
+            sampled: r.sampled,
+            seconds: Seconds {
+                sample: t.sample,
+                choose_k: t.choose_k,
+                embed: t.embed,
+                tips: t.tips,
+                merge_split: t.merge_split,
+                cluster: t.cluster,
+                ..Seconds::default()
+            },
+        })
+    }
+
+    fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            tracker: self.tracker.state().clone(),
+            baseline: None,
+        }
+    }
+}
+
+/// A competing method, started from our segmentation of its first good frame.
+struct Competing {
+    first: Tracker,
+    method: Method,
+    baseline: Option<Baseline>,
+    dims: usize,
+    seed: u64,
+}
+
+impl FrameSegmenter for Competing {
+    fn step(&mut self, points: &[[f64; 3]]) -> Result<Segmented, String> {
+        let clock = Instant::now();
+        let mut out = Segmented::default();
+        out.labels = match self.baseline.as_mut() {
+            Some(Baseline::Em(em)) => em.step(points).map_err(|e| e.to_string())?,
+            Some(Baseline::Isomap(iso)) => iso.step(points).map_err(|e| e.to_string())?,
+            None => {
+                let r = self.first.step(points).map_err(|e| e.to_string())?;
+                out.k = r.k;
+                out.sampled = r.sampled;
+                let (baseline, labels) = self.start(points, &r).map_err(|e| e.to_string())?;
+                self.baseline = Some(baseline);
+                labels
+            }
+        };
+        out.seconds.method = clock.elapsed().as_secs_f64();
+        Ok(out)
+    }
+
+    fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            tracker: self.first.state().clone(),
+            baseline: self.baseline.clone(),
+        }
+    }
+}
+
+impl Competing {
+    /// The competing method started from our segmentation `r` of `points`, and its labels of
+    /// that frame.
+    fn start(
+        &self,
+        points: &[[f64; 3]],
+        r: &protseg_track::FrameResult,
+    ) -> Result<(Baseline, Vec<i32>), protseg_baselines::Error> {
+        if self.method == Method::Em {
+            let em = EmTracker::start(points, &r.labels)?;
+            let labels = em.labels(points)?;
+            return Ok((Baseline::Em(em), labels));
+        }
+        let seeds = r.clusters.iter().map(|c| (c.id, c.seed_point)).collect();
+        let mut iso = IsomapTracker::new(seeds, r.k, self.dims, self.seed);
+        let labels = iso.step(points)?;
+        Ok((Baseline::Isomap(iso), labels))
+    }
+}
