@@ -372,12 +372,23 @@ fn lle() -> Result<Vec<(usize, f64)>> {
     Ok(sklearn)
 }
 
-/// The whole per-frame pipeline (`protseg segment`'s tracker with its defaults: k from the
-/// data, eigenvectors 1..4, seeded k-means, frames above 25,000 voxels segmented on a grid
+/// The whole per-frame pipeline of `protseg segment` with its defaults (k from the data,
+/// eigenvectors 1..4, seeded k-means, frames above 25,000 voxels segmented on a grid
 /// sub-sample) on walk frames, and again on every voxel; 60-frame sequences; next to
-/// scikit-learn's LLE alone on the same frame when the LLE section measured it.
+/// scikit-learn's LLE alone on the same frame when the LLE section measured it. Then every
+/// method on one frame size. Each runs through the `FrameSegmenter` of `protseg segment`.
 fn pipeline(sklearn: &[(usize, f64)]) -> Result<()> {
-    use protseg_track::{Options, Tracker};
+    use protseg::config::{Config, MaxPoints, Method};
+    use protseg::method::{FrameSegmenter, Snapshot, segmenter};
+    use protseg_graph::Geometry;
+    // The seconds of a frame and its stage figures.
+    let step = |method: &mut Box<dyn FrameSegmenter>, points: &[[f64; 3]]| {
+        let t = Instant::now();
+        let r = method
+            .step(&Geometry::new(points))
+            .map_err(anyhow::Error::msg)?;
+        anyhow::Ok((t.elapsed().as_secs_f64(), r))
+    };
     println!(
         "\nWhole pipeline per frame (choose k on the first frame, embed, tips, merge/split, cluster), walk"
     );
@@ -385,32 +396,26 @@ fn pipeline(sklearn: &[(usize, f64)]) -> Result<()> {
         "| voxels | max points | voxels segmented | first frame | later frames (mean of 2) | embed | tips | merge/split | cluster | scikit-learn LLE alone |"
     );
     println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
-    let every_voxel = Options {
-        max_points: None,
-        ..Options::default()
+    let every_voxel = Config {
+        max_points: MaxPoints::All,
+        ..Config::default()
     };
     for height in [114u32, 170, 215] {
         let frames = walk(height, 3)?;
-        for options in [Options::default(), every_voxel.clone()] {
+        for config in [Config::default(), every_voxel.clone()] {
             let n = frames[0].len();
-            if options.max_points.is_some_and(|m| n <= m) {
+            if config.max_points.limit().is_some_and(|m| n <= m) {
                 continue; // the default segments every voxel of this frame anyway
             }
-            let limit = options
-                .max_points
-                .map_or("all".to_string(), |m| m.to_string());
-            let mut tracker = Tracker::new(options);
-            let t = Instant::now();
-            let r = tracker.step(&frames[0])?;
-            let first = t.elapsed().as_secs_f64();
+            let mut method = segmenter(&config, Snapshot::default());
+            let (first, r) = step(&mut method, &frames[0])?;
             let sampled = r.sampled;
             let mut later = 0.0;
             let mut stages = [0.0f64; 4];
             for f in &frames[1..] {
-                let t = Instant::now();
-                let r = tracker.step(f)?;
-                later += t.elapsed().as_secs_f64() / 2.0;
-                let s = r.timings;
+                let (seconds, r) = step(&mut method, f)?;
+                later += seconds / 2.0;
+                let s = r.seconds.stages;
                 for (slot, x) in stages
                     .iter_mut()
                     .zip([s.embed, s.tips, s.merge_split, s.cluster])
@@ -425,17 +430,17 @@ fn pipeline(sklearn: &[(usize, f64)]) -> Result<()> {
                     format!("{s:.2} s")
                 });
             println!(
-                "| {n} | {limit} | {sampled} | {first:.2} s | {later:.2} s | {:.2} s | {:.2} s | {:.2} s | {:.2} s | {sk} |",
-                stages[0], stages[1], stages[2], stages[3]
+                "| {n} | {} | {sampled} | {first:.2} s | {later:.2} s | {:.2} s | {:.2} s | {:.2} s | {:.2} s | {sk} |",
+                config.max_points, stages[0], stages[1], stages[2], stages[3]
             );
         }
     }
     for height in [114u32, 170] {
         let frames = walk(height, 60)?;
-        let mut tracker = Tracker::new(Options::default());
+        let mut method = segmenter(&Config::default(), Snapshot::default());
         let t = Instant::now();
         for f in &frames {
-            tracker.step(f)?;
+            step(&mut method, f)?;
         }
         let seconds = t.elapsed().as_secs_f64();
         println!(
@@ -443,6 +448,25 @@ fn pipeline(sklearn: &[(usize, f64)]) -> Result<()> {
             frames[0].len(),
             frames.len() as f64 / seconds
         );
+    }
+    let frames = walk(114, 10)?;
+    println!(
+        "\nEvery method, 10-frame walk at {} voxels per frame: seconds per later frame (mean of the 9 after the first)\n",
+        frames[0].len()
+    );
+    println!("| method | first frame | later frames |\n| --- | --- | --- |");
+    for m in Method::ALL {
+        let config = Config {
+            method: m,
+            ..Config::default()
+        };
+        let mut method = segmenter(&config, Snapshot::default());
+        let (first, _) = step(&mut method, &frames[0])?;
+        let mut later = 0.0;
+        for f in &frames[1..] {
+            later += step(&mut method, f)?.0 / (frames.len() - 1) as f64;
+        }
+        println!("| {m} | {first:.2} s | {later:.2} s |");
     }
     Ok(())
 }
@@ -695,7 +719,7 @@ fn render() -> Result<()> {
         .iter()
         .map(|f| {
             let s = f.seconds;
-            s.read + s.choose_k + s.embed + s.tips + s.merge_split + s.cluster + s.write
+            s.read + s.segmenting() + s.write
         })
         .sum::<f64>()
         / 2.0;

@@ -16,6 +16,10 @@ pub struct Args {
     /// Fail if `fixtures/` differs from what the generator produces now.
     #[arg(long, conflicts_with_all = ["out", "preview"])]
     check: bool,
+    /// Write the validation set (sequences no default is tuned on: other heights, up axes,
+    /// frame rates, corruptions and seeds) to `--out`, default `target/validation`.
+    #[arg(long, conflicts_with_all = ["check", "preview"])]
+    validation: bool,
     /// Draw frames of each sequence, coloured by link, to `docs/img/fixture-<name>.png`
     /// (or to `--out`).
     #[arg(long)]
@@ -130,6 +134,7 @@ impl Args {
                     fixture: name.clone(),
                     height: self.height,
                     frames: self.frames,
+                    every: 1,
                     surface: self.surface,
                     up: if self.up == "y" { Up::Y } else { Up::Z },
                     seed: self.seed,
@@ -175,7 +180,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
     if args.check {
         return check(&root.join("fixtures"));
     }
-    let specs = if args.out.is_some() || args.preview {
+    let specs = if args.validation {
+        protseg_body::validation_set()
+    } else if args.out.is_some() || args.preview {
         args.specs()?
     } else {
         if args.custom_options_given() {
@@ -200,7 +207,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
         return Ok(ExitCode::SUCCESS);
     }
-    let out = args.out.clone().unwrap_or_else(|| root.join("fixtures"));
+    let out = match (&args.out, args.validation) {
+        (Some(out), _) => out.clone(),
+        (None, true) => root.join("target").join("validation"),
+        (None, false) => root.join("fixtures"),
+    };
     for ((name, _), seq) in specs.iter().zip(&sequences) {
         let dir = out.join(name);
         fixture::write_fixture(&dir, &seq.manifest, &seq.frames)?;

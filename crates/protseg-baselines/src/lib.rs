@@ -7,8 +7,12 @@
 //!   in the embedding seeded from the previous frame's 3-D centroids, propagated by appending
 //!   them to the frame as our method does.
 //!
-//! Both start from a given first-frame segmentation (the driver gives them ours, so all
-//! methods have the same clusters at `t = 0`) and keep its ids; neither merges nor splits.
+//! - [`TransferTracker`]: no embedding at all: each part of the previous frame moved rigidly
+//!   by trimmed ICP, each voxel labelled as the nearest moved voxel ([`transfer`]). Not one
+//!   of the paper's competitors: it shows what the embedding adds to dense label transfer.
+//!
+//! All start from a given first-frame segmentation (the driver gives them ours, so all
+//! methods have the same clusters at `t = 0`) and keep its ids; none merges or splits.
 //!
 //! ```
 //! use protseg_baselines::EmTracker;
@@ -28,6 +32,9 @@
 
 pub mod em;
 pub mod isomap;
+pub mod transfer;
+
+pub use transfer::TransferTracker;
 
 use em::{EmOptions, Mixture};
 use isomap::{IsomapOptions, isomap};

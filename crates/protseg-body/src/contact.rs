@@ -4,6 +4,7 @@
 use crate::grid::{EMPTY, LabelGrid, neighbours26};
 use crate::model::Body;
 use crate::shape::Transform;
+use protseg_graph::UnionFind;
 
 /// Fraction of a protrusion's length, measured from its base joint, within which contact
 /// with the body is the protrusion's own attachment (a thigh against the other thigh at the
@@ -37,14 +38,7 @@ pub fn visible_protrusions(grid: &LabelGrid, model: &Body, world: &[Transform]) 
     let away_from_base =
         |cell: [i32; 3], p: usize| (grid.centre(cell) - bases[p]).norm() > clearance[p];
 
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn find(parent: &mut [usize], mut i: usize) -> usize {
-        while parent[i] != i {
-            parent[i] = parent[parent[i]];
-            i = parent[i];
-        }
-        i
-    }
+    let mut sets = UnionFind::new(n);
     let mut touches_core = vec![false; n];
     let mut present = vec![false; n];
     for (i, &label) in grid.labels.iter().enumerate() {
@@ -72,12 +66,11 @@ pub fn visible_protrusions(grid: &LabelGrid, model: &Body, world: &[Transform]) 
             if b == n {
                 touches_core[a] = true;
             } else if away_from_base(d, b) {
-                let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
-                parent[ra] = rb;
+                sets.union(a, b);
             }
         }
     }
-    let roots: Vec<usize> = (0..n).map(|p| find(&mut parent, p)).collect();
+    let roots: Vec<usize> = (0..n).map(|p| sets.find(p)).collect();
     let mut hidden = vec![false; n];
     for (&root, &touches) in roots.iter().zip(&touches_core) {
         hidden[root] |= touches;

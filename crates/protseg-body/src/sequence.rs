@@ -2,7 +2,7 @@
 //! ground truth and manifest.
 
 use crate::contact::visible_protrusions;
-use crate::corrupt::{self, Corruptions};
+use crate::corrupt::{self, Corruption, Corruptions};
 use crate::grid::LabelGrid;
 use crate::model::{Body, Pose};
 use crate::motion::{FRAME_RATE, Motion};
@@ -53,8 +53,11 @@ pub struct Spec {
     pub fixture: String,
     /// Voxels along the model's largest rest dimension (the standing height of the human).
     pub height: u32,
-    /// Number of frames; `None` for the motion's own length.
+    /// Number of frames; `None` for the motion's own length (at this [`Spec::every`]).
     pub frames: Option<usize>,
+    /// Every how many of the motion's frames one is kept: 1 is the motion's own rate, 2 a
+    /// body that moves twice as far between frames.
+    pub every: usize,
     /// Keep only a one-voxel shell instead of the solid.
     pub surface: bool,
     /// The up axis of the output.
@@ -72,6 +75,7 @@ impl Spec {
             fixture: fixture.to_string(),
             height: 200,
             frames: None,
+            every: 1,
             surface: false,
             up: Up::Z,
             seed: 0,
@@ -92,6 +96,59 @@ pub const FIXTURES: [(&str, &str, &str); 9] = [
     ("hand", "hand", "open-close"),
     ("quadruped", "quadruped", "walk"),
 ];
+
+/// The validation set: sequences that no default is tuned on, unlike the committed fixtures
+/// (every motion at 64 voxels of height, z up, the motion's own rate, seed 0). Each changes
+/// what the committed ones hold fixed: the height (48 to 160 voxels), the up axis, the frame
+/// rate (every 2nd to 4th frame of the motion) and the corruptions, with seeds of their own.
+/// `(name, spec)`; the first [`VALIDATION_IN_TESTS`] are small enough for the default test
+/// suite.
+pub fn validation_set() -> Vec<(String, Spec)> {
+    let corruption = |strength: f64| {
+        Some(Corruption {
+            strength,
+            seed: None,
+        })
+    };
+    let case = |fixture: &str, height: u32, up: Up, every: usize, seed: u64| Spec {
+        height,
+        up,
+        every,
+        seed,
+        ..Spec::new(fixture)
+    };
+    let mut set = vec![
+        case("walk", 96, Up::Y, 2, 11),
+        case("wave", 48, Up::Z, 3, 12),
+        case("clap", 80, Up::Y, 2, 13),
+        case("jumping-jack", 56, Up::Y, 3, 14),
+        case("arm-to-torso", 72, Up::Z, 2, 15),
+        case("quadruped", 72, Up::Y, 2, 16),
+        case("hand", 96, Up::Z, 2, 17),
+        case("wake-up", 112, Up::Y, 2, 18),
+        case("surf", 128, Up::Z, 3, 19),
+        case("walk", 160, Up::Z, 4, 20),
+    ];
+    set[1].corruptions.noise = corruption(0.05);
+    set[4].corruptions.dropout = corruption(0.03);
+    set[5].corruptions.clutter = corruption(2.0);
+    set[7].corruptions.holes = corruption(1.0);
+    set.into_iter()
+        .map(|spec| {
+            let name = format!(
+                "{}-h{}-{}-every{}",
+                spec.fixture,
+                spec.height,
+                if spec.up == Up::Y { "yup" } else { "zup" },
+                spec.every
+            );
+            (name, spec)
+        })
+        .collect()
+}
+
+/// How many of [`validation_set`]'s sequences the default test suite runs.
+pub const VALIDATION_IN_TESTS: usize = 6;
 
 /// The model and motion of a fixture name.
 pub fn model_and_motion(fixture: &str) -> Result<(Body, Motion), Error> {
@@ -160,8 +217,11 @@ pub fn generate(spec: &Spec) -> Result<Generated, Error> {
             spec.height
         )));
     }
+    if spec.every == 0 {
+        return Err(Error::Spec("every must be at least 1".into()));
+    }
     let (model, motion) = model_and_motion(&spec.fixture)?;
-    let frames = spec.frames.unwrap_or(motion.frames);
+    let frames = spec.frames.unwrap_or(motion.frames.div_ceil(spec.every));
     if frames == 0 {
         return Err(Error::Spec("a sequence needs at least one frame".into()));
     }
@@ -183,7 +243,7 @@ pub fn generate(spec: &Spec) -> Result<Generated, Error> {
     let mut visible = Vec::with_capacity(frames);
     let mut joints = Vec::with_capacity(frames);
     for f in 0..frames {
-        let pose = placed_pose(&model, &motion, f);
+        let pose = placed_pose(&model, &motion, f * spec.every);
         let world = model.forward(&pose);
         let prims = model.posed_primitives(&world);
         let (lo, hi) = model.bounds(&pose);

@@ -117,39 +117,87 @@ fn knn_impl(
         // All points coincide: every distance is zero, neighbours by index.
         return Ok(all_coincident(points.len(), k));
     }
-    let extent = extent.max(1e-300);
-    // First pass: about one point per cell of the bounding box, to measure the local density.
-    let volume: f64 = (0..3).map(|a| (hi[a] - lo[a]).max(extent * 1e-3)).product();
-    let (edge0, dims0) = grid_for(points, lo, hi, (volume / points.len() as f64).cbrt());
-    let first = Buckets::build(points, lo, edge0, dims0);
-    let occupied = first
-        .start
-        .windows(2)
-        .filter(|w| w[1] > w[0])
-        .count()
-        .max(1);
-    let per_cell = points.len() as f64 / occupied as f64;
-    // Points per unit volume where there are points; an edge holding about k/2 of them.
-    let density = per_cell / edge0.powi(3);
-    let edge = ((k as f64 * 0.5).max(1.0) / density).cbrt();
-    let (edge, dims) = grid_for(points, lo, hi, edge);
-    let buckets = Buckets::build(points, lo, edge, dims);
+    let index = NearestIndex::build(points, k);
+    Ok(index.search(queries, k, exclude_self))
+}
 
-    let mut indices = vec![0u32; queries.len() * k];
-    let mut distances2 = vec![0f64; queries.len() * k];
-    indices
-        .par_chunks_mut(k)
-        .zip(distances2.par_chunks_mut(k))
-        .enumerate()
-        .for_each(|(i, (idx, dist))| {
-            let skip = exclude_self.then_some(i as u32);
-            query(points, &buckets, queries[i], skip, k, idx, dist)
-        });
-    Ok(Neighbours {
-        k,
-        indices,
-        distances2,
-    })
+/// A bucket grid over reference points, built once and queried many times (an ICP's
+/// iterations ask for the nearest reference point of moving sets again and again).
+pub struct NearestIndex<'a> {
+    points: &'a [[f64; 3]],
+    buckets: Buckets,
+}
+
+impl<'a> NearestIndex<'a> {
+    /// The index of `points`, its cells sized for queries of about `k` neighbours.
+    ///
+    /// Errors: no point, a non-finite coordinate.
+    pub fn new(points: &'a [[f64; 3]], k: usize) -> Result<Self, Error> {
+        if points.is_empty() {
+            return Err(Error::TooFewPoints { points: 0, k: 1 });
+        }
+        if let Some(i) = points.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
+            return Err(Error::NonFinite(i));
+        }
+        Ok(NearestIndex::build(points, k.max(1)))
+    }
+
+    fn build(points: &'a [[f64; 3]], k: usize) -> Self {
+        let (lo, hi) = bounds(points);
+        let extent = (0..3)
+            .map(|a| hi[a] - lo[a])
+            .fold(0.0, f64::max)
+            .max(1e-300);
+        // First pass: about one point per cell of the bounding box, to measure the local density.
+        let volume: f64 = (0..3).map(|a| (hi[a] - lo[a]).max(extent * 1e-3)).product();
+        let (edge0, dims0) = grid_for(points, lo, hi, (volume / points.len() as f64).cbrt());
+        let first = Buckets::build(points, lo, edge0, dims0);
+        let occupied = first
+            .start
+            .windows(2)
+            .filter(|w| w[1] > w[0])
+            .count()
+            .max(1);
+        let per_cell = points.len() as f64 / occupied as f64;
+        // Points per unit volume where there are points; an edge holding about k/2 of them.
+        let density = per_cell / edge0.powi(3);
+        let edge = ((k as f64 * 0.5).max(1.0) / density).cbrt();
+        let (edge, dims) = grid_for(points, lo, hi, edge);
+        let buckets = Buckets::build(points, lo, edge, dims);
+        NearestIndex { points, buckets }
+    }
+
+    /// The nearest reference point to each query and its squared distance (ties by index).
+    ///
+    /// Errors: a non-finite query coordinate.
+    pub fn nearest(&self, queries: &[[f64; 3]]) -> Result<Vec<(u32, f64)>, Error> {
+        if let Some(i) = queries
+            .iter()
+            .position(|p| p.iter().any(|c| !c.is_finite()))
+        {
+            return Err(Error::NonFinite(i));
+        }
+        let nb = self.search(queries, 1, false);
+        Ok(nb.indices.into_iter().zip(nb.distances2).collect())
+    }
+
+    fn search(&self, queries: &[[f64; 3]], k: usize, exclude_self: bool) -> Neighbours {
+        let mut indices = vec![0u32; queries.len() * k];
+        let mut distances2 = vec![0f64; queries.len() * k];
+        indices
+            .par_chunks_mut(k)
+            .zip(distances2.par_chunks_mut(k))
+            .enumerate()
+            .for_each(|(i, (idx, dist))| {
+                let skip = exclude_self.then_some(i as u32);
+                query(self.points, &self.buckets, queries[i], skip, k, idx, dist)
+            });
+        Neighbours {
+            k,
+            indices,
+            distances2,
+        }
+    }
 }
 
 /// For every point, the other points within `radius` (inclusive), in increasing index order.

@@ -1,18 +1,22 @@
 //! Neighbourhood graphs of voxel sets.
 //!
-//! - [`knn`]: the `k` nearest neighbours of every point, the point itself excluded (METHOD.md
+//! - [`knn`]: the `k` nearest neighbours of every point, the point itself excluded (docs/method.md
 //!   1.1), by a uniform bucket grid whose cell size is chosen from the data's own density.
 //!   Ties (frequent on voxel grids) are broken by the lower index, so the result never depends
 //!   on thread timing: each point's list is sorted by `(squared distance, index)`.
 //! - [`within`]: every point's neighbours within a radius (the embedding-space neighbourhoods
-//!   of branch terminations and k-wise tuples, METHOD.md 2 and 3).
-//! - [`components`]: connected components of the symmetrised k-NN graph (METHOD.md 1.6).
+//!   of branch terminations and k-wise tuples, docs/method.md 2 and 3).
+//! - [`components`]: connected components of the symmetrised k-NN graph (docs/method.md 1.6),
+//!   by the workspace's one [`UnionFind`].
+//! - [`Geometry`]: a frame's spacing, touching voxels, nearest neighbours and mean, each
+//!   computed once, on first use, and borrowed by every stage; [`label_means`], the one place
+//!   that computes clusters' means.
 //! - [`geodesic_distances`]: shortest paths along the k-NN graph from a set of sources (the
-//!   ISOMAP competitor, METHOD.md 7).
+//!   ISOMAP competitor, docs/method.md 7).
 //! - [`subsample`] and [`subsample_to`]: one point per cell of a coarser grid, to segment a
 //!   large frame at a lower resolution (the paper's section 4.4.3).
 //! - [`anomalous_fraction`] and [`admissible_k`]: neighbourhoods that span two body parts, and
-//!   the values of `k` that give none (METHOD.md 7; the paper's section 4.4.1).
+//!   the values of `k` that give none (docs/method.md 7; the paper's section 4.4.1).
 //!
 //! ```
 //! use protseg_graph::knn;
@@ -22,11 +26,15 @@
 //! assert_eq!(nb.of(5), &[4, 6]); // 4 and 6 tie at distance 1: the lower index first
 //! ```
 
+mod geometry;
 mod grid;
 mod sample;
+mod union_find;
 
-pub use grid::{knn, knn_between, within};
+pub use geometry::{Geometry, TOUCHING, label_means};
+pub use grid::{NearestIndex, knn, knn_between, within};
 pub use sample::{Subsample, subsample, subsample_to};
+pub use union_find::UnionFind;
 
 /// What can go wrong building a neighbourhood graph.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -123,27 +131,17 @@ impl Neighbours {
 /// of first appearance) and the size of each component.
 pub fn components(nb: &Neighbours) -> (Vec<u32>, Vec<usize>) {
     let n = nb.len();
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    fn find(parent: &mut [u32], mut i: u32) -> u32 {
-        while parent[i as usize] != i {
-            parent[i as usize] = parent[parent[i as usize] as usize];
-            i = parent[i as usize];
-        }
-        i
-    }
+    let mut sets = UnionFind::new(n);
     for i in 0..n {
         for &j in nb.of(i) {
-            let (a, b) = (find(&mut parent, i as u32), find(&mut parent, j));
-            if a != b {
-                parent[a.max(b) as usize] = a.min(b);
-            }
+            sets.union(i, j as usize);
         }
     }
     let mut id_of_root = vec![u32::MAX; n];
     let mut ids = Vec::with_capacity(n);
     let mut sizes = Vec::new();
     for i in 0..n {
-        let r = find(&mut parent, i as u32) as usize;
+        let r = sets.find(i);
         if id_of_root[r] == u32::MAX {
             id_of_root[r] = sizes.len() as u32;
             sizes.push(0);
@@ -166,7 +164,7 @@ pub fn spacing(nb: &Neighbours) -> f64 {
     *d.select_nth_unstable_by(mid, f64::total_cmp).1
 }
 
-/// Whether the neighbourhood of point `i` is anomalous (METHOD.md 7; the paper's section
+/// Whether the neighbourhood of point `i` is anomalous (docs/method.md 7; the paper's section
 /// 4.4.1): it spans two body parts. Take the neighbourhood's farthest member and its distances
 /// to all the other members, sorted: inside one part they grow by small steps (a lattice's
 /// distances), while a member that lies on another part is separated from the rest by a gap,
@@ -230,7 +228,7 @@ pub fn admissible_k(
         .collect()
 }
 
-/// The neighbourhood size chosen from the data (METHOD.md 7): the largest of `candidates`
+/// The neighbourhood size chosen from the data (docs/method.md 7): the largest of `candidates`
 /// whose fraction of anomalous neighbourhoods is at most `tolerance`, or the smallest
 /// candidate when none is admissible (then `admissible` is false). One k-NN search at the
 /// largest candidate serves all: the first `k` entries of each sorted list are its k-NN.

@@ -140,6 +140,15 @@ impl Embedding {
         self.coords.is_empty()
     }
 
+    /// `(input point, row)` for every input point that was embedded, in input order (the
+    /// inverse of [`Embedding::row_of`]).
+    pub fn rows(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        self.row_of
+            .iter()
+            .enumerate()
+            .filter_map(|(i, row)| row.map(|r| (i, r as usize)))
+    }
+
     /// The embedding of embedded point `row`.
     pub fn row(&self, row: usize) -> &[f64] {
         &self.coords[row * self.dims..(row + 1) * self.dims]

@@ -34,6 +34,7 @@
 //! ```
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use protseg_graph::Geometry;
 use protseg_voxel::mesh::Mesh;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -234,16 +235,31 @@ fn normalised(p: V3) -> V3 {
     p.map(|x| x / n)
 }
 
-/// The voxel edge of a voxel set: the median distance from a point to its nearest neighbour.
+/// The voxel edge of a voxel set: the median distance from a point to its nearest neighbour
+/// ([`Geometry::spacing`]).
 pub fn pitch(points: &[V3]) -> Result<f64, Error> {
-    let nb = protseg_graph::knn(points, 1)?;
-    Ok(protseg_graph::spacing(&nb))
+    Ok(Geometry::new(points).spacing()?)
 }
 
 impl Model {
     /// The model of a frame: voxel centres `points` of edge `pitch`, one label per voxel
-    /// (negative labels, unassigned voxels, belong to no part).
+    /// (negative labels, unassigned voxels, belong to no part). Voxels touch within
+    /// [`protseg_graph::TOUCHING`] pitches (the 26-neighbourhood).
     pub fn recover(points: &[V3], labels: &[i32], pitch: f64) -> Result<Model, Error> {
+        Model::check(points, labels, pitch)?;
+        let near = protseg_graph::within(points, protseg_graph::TOUCHING * pitch)?;
+        Model::of(points, labels, pitch, &near)
+    }
+
+    /// [`Model::recover`] on a frame whose [`Geometry`] (its pitch, the spacing, and its
+    /// touching voxels) is shared with other stages.
+    pub fn recover_in(frame: &Geometry, labels: &[i32]) -> Result<Model, Error> {
+        let pitch = frame.spacing()?;
+        Model::check(frame.points(), labels, pitch)?;
+        Model::of(frame.points(), labels, pitch, frame.touching()?)
+    }
+
+    fn check(points: &[V3], labels: &[i32], pitch: f64) -> Result<(), Error> {
         if points.len() != labels.len() {
             return Err(Error::Mismatch {
                 points: points.len(),
@@ -253,7 +269,10 @@ impl Model {
         if !(pitch.is_finite() && pitch > 0.0) {
             return Err(Error::BadPitch(pitch));
         }
-        let near = protseg_graph::within(points, 1.01 * 3f64.sqrt() * pitch)?;
+        Ok(())
+    }
+
+    fn of(points: &[V3], labels: &[i32], pitch: f64, near: &[Vec<u32>]) -> Result<Model, Error> {
         let mut by_id: BTreeMap<u32, Vec<V3>> = BTreeMap::new();
         for (p, &l) in points.iter().zip(labels) {
             if let Ok(id) = u32::try_from(l) {
@@ -321,18 +340,15 @@ impl Model {
 fn spanning_forest(contacts: &[Contact]) -> Vec<Contact> {
     let mut order: Vec<&Contact> = contacts.iter().collect();
     order.sort_by(|a, b| b.pairs.cmp(&a.pairs).then(a.clusters.cmp(&b.clusters)));
-    let mut parent: BTreeMap<u32, u32> = BTreeMap::new();
-    fn root(parent: &BTreeMap<u32, u32>, mut x: u32) -> u32 {
-        while let Some(&p) = parent.get(&x).filter(|&&p| p != x) {
-            x = p;
-        }
-        x
-    }
+    // The clusters' ids, as indices of a union-find.
+    let mut ids: Vec<u32> = contacts.iter().flat_map(|c| c.clusters).collect();
+    ids.sort_unstable();
+    ids.dedup();
+    let index = |id: u32| ids.binary_search(&id).unwrap_or(0);
+    let mut trees = protseg_graph::UnionFind::new(ids.len());
     let mut joints: Vec<Contact> = Vec::new();
     for c in order {
-        let (ra, rb) = (root(&parent, c.clusters[0]), root(&parent, c.clusters[1]));
-        if ra != rb {
-            parent.insert(ra.max(rb), ra.min(rb));
+        if trees.union(index(c.clusters[0]), index(c.clusters[1])) {
             joints.push(*c);
         }
     }

@@ -92,7 +92,9 @@
 //! ```
 
 use ids::Seed;
-use protseg_graph::{DEFAULT_JUMP, DEFAULT_K_CANDIDATES, DEFAULT_TOLERANCE, choose_k};
+use protseg_graph::{
+    DEFAULT_JUMP, DEFAULT_K_CANDIDATES, DEFAULT_TOLERANCE, Geometry, choose_k, label_means,
+};
 use protseg_kwise::{Cloud, ClusterOptions, Clustering, TipOptions, find_tips, torso_seed};
 use protseg_lle::Params;
 use serde::{Deserialize, Serialize};
@@ -325,8 +327,13 @@ impl Tracker {
 
     /// Segments the next frame. On error the tracker is unchanged.
     pub fn step(&mut self, points: &[[f64; 3]]) -> Result<FrameResult, Error> {
+        self.step_in(&Geometry::new(points))
+    }
+
+    /// [`Tracker::step`] on a frame whose [`Geometry`] the caller shares with other stages.
+    pub fn step_in(&mut self, frame: &Geometry) -> Result<FrameResult, Error> {
         let saved = self.state.clone();
-        let result = self.segment_sampled(points);
+        let result = self.segment_sampled(frame);
         if result.is_err() {
             self.state = saved;
         }
@@ -335,10 +342,11 @@ impl Tracker {
 
     /// Segments the frame, or its grid sub-sample when it has more than
     /// [`Options::max_points`] points, and carries the sub-sample's labels to every point.
-    fn segment_sampled(&mut self, points: &[[f64; 3]]) -> Result<FrameResult, Error> {
+    fn segment_sampled(&mut self, frame: &Geometry) -> Result<FrameResult, Error> {
+        let points = frame.points();
         let too_many = self.options.max_points.filter(|&m| points.len() > m);
         let Some(max_points) = too_many else {
-            let mut result = self.segment_frame(points)?;
+            let mut result = self.segment_frame(frame)?;
             result.sampled = points.len();
             result.stride = 1;
             return Ok(result);
@@ -349,7 +357,8 @@ impl Tracker {
         let clock = Instant::now();
         let sample = protseg_graph::subsample_to(points, max_points)?;
         let sampling = clock.elapsed().as_secs_f64();
-        let mut result = self.segment_frame(&sample.points(points))?;
+        let sampled = sample.points(points);
+        let mut result = self.segment_frame(&Geometry::new(&sampled))?;
         result.timings.sample = sampling;
         let labels: Vec<i32> = sample
             .cell_of
@@ -358,21 +367,15 @@ impl Tracker {
             .collect();
         // Every cluster's voxels and mean over the whole frame; the seed points stay sampled
         // voxels, which are input voxels too.
+        let means = label_means(points, &labels);
         for cluster in &mut result.clusters {
-            let mut sum = [0.0; 3];
-            let mut count = 0usize;
-            for (p, _) in points
+            let (_, mean, voxels) = means
                 .iter()
-                .zip(&labels)
-                .filter(|(_, l)| **l == cluster.id as i32)
-            {
-                for a in 0..3 {
-                    sum[a] += p[a];
-                }
-                count += 1;
-            }
-            cluster.voxels = count;
-            cluster.centroid = sum.map(|s| s / count.max(1) as f64);
+                .find(|m| m.0 == cluster.id)
+                .copied()
+                .unwrap_or((cluster.id, [0.0; 3], 0));
+            cluster.voxels = voxels;
+            cluster.centroid = mean;
         }
         result.unassigned = labels.iter().filter(|&&l| l < 0).count();
         result.sampled = sample.kept.len();
@@ -381,7 +384,8 @@ impl Tracker {
         Ok(result)
     }
 
-    fn segment_frame(&mut self, points: &[[f64; 3]]) -> Result<FrameResult, Error> {
+    fn segment_frame(&mut self, frame: &Geometry) -> Result<FrameResult, Error> {
+        let points = frame.points();
         if points.is_empty() {
             return Err(Error::Input("the frame has no points".into()));
         }
@@ -415,10 +419,8 @@ impl Tracker {
 
         // Rows of the embedding that are input points (appended seeds come last).
         let mut input_of_row = vec![usize::MAX; embedding.len()];
-        for (i, row) in embedding.row_of.iter().enumerate().take(points.len()) {
-            if let Some(r) = row {
-                input_of_row[*r as usize] = i;
-            }
+        for (i, row) in embedding.rows().take_while(|&(i, _)| i < points.len()) {
+            input_of_row[row] = i;
         }
 
         let cloud = Cloud::new(&embedding.coords, embedding.dims)?;
@@ -426,7 +428,7 @@ impl Tracker {
         let mut branches = find_tips(&cloud, &self.options.tips)?;
         if self.options.extremity_reach > 0.0 {
             let ends = topology::extremities(
-                points,
+                frame,
                 &branches,
                 &input_of_row,
                 self.options.extremity_reach,
@@ -491,7 +493,7 @@ impl Tracker {
             }
             let torso_part = parts.labels[torso_row] as usize;
             group_of_part = self.find_merges(
-                points,
+                frame,
                 &input_of_row,
                 &parts.labels,
                 &branches,

@@ -58,11 +58,9 @@ impl Tracker {
         if !missing.is_empty() {
             let mut reference = Vec::new();
             let mut rows = Vec::new();
-            for (i, row) in embedding.row_of.iter().enumerate().take(points.len()) {
-                if let Some(r) = row {
-                    reference.push(points[i]);
-                    rows.extend_from_slice(embedding.row(*r as usize));
-                }
+            for (i, row) in embedding.rows().take_while(|&(i, _)| i < points.len()) {
+                reference.push(points[i]);
+                rows.extend_from_slice(embedding.row(row));
             }
             let new: Vec<[f64; 3]> = missing.iter().map(|&j| previous[j]).collect();
             let k = params.k.min(reference.len());

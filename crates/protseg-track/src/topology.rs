@@ -14,6 +14,7 @@
 use crate::ids::Seed;
 use crate::state::streak_of;
 use crate::{Error, Event, EventKind, Tracker, distance2};
+use protseg_graph::{Geometry, UnionFind};
 use protseg_kwise::{Branches, Cloud};
 
 /// For each tip, whether it ends a protrusion of its own in 3-D ([`Options::extremity_reach`]).
@@ -23,21 +24,22 @@ use protseg_kwise::{Branches, Cloud};
 /// descending more than `h`: it lies on the way to that tip, not at an end. A tip on an
 /// appended seed, or off the centre's component, is kept.
 pub(crate) fn extremities(
-    points: &[[f64; 3]],
+    frame: &Geometry,
     branches: &Branches,
     input_of_row: &[usize],
     reach: f64,
 ) -> Result<Vec<bool>, Error> {
+    let points = frame.points();
     let n = points.len();
     if branches.tips.len() < 2 || n < 9 {
         return Ok(vec![true; branches.tips.len()]);
     }
-    let centroid = [0, 1, 2].map(|a| points.iter().map(|p| p[a]).sum::<f64>() / n as f64);
+    let centroid = frame.mean();
     let d2 = |p: &[f64; 3], q: &[f64; 3]| (0..3).map(|a| (p[a] - q[a]).powi(2)).sum::<f64>();
     let centre = (0..n)
         .min_by(|&a, &b| d2(&points[a], &centroid).total_cmp(&d2(&points[b], &centroid)))
         .unwrap_or(0);
-    let nb = protseg_graph::knn(points, 8)?;
+    let nb = frame.knn(8)?;
     let g = protseg_graph::geodesic_distances(points, &nb, &[centre]);
     let reverse = nb.reverse();
     let h = reach
@@ -87,33 +89,21 @@ pub(crate) fn extremities(
         .collect())
 }
 
-/// The root of `p` in a union-find forest.
-pub(crate) fn root(parent: &mut [usize], mut p: usize) -> usize {
-    while parent[p] != p {
-        parent[p] = parent[parent[p]];
-        p = parent[p];
-    }
-    p
-}
-
 /// Touching voxel pairs between parts: `(a, b)` with `a < b` to the number of pairs of input
-/// points, one in each, closer than 1.75 times the voxel spacing (the 26-neighbourhood on a
-/// grid, whose farthest neighbour is at sqrt 3).
+/// points, one in each, that touch ([`Geometry::touching`]: the 26-neighbourhood on a grid).
 pub(crate) fn contacts(
-    points: &[[f64; 3]],
+    frame: &Geometry,
     input_of_row: &[usize],
     part_of_row: &[u32],
     n_parts: usize,
 ) -> Result<std::collections::HashMap<(usize, usize), usize>, Error> {
-    let mut part_of_input = vec![usize::MAX; points.len()];
+    let mut part_of_input = vec![usize::MAX; frame.len()];
     for (row, &input) in input_of_row.iter().enumerate() {
         if input != usize::MAX {
             part_of_input[input] = part_of_row[row] as usize;
         }
     }
-    let nearest = protseg_graph::knn(points, 1)?;
-    let radius = 1.75 * protseg_graph::spacing(&nearest);
-    let around = protseg_graph::within(points, radius)?;
+    let around = frame.touching()?;
     let mut out = std::collections::HashMap::new();
     for (i, others) in around.iter().enumerate() {
         let a = part_of_input[i];
@@ -197,7 +187,7 @@ impl Tracker {
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn find_merges(
         &mut self,
-        points: &[[f64; 3]],
+        frame: &Geometry,
         input_of_row: &[usize],
         part_of_row: &[u32],
         branches: &Branches,
@@ -207,7 +197,8 @@ impl Tracker {
     ) -> Result<Vec<usize>, Error> {
         let n_parts = seeds.len();
         let persistence = self.options.persistence.max(1);
-        let contacts = contacts(points, input_of_row, part_of_row, n_parts)?;
+        let points = frame.points();
+        let contacts = contacts(frame, input_of_row, part_of_row, n_parts)?;
         let id_of = |p: usize| seeds[p].id;
         let count = |a: usize, b: usize| contacts.get(&(a.min(b), a.max(b))).copied().unwrap_or(0);
         let least = |a: u32, b: u32| {
@@ -221,7 +212,7 @@ impl Tracker {
         for tip in &branches.tips {
             has_tip[part_of_row[tip.point] as usize] = true;
         }
-        let mut group: Vec<usize> = (0..n_parts).collect();
+        let mut groups = UnionFind::new(n_parts);
         let mut pending = Vec::new();
         for (p, &tipped) in has_tip.iter().enumerate() {
             let Some(id) = id_of(p) else { continue };
@@ -264,7 +255,7 @@ impl Tracker {
             }
             let partner = touched.into_iter().max().map(|(_, q)| q);
             if let Some(q) = partner {
-                let (gp, gq) = (root(&mut group, p), root(&mut group, q));
+                let (gp, gq) = (groups.find(p), groups.find(q));
                 if gp != gq {
                     // The group keeps the part of the older (lower) id.
                     let (keep, gone) = if id_of(gp) < id_of(gq) {
@@ -272,12 +263,12 @@ impl Tracker {
                     } else {
                         (gq, gp)
                     };
-                    group[gone] = keep;
+                    groups.attach(gone, keep);
                 }
             }
         }
         self.state.pending_merges = pending;
-        let roots: Vec<usize> = (0..n_parts).map(|p| root(&mut group, p)).collect();
+        let roots: Vec<usize> = (0..n_parts).map(|p| groups.find(p)).collect();
         for r in 0..n_parts {
             let mut ids: Vec<u32> = (0..n_parts)
                 .filter(|&p| roots[p] == r)

@@ -37,16 +37,20 @@ pub enum Method {
     Em,
     /// Time-consistent ISOMAP with seeded k-means, started from lle-kmeans's first frame.
     Isomap,
+    /// Dense label transfer without the embedding (per-part ICP, nearest moved voxel),
+    /// started from lle-kmeans's first frame.
+    Transfer,
 }
 
 impl Method {
     /// Every method, in the order reports list them.
-    pub const ALL: [Method; 5] = [
+    pub const ALL: [Method; 6] = [
         Method::LleKmeans,
         Method::LleKwise,
         Method::LleKlines,
         Method::Em,
         Method::Isomap,
+        Method::Transfer,
     ];
 
     /// The name on the command line and in files.
@@ -57,6 +61,7 @@ impl Method {
             Method::LleKlines => "lle-klines",
             Method::Em => "em",
             Method::Isomap => "isomap",
+            Method::Transfer => "transfer",
         }
     }
 
@@ -66,7 +71,9 @@ impl Method {
         match self {
             Method::LleKwise => Clustering::KWise,
             Method::LleKlines => Clustering::KLines,
-            Method::LleKmeans | Method::Em | Method::Isomap => Clustering::KMeans,
+            Method::LleKmeans | Method::Em | Method::Isomap | Method::Transfer => {
+                Clustering::KMeans
+            }
         }
     }
 
@@ -246,7 +253,8 @@ pub struct Config {
     /// The method: lle-kmeans (LLE, tips, seeded k-means, merge and split), lle-kwise (the
     /// same with the paper's k-wise clustering), lle-klines, or the competing em
     /// (time-consistent Gaussian mixture in 3-D) and isomap (time-consistent ISOMAP with
-    /// seeded k-means), both started from lle-kmeans's first frame.
+    /// seeded k-means), both started from lle-kmeans's first frame, and transfer (dense label
+    /// transfer by per-part ICP, no embedding after the first frame).
     #[arg(long, value_enum, default_value_t = Config::default().method)]
     pub method: Method,
     /// Neighbours per point: a number, or "auto" for the largest of 10, 12, ..., 22 that gives

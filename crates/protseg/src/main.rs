@@ -387,12 +387,10 @@ mod commands {
         let e = protseg::lle::embed(&frame.points, &params)?;
         let d = e.dims;
         let mut full = vec![f64::NAN; frame.points.len() * d];
-        let mut left_out = 0;
-        for (i, row) in e.row_of.iter().enumerate() {
-            match row {
-                Some(r) => full[i * d..(i + 1) * d].copy_from_slice(e.row(*r as usize)),
-                None => left_out += 1,
-            }
+        let mut left_out = frame.points.len();
+        for (i, row) in e.rows() {
+            full[i * d..(i + 1) * d].copy_from_slice(e.row(row));
+            left_out -= 1;
         }
         std::fs::create_dir_all(&args.out)
             .map_err(|err| Failure::other(format!("{}: {err}", args.out.display())))?;

@@ -1,6 +1,6 @@
 //! One interface for every segmentation method.
 //!
-//! A [`FrameSegmenter`] takes a sequence one frame at a time: a frame's points in, one label
+//! A [`FrameSegmenter`] takes a sequence one frame at a time: a frame's [`Geometry`] in, one label
 //! per point (a cluster id stable along the sequence, or `-1`), the frame's merge and split
 //! events and its per-stage figures out. Our methods ([`Method::LleKmeans`],
 //! [`Method::LleKwise`], [`Method::LleKlines`]) are the [`Tracker`]; the competing ones
@@ -17,8 +17,9 @@
 //! starts from), a type implementing [`FrameSegmenter`] here, and its arm in [`segmenter`].
 
 use crate::config::{Config, Method};
-use protseg_baselines::{EmTracker, IsomapTracker};
-use protseg_track::{Event, State, Tracker};
+use protseg_baselines::{EmTracker, IsomapTracker, TransferTracker};
+use protseg_graph::Geometry;
+use protseg_track::{Event, State, Timings, Tracker};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -27,19 +28,9 @@ use std::time::Instant;
 pub struct Seconds {
     /// Reading the frame file.
     pub read: f64,
-    /// The grid sub-sample of a frame above `max-points`.
-    #[serde(default)]
-    pub sample: f64,
-    /// Choosing k.
-    pub choose_k: f64,
-    /// The embedding and seed placement.
-    pub embed: f64,
-    /// Tips.
-    pub tips: f64,
-    /// Merge and split.
-    pub merge_split: f64,
-    /// Clustering.
-    pub cluster: f64,
+    /// Our method's stages (sub-sample, choose k, embed, tips, merge and split, cluster).
+    #[serde(flatten)]
+    pub stages: Timings,
     /// A competing method's whole step (EM or ISOMAP and its k-means).
     pub method: f64,
     /// Writing the labels.
@@ -47,9 +38,10 @@ pub struct Seconds {
 }
 
 impl Seconds {
-    /// The time spent segmenting (without reading and writing).
+    /// The time spent segmenting (without reading, sub-sampling and writing).
     pub fn segmenting(&self) -> f64 {
-        self.choose_k + self.embed + self.tips + self.merge_split + self.cluster + self.method
+        let s = self.stages;
+        s.choose_k + s.embed + s.tips + s.merge_split + s.cluster + self.method
     }
 }
 
@@ -74,9 +66,10 @@ pub struct Segmented {
 
 /// A method that segments a sequence frame by frame with stable cluster ids.
 pub trait FrameSegmenter {
-    /// Segments the next frame. On error the segmenter is unchanged as far as the next frame
-    /// is concerned: it is seeded from the last good frame.
-    fn step(&mut self, points: &[[f64; 3]]) -> Result<Segmented, String>;
+    /// Segments the next frame, whose [`Geometry`] the caller may share with later stages (the
+    /// stick model). On error the segmenter is unchanged as far as the next frame is
+    /// concerned: it is seeded from the last good frame.
+    fn step(&mut self, frame: &Geometry) -> Result<Segmented, String>;
 
     /// What the next frame will start from.
     fn snapshot(&self) -> Snapshot;
@@ -95,7 +88,8 @@ pub struct Snapshot {
     pub baseline: Option<Baseline>,
 }
 
-/// A competing method's state between frames.
+/// A competing method's state between frames (`{"transfer": ...}` holds the last frame's
+/// voxels, labels and each part's last rigid motion).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Baseline {
@@ -103,6 +97,8 @@ pub enum Baseline {
     Em(EmTracker),
     /// Time-consistent ISOMAP.
     Isomap(IsomapTracker),
+    /// Dense label transfer.
+    Transfer(TransferTracker),
 }
 
 /// The segmenter of `config.method`, continuing from `snapshot`
@@ -112,7 +108,7 @@ pub fn segmenter(config: &Config, snapshot: Snapshot) -> Box<dyn FrameSegmenter>
     let dims = config.selection().len();
     match config.method {
         Method::LleKmeans | Method::LleKwise | Method::LleKlines => Box::new(Ours { tracker }),
-        Method::Em | Method::Isomap => Box::new(Competing {
+        Method::Em | Method::Isomap | Method::Transfer => Box::new(Competing {
             first: tracker,
             method: config.method,
             baseline: snapshot.baseline,
@@ -128,9 +124,8 @@ struct Ours {
 }
 
 impl FrameSegmenter for Ours {
-    fn step(&mut self, points: &[[f64; 3]]) -> Result<Segmented, String> {
-        let r = self.tracker.step(points).map_err(|e| e.to_string())?;
-        let t = r.timings;
+    fn step(&mut self, frame: &Geometry) -> Result<Segmented, String> {
+        let r = self.tracker.step_in(frame).map_err(|e| e.to_string())?;
         Ok(Segmented {
             labels: r.labels,
             events: r.events,
@@ -139,12 +134,7 @@ impl FrameSegmenter for Ours {
             components: r.components,
             sampled: r.sampled,
             seconds: Seconds {
-                sample: t.sample,
-                choose_k: t.choose_k,
-                embed: t.embed,
-                tips: t.tips,
-                merge_split: t.merge_split,
-                cluster: t.cluster,
+                stages: r.timings,
                 ..Seconds::default()
             },
         })
@@ -168,14 +158,16 @@ struct Competing {
 }
 
 impl FrameSegmenter for Competing {
-    fn step(&mut self, points: &[[f64; 3]]) -> Result<Segmented, String> {
+    fn step(&mut self, frame: &Geometry) -> Result<Segmented, String> {
+        let points = frame.points();
         let clock = Instant::now();
         let mut out = Segmented::default();
         out.labels = match self.baseline.as_mut() {
             Some(Baseline::Em(em)) => em.step(points).map_err(|e| e.to_string())?,
             Some(Baseline::Isomap(iso)) => iso.step(points).map_err(|e| e.to_string())?,
+            Some(Baseline::Transfer(t)) => t.step(points).map_err(|e| e.to_string())?,
             None => {
-                let r = self.first.step(points).map_err(|e| e.to_string())?;
+                let r = self.first.step_in(frame).map_err(|e| e.to_string())?;
                 out.k = r.k;
                 out.sampled = r.sampled;
                 let (baseline, labels) = self.start(points, &r).map_err(|e| e.to_string())?;
@@ -207,6 +199,10 @@ impl Competing {
             let em = EmTracker::start(points, &r.labels)?;
             let labels = em.labels(points)?;
             return Ok((Baseline::Em(em), labels));
+        }
+        if self.method == Method::Transfer {
+            let transfer = TransferTracker::start(points, &r.labels)?;
+            return Ok((Baseline::Transfer(transfer), r.labels.clone()));
         }
         let seeds = r.clusters.iter().map(|c| (c.id, c.seed_point)).collect();
         let mut iso = IsomapTracker::new(seeds, r.k, self.dims, self.seed);

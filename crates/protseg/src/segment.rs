@@ -12,6 +12,7 @@
 
 use crate::config::Config;
 use crate::method::{Seconds, Snapshot, segmenter};
+use protseg_graph::Geometry;
 use protseg_model::Model;
 use protseg_track::Event;
 use protseg_voxel::frame::ReadOptions;
@@ -204,7 +205,8 @@ pub fn segment(
             seconds,
             error: None,
         };
-        let labels = method.step(&frame.points).map(|r| {
+        let geometry = Geometry::new(&frame.points);
+        let labels = method.step(&geometry).map(|r| {
             seconds = Seconds {
                 read: seconds.read,
                 ..r.seconds
@@ -223,7 +225,7 @@ pub fn segment(
         });
         let labels = match labels {
             Ok(labels) => {
-                let clusters = clusters_of(&frame.points, &labels);
+                let clusters = protseg_graph::label_means(&frame.points, &labels);
                 summary.clusters = clusters.len();
                 summary.unassigned = labels.iter().filter(|&&l| l < 0).count();
                 progress.trajectories.extend(clusters.into_iter().map(
@@ -244,13 +246,7 @@ pub fn segment(
         let clock = Instant::now();
         npy::write_labels(&out.join("labels").join(format!("{stem}.npy")), &labels)?;
         if config.model {
-            let model = frame_model(
-                index,
-                &stem,
-                &frame.points,
-                &labels,
-                summary.error.is_some(),
-            );
+            let model = frame_model(index, &stem, &geometry, &labels, summary.error.is_some());
             if model.error.is_none() {
                 write_ellipsoids(&out.join("ellipsoids"), &stem, &model.model)?;
             }
@@ -285,7 +281,7 @@ pub fn segment(
 fn frame_model(
     index: usize,
     stem: &str,
-    points: &[[f64; 3]],
+    frame: &Geometry,
     labels: &[i32],
     failed: bool,
 ) -> FrameModel {
@@ -299,10 +295,8 @@ fn frame_model(
     if failed {
         return out;
     }
-    let recovered = protseg_model::pitch(points).and_then(|pitch| {
-        out.pitch = Some(pitch);
-        Model::recover(points, labels, pitch)
-    });
+    out.pitch = frame.spacing().ok();
+    let recovered = Model::recover_in(frame, labels);
     match recovered {
         Ok(model) => out.model = model,
         Err(e) => out.error = Some(e.to_string()),
@@ -328,25 +322,6 @@ fn write_ellipsoids(dir: &Path, stem: &str, model: &Model) -> Result<(), Error> 
     write::meshes_obj(&dir.join(format!("{stem}.obj")), &meshes)?;
     write::meshes_ply(&dir.join(format!("{stem}.ply")), &meshes)?;
     Ok(())
-}
-
-/// Each cluster's id, mean and size, by ascending id.
-fn clusters_of(points: &[[f64; 3]], labels: &[i32]) -> Vec<(u32, [f64; 3], usize)> {
-    let mut by_id: std::collections::BTreeMap<u32, ([f64; 3], usize)> = Default::default();
-    for (p, &l) in points.iter().zip(labels) {
-        if l < 0 {
-            continue;
-        }
-        let slot = by_id.entry(l as u32).or_insert(([0.0; 3], 0));
-        for (s, x) in slot.0.iter_mut().zip(p) {
-            *s += x;
-        }
-        slot.1 += 1;
-    }
-    by_id
-        .into_iter()
-        .map(|(id, (sum, n))| (id, sum.map(|s| s / n as f64), n))
-        .collect()
 }
 
 /// The progress to continue from: empty for a new run (refusing a directory that holds

@@ -1,0 +1,256 @@
+//! Dense label transfer between frames: every labelled part of the previous frame is moved
+//! rigidly onto the next frame by trimmed ICP, and each voxel of the next frame takes the
+//! label of the nearest moved voxel.
+//!
+//! It never finds parts itself (its parts are those of the frame it starts from) and cannot
+//! see one appear; it keeps identities through slow motion, where one propagated centroid per
+//! part carries too little. It is the baseline that shows what the embedding adds.
+//!
+//! Per part, several starting motions are tried (none, the part's own last motion, the whole
+//! body's translation), each refined by ICP (nearest points, the pairs beyond the
+//! [`TRIM`] quantile left out, Kabsch's rotation), and the one with the lowest residual kept.
+
+use crate::Error;
+use nalgebra::{Matrix3, Vector3};
+use protseg_graph::NearestIndex;
+use serde::{Deserialize, Serialize};
+
+/// The share of matched pairs an ICP step keeps (the nearest ones): the rest are points of the
+/// part that the next frame no longer shows where the part went (a contact, an occlusion).
+pub const TRIM: f64 = 0.8;
+
+/// ICP steps per starting motion.
+pub const ICP_STEPS: usize = 12;
+
+/// At most this many voxels of a part drive its ICP (a grid-free regular sub-sample): enough
+/// for a rigid fit, few enough for every part and start in a few milliseconds.
+pub const ICP_POINTS: usize = 1500;
+
+/// A rigid motion `x -> R x + t`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Rigid {
+    /// Rotation, row-major.
+    pub rotation: [[f64; 3]; 3],
+    /// Translation.
+    pub translation: [f64; 3],
+}
+
+impl Rigid {
+    /// No motion.
+    pub const IDENTITY: Rigid = Rigid {
+        rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        translation: [0.0; 3],
+    };
+
+    /// A translation.
+    pub fn shift(t: [f64; 3]) -> Rigid {
+        Rigid {
+            translation: t,
+            ..Rigid::IDENTITY
+        }
+    }
+
+    /// The image of `p`.
+    pub fn apply(&self, p: [f64; 3]) -> [f64; 3] {
+        let r = &self.rotation;
+        [0, 1, 2].map(|a| r[a][0] * p[0] + r[a][1] * p[1] + r[a][2] * p[2] + self.translation[a])
+    }
+}
+
+/// The rigid motion that best maps `from` onto `to` in least squares (Kabsch), or `None` when
+/// fewer than three pairs are given.
+fn kabsch(from: &[[f64; 3]], to: &[[f64; 3]]) -> Option<Rigid> {
+    if from.len() < 3 {
+        return None;
+    }
+    let n = from.len() as f64;
+    let mean = |s: &[[f64; 3]]| {
+        let sum = s
+            .iter()
+            .fold(Vector3::zeros(), |acc, p| acc + Vector3::from(*p));
+        sum / n
+    };
+    let (cf, ct) = (mean(from), mean(to));
+    let mut h = Matrix3::zeros();
+    for (p, q) in from.iter().zip(to) {
+        h += (Vector3::from(*p) - cf) * (Vector3::from(*q) - ct).transpose();
+    }
+    let svd = h.svd(true, true);
+    let (u, v_t) = (svd.u?, svd.v_t?);
+    let mut d = Matrix3::identity();
+    if (v_t.transpose() * u.transpose()).determinant() < 0.0 {
+        d[(2, 2)] = -1.0;
+    }
+    let r = v_t.transpose() * d * u.transpose();
+    let t = ct - r * cf;
+    Some(Rigid {
+        rotation: [0, 1, 2].map(|a| [r[(a, 0)], r[(a, 1)], r[(a, 2)]]),
+        translation: [t[0], t[1], t[2]],
+    })
+}
+
+/// Trimmed ICP of `part` onto the points of `index` from `start`: the motion and its residual
+/// (mean squared distance of the kept pairs).
+fn icp(part: &[[f64; 3]], index: &NearestIndex, to: &[[f64; 3]], start: Rigid) -> (Rigid, f64) {
+    let mut motion = start;
+    let mut residual = f64::INFINITY;
+    for _ in 0..ICP_STEPS {
+        let moved: Vec<[f64; 3]> = part.iter().map(|p| motion.apply(*p)).collect();
+        let Ok(nearest) = index.nearest(&moved) else {
+            break;
+        };
+        let mut order: Vec<usize> = (0..part.len()).collect();
+        order.sort_by(|&a, &b| nearest[a].1.total_cmp(&nearest[b].1).then(a.cmp(&b)));
+        order.truncate(((part.len() as f64 * TRIM).ceil() as usize).max(3));
+        residual = order.iter().map(|&i| nearest[i].1).sum::<f64>() / order.len() as f64;
+        let from: Vec<[f64; 3]> = order.iter().map(|&i| part[i]).collect();
+        let onto: Vec<[f64; 3]> = order.iter().map(|&i| to[nearest[i].0 as usize]).collect();
+        match kabsch(&from, &onto) {
+            Some(next) if next != motion => motion = next,
+            _ => break,
+        }
+    }
+    (motion, residual)
+}
+
+/// The label-transfer tracker's state: the last frame's labelled voxels and each part's last
+/// motion.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TransferTracker {
+    points: Vec<[f64; 3]>,
+    labels: Vec<i32>,
+    motions: Vec<(u32, Rigid)>,
+}
+
+impl TransferTracker {
+    /// A tracker that starts from a labelled frame.
+    pub fn start(points: &[[f64; 3]], labels: &[i32]) -> Result<Self, Error> {
+        if points.len() != labels.len() {
+            return Err(Error::Fit(format!(
+                "{} points and {} labels",
+                points.len(),
+                labels.len()
+            )));
+        }
+        if !labels.iter().any(|&l| l >= 0) {
+            return Err(Error::Fit("the first frame has no labelled voxel".into()));
+        }
+        Ok(TransferTracker {
+            points: points.to_vec(),
+            labels: labels.to_vec(),
+            motions: Vec::new(),
+        })
+    }
+
+    /// The labels of the next frame: each voxel takes the label of the nearest voxel of the
+    /// previous frame once every part has been moved by its ICP motion.
+    pub fn step(&mut self, points: &[[f64; 3]]) -> Result<Vec<i32>, Error> {
+        let index = NearestIndex::new(points, 1)?;
+        let mean = |s: &[[f64; 3]]| {
+            let n = s.len().max(1) as f64;
+            [0, 1, 2].map(|a| s.iter().map(|p| p[a]).sum::<f64>() / n)
+        };
+        let (before, now) = (mean(&self.points), mean(points));
+        let body = Rigid::shift([0, 1, 2].map(|a| now[a] - before[a]));
+        let mut ids: Vec<u32> = self
+            .labels
+            .iter()
+            .filter_map(|&l| u32::try_from(l).ok())
+            .collect();
+        ids.sort_unstable();
+        ids.dedup();
+        let mut motions = Vec::with_capacity(ids.len());
+        for &id in &ids {
+            let members: Vec<[f64; 3]> = self
+                .points
+                .iter()
+                .zip(&self.labels)
+                .filter(|(_, l)| **l == id as i32)
+                .map(|(p, _)| *p)
+                .collect();
+            let stride = members.len().div_ceil(ICP_POINTS).max(1);
+            let part: Vec<[f64; 3]> = members.iter().step_by(stride).copied().collect();
+            let own = self.motions.iter().find(|m| m.0 == id).map(|m| m.1);
+            let starts = [Some(Rigid::IDENTITY), own, Some(body)];
+            let best = starts
+                .into_iter()
+                .flatten()
+                .map(|start| icp(&part, &index, points, start))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map_or(Rigid::IDENTITY, |m| m.0);
+            motions.push((id, best));
+        }
+        let moved: Vec<[f64; 3]> = self
+            .points
+            .iter()
+            .zip(&self.labels)
+            .map(|(p, &l)| {
+                let m = motions.iter().find(|m| m.0 as i32 == l);
+                m.map_or(*p, |m| m.1.apply(*p))
+            })
+            .collect();
+        let labelled = NearestIndex::new(&moved, 1)?;
+        let labels: Vec<i32> = labelled
+            .nearest(points)?
+            .into_iter()
+            .map(|(j, _)| self.labels[j as usize])
+            .collect();
+        self.points = points.to_vec();
+        self.labels = labels.clone();
+        self.motions = motions;
+        Ok(labels)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rod(n: usize, at: [f64; 3], along: [f64; 3]) -> Vec<[f64; 3]> {
+        (0..n)
+            .flat_map(|i| {
+                (0..3).flat_map(move |y| {
+                    (0..3).map(move |z| {
+                        let s = i as f64;
+                        [
+                            at[0] + s * along[0],
+                            at[1] + s * along[1] + y as f64,
+                            at[2] + s * along[2] + z as f64,
+                        ]
+                    })
+                })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn kabsch_recovers_a_rigid_motion() {
+        let from = rod(8, [0.0; 3], [1.0, 0.0, 0.0]);
+        let (c, s) = (0.3f64.cos(), 0.3f64.sin());
+        let truth = Rigid {
+            rotation: [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],
+            translation: [1.0, -2.0, 0.5],
+        };
+        let to: Vec<[f64; 3]> = from.iter().map(|p| truth.apply(*p)).collect();
+        let found = kabsch(&from, &to).unwrap_or(Rigid::IDENTITY);
+        for (a, b) in from.iter().map(|p| found.apply(*p)).zip(&to) {
+            assert!((0..3).all(|k| (a[k] - b[k]).abs() < 1e-9));
+        }
+    }
+
+    #[test]
+    fn two_rods_keep_their_labels_as_one_moves() {
+        let a = rod(10, [0.0; 3], [1.0, 0.0, 0.0]);
+        let b = rod(10, [0.0, 10.0, 0.0], [1.0, 0.0, 0.0]);
+        let first: Vec<[f64; 3]> = a.iter().chain(&b).copied().collect();
+        let labels: Vec<i32> = (0..first.len())
+            .map(|i| if i < a.len() { 4 } else { 9 })
+            .collect();
+        let mut tracker = TransferTracker::start(&first, &labels).unwrap_or_else(|e| panic!("{e}"));
+        // The second rod slides by two voxels along itself and one across.
+        let moved: Vec<[f64; 3]> = b.iter().map(|p| [p[0] + 2.0, p[1] + 1.0, p[2]]).collect();
+        let second: Vec<[f64; 3]> = a.iter().chain(&moved).copied().collect();
+        let next = tracker.step(&second).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(next, labels);
+    }
+}
