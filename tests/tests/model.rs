@@ -104,7 +104,7 @@ fn the_hand_is_a_star_on_the_palm_with_joints_at_the_knuckles() {
 /// fixture's resolution (128 voxels of length): one cluster per finger and one for the palm,
 /// and the joint graph a star on the palm. At 64 voxels k-wise gives the model in 10 of the
 /// motion's 30 frames with five fingers visible but not at frame 0 (the palm is cut in two),
-/// and seeded k-means, the default, in none at either resolution (`hand_model_table`;
+/// and seeded k-means in none at either resolution (measured by a table test since removed;
 /// docs/experiments/2026-12-18-palm-and-hand.md).
 #[test]
 fn our_segmentation_of_the_hand_is_a_star_on_the_palm() {
@@ -195,45 +195,4 @@ fn hand_model(
         a == palm_cluster || b == palm_cluster || majority[&a].1 == majority[&b].1
     });
     (tree && on_palm_or_finger).then_some((palm_cluster as u32, model))
-}
-
-/// A table for the docs: in how many of the hand's frames with all five fingers visible our
-/// segmentation is its model (`hand_model`), by clustering method, on the committed
-/// fixture and at twice its resolution.
-#[test]
-#[ignore = "a table for the docs: about two minutes"]
-fn hand_model_table() {
-    for height in [64, 128] {
-        let spec = protseg_body::Spec {
-            height,
-            ..protseg_body::Spec::new("hand")
-        };
-        let seq = protseg_body::generate(&spec).unwrap();
-        let m = &seq.manifest;
-        let limbs = Apriori::all(&m.links, &m.apriori)
-            .into_iter()
-            .find(|a| a.name == "limbs")
-            .unwrap();
-        let mut row = format!("| {height} |");
-        for method in [
-            protseg_kwise::Clustering::KMeans,
-            protseg_kwise::Clustering::KWise,
-        ] {
-            let mut options = Options::default();
-            options.cluster.clustering = method;
-            let mut tracker = Tracker::new(options);
-            let (mut held, mut visible) = (0, 0);
-            for (t, frame) in seq.frames.iter().enumerate() {
-                let points: Vec<[f64; 3]> = frame.points.iter().map(|p| p.map(f64::from)).collect();
-                let r = tracker.step(&points).unwrap();
-                if m.visible_protrusions[t] == 5 {
-                    visible += 1;
-                    held +=
-                        usize::from(hand_model(&limbs, &frame.truth, &r.labels, &points).is_some());
-                }
-            }
-            row += &format!(" {held} of {visible} |");
-        }
-        println!("{row}");
-    }
 }

@@ -3,7 +3,6 @@
 #![allow(clippy::unwrap_used, clippy::print_stdout)]
 
 use protseg_eval::{Apriori, Evaluator, MeanScores};
-use protseg_kwise::Clustering;
 use protseg_track::{Event, EventKind, Options, Tracker};
 use protseg_voxel::fixture::FixtureDir;
 
@@ -284,47 +283,4 @@ fn same_input_same_labels() {
     let a = run("walk", Options::default(), 4);
     let b = run("walk", Options::default(), 4);
     assert_eq!(a.labels, b.labels);
-}
-
-/// The table of the track crate's docs: mean and minimum consistency per fixture for seeded
-/// k-means at persistence 1, 2, 3, k-wise at 2, and k-means at 2 with the tips checked in 3-D
-/// (`extremity_reach` 0.1).
-#[test]
-#[ignore = "a table for the docs: about two minutes"]
-fn consistency_table() {
-    let names = [
-        "walk",
-        "wave",
-        "jumping-jack",
-        "clap",
-        "arm-to-torso",
-        "wake-up",
-        "surf",
-        "hand",
-        "quadruped",
-    ];
-    for name in names {
-        let mut row = format!("| {name} |");
-        for (method, persistence, extremity_reach) in [
-            (Clustering::KMeans, 2, 0.0),
-            (Clustering::KMeans, 1, 0.0),
-            (Clustering::KMeans, 3, 0.0),
-            (Clustering::KWise, 2, 0.0),
-            (Clustering::KMeans, 2, 0.1),
-        ] {
-            let mut o = Options {
-                persistence,
-                extremity_reach,
-                ..Options::default()
-            };
-            o.cluster.clustering = method;
-            let m = run(name, o, usize::MAX).mean;
-            row += &format!(
-                " {:.3} ({:.3}) |",
-                m.consistency.unwrap(),
-                m.consistency_min.unwrap()
-            );
-        }
-        println!("{row}");
-    }
 }

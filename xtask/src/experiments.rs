@@ -31,8 +31,96 @@ pub struct Args {
     full_resolution: bool,
 }
 
-/// The methods compared: ours with its defaults, then the competing ones.
-const METHODS: [Method; 3] = [Method::LleKmeans, Method::Em, Method::Isomap];
+/// The methods compared: ours (the default, then the seeds alone naming the parts), then the
+/// competing ones, and dense label transfer alone (what the embedding adds).
+const METHODS: [Method; 5] = [
+    Method::LleTransfer,
+    Method::LleKmeans,
+    Method::Em,
+    Method::Isomap,
+    Method::Transfer,
+];
+
+/// Which method scored highest, sequence by sequence.
+#[derive(Debug, Default, Clone)]
+struct Tally {
+    /// Per sequence, the method with the highest mean consistency, and with the highest
+    /// coarsening.
+    best: Vec<(Method, Method)>,
+    /// Sequences on which our default's mean consistency is 0.95 or more.
+    near_one: Vec<String>,
+}
+
+impl Tally {
+    fn consistency_wins(&self, m: Method) -> usize {
+        self.best.iter().filter(|b| b.0 == m).count()
+    }
+
+    fn coarsening_wins(&self, m: Method) -> usize {
+        self.best.iter().filter(|b| b.1 == m).count()
+    }
+
+    /// The "highest on N of M" lines.
+    fn lines(&self, total: usize) -> String {
+        let mut out = String::from("\n");
+        for (what, wins) in [
+            (
+                "mean consistency",
+                Tally::consistency_wins as fn(&Tally, Method) -> usize,
+            ),
+            ("coarsening", Tally::coarsening_wins),
+        ] {
+            let each: Vec<String> = METHODS
+                .iter()
+                .map(|&m| format!("{m} on {} of {total}", wins(self, m)))
+                .collect();
+            out += &format!("Highest {what}: {}.\n", each.join(", "));
+        }
+        out += &format!(
+            "The default's mean consistency is 0.95 or more on {} ({}).\n\n",
+            self.near_one.len(),
+            self.near_one.join(", ")
+        );
+        out
+    }
+}
+
+/// Every method on every sequence (a fixture directory each): a row each, and the tally.
+fn compare(md: &mut String, sequences: &[(String, PathBuf)], started: Instant) -> Result<Tally> {
+    *md += HEADER;
+    let mut tally = Tally::default();
+    for (name, dir) in sequences {
+        let mut best = (
+            (f64::NEG_INFINITY, METHODS[0]),
+            (f64::NEG_INFINITY, METHODS[0]),
+        );
+        for method in METHODS {
+            let config = Config {
+                method,
+                ..Config::default()
+            };
+            let (_, m) = run(dir, &config, &format!("{name}-{method}"))?;
+            let c = m.consistency.unwrap_or(0.0);
+            let coarsening = m.coarsening.unwrap_or(0.0);
+            if c > best.0.0 {
+                best.0 = (c, method);
+            }
+            if coarsening > best.1.0 {
+                best.1 = (coarsening, method);
+            }
+            if method == Method::default() && c >= 0.95 {
+                tally.near_one.push(name.clone());
+            }
+            *md += &row(name, method.name(), &m);
+        }
+        tally.best.push((best.0.1, best.1.1));
+        eprintln!(
+            "experiments: {name} done ({:.0} s)",
+            started.elapsed().as_secs_f64()
+        );
+    }
+    Ok(tally)
+}
 
 /// A scratch directory under `target/`.
 fn scratch() -> PathBuf {
@@ -133,45 +221,57 @@ pub fn run_all(args: &Args) -> Result<()> {
     };
     writeln!(
         md,
-        "## Every motion, every method\n\nMeans over the frames (consistency: over the frames after the first; min: its lowest frame).\n"
+        "## Every motion, every method\n\nMeans over the frames (consistency: over the frames after the first; min: its lowest frame). The tuning set: the committed fixtures, on which the defaults were chosen.\n"
     )?;
-    md += HEADER;
-    let mut wins = 0;
-    let mut near_one = Vec::new();
-    for name in &motions {
-        let mut best = (f64::NEG_INFINITY, "");
+    let tuning: Vec<(String, PathBuf)> = motions
+        .iter()
+        .map(|name| (name.to_string(), fixtures.join(name)))
+        .collect();
+    let tuned = compare(&mut md, &tuning, started)?;
+    md += &tuned.lines(tuning.len());
+    let near_one = tuned.near_one.clone();
+    let wins = tuned.consistency_wins(Method::default());
+
+    if !args.quick {
+        writeln!(
+            md,
+            "## The validation set\n\nSequences nobody tunes on (`cargo xtask fixtures --validation`): \
+             other heights (48 to 160 voxels), y or z up, every 2nd to 4th frame of the motion, \
+             corruptions with seeds of their own. A change is kept only when it does not help the \
+             tuning set at the validation set's expense.\n"
+        )?;
+        let dir = scratch().join("validation");
+        let mut validation = Vec::new();
+        for (name, spec) in protseg_body::validation_set() {
+            let seq = generate(&spec)?;
+            let at = dir.join(&name);
+            if at.exists() {
+                std::fs::remove_dir_all(&at)?;
+            }
+            write_fixture(&at, &seq.manifest, &seq.frames)?;
+            validation.push((name, at));
+        }
+        let validated = compare(&mut md, &validation, started)?;
+        md += &validated.lines(validation.len());
+        writeln!(
+            md,
+            "\nSide by side, sequences on which each method has the highest mean consistency \
+             (coarsening):\n\n| method | tuning set ({}) | validation set ({}) |\n| --- | --- | --- |",
+            tuning.len(),
+            validation.len()
+        )?;
         for method in METHODS {
-            let label = method.name();
-            let config = Config {
-                method,
-                ..Config::default()
-            };
-            let (_, m) = run(&fixtures.join(name), &config, &format!("{name}-{label}"))?;
-            let c = m.consistency.unwrap_or(0.0);
-            if c > best.0 {
-                best = (c, label);
-            }
-            if method.is_ours() && c >= 0.95 {
-                near_one.push(*name);
-            }
-            md += &row(name, label, &m);
+            writeln!(
+                md,
+                "| {method} | {} ({}) | {} ({}) |",
+                tuned.consistency_wins(method),
+                tuned.coarsening_wins(method),
+                validated.consistency_wins(method),
+                validated.coarsening_wins(method)
+            )?;
         }
-        if best.1 == Method::LleKmeans.name() {
-            wins += 1;
-        }
-        eprintln!(
-            "experiments: {name} done ({:.0} s)",
-            started.elapsed().as_secs_f64()
-        );
+        md += "\n";
     }
-    writeln!(
-        md,
-        "\nOur method has the highest mean consistency on {wins} of {} sequences; its mean \
-         consistency is 0.95 or more on {} ({}).\n",
-        motions.len(),
-        near_one.len(),
-        near_one.join(", ")
-    )?;
 
     // Real data (section 4.1).
     real_data(&mut md, &plots, args.quick)?;
@@ -206,18 +306,17 @@ pub fn run_all(args: &Args) -> Result<()> {
         let (large_wins, large_total) = large_motion(&mut md)?;
         writeln!(
             md,
-            "\nWith four times the motion between frames our method has the highest mean \
+            "\nWith four times the motion between frames one of our methods has the highest mean \
              consistency on {large_wins} of {large_total} sequences.\n\n\
              **Against the paper's claims.** The paper finds its method ahead of EM and ISOMAP \
              on every sequence, with consistency near 1. At the fixtures' own frame rate EM, \
              started from our first frame's segmentation, tracks these clean synthetic bodies \
-             almost perfectly (a Gaussian per rigid part barely moves between frames), and ours \
-             is ahead on {wins} of {} sequences; ours reaches 0.95 on {} and loses identities \
-             where parts touch or tips flicker on these coarse 64-voxel bodies on the others. When parts \
-             move farther between frames, EM's fit starts far from the answer and breaks, while \
-             seeds propagated through the embedding hold, which is the paper's argument.\n",
+             closely (a Gaussian per rigid part barely moves between frames); our default is \
+             ahead of every other method on {wins} of {} sequences, and its mean consistency \
+             reaches 0.95 on {} of them. When parts move farther between frames, EM's fit \
+             starts far from the answer and breaks.\n",
             motions.len(),
-            near_one.join(", ")
+            near_one.len()
         )?;
         writeln!(
             md,
@@ -734,7 +833,7 @@ fn real_data(md: &mut String, plots: &Path, quick: bool) -> Result<()> {
                 });
             }
         }
-        if best.1 == Method::LleKmeans.name() {
+        if best.1 == Method::default().name() {
             ahead.push(name);
         }
         plot_series(

@@ -142,6 +142,20 @@ impl TransferTracker {
         })
     }
 
+    /// Replaces the labels of the last frame (same voxels, in the same order) by `labels`: the
+    /// next frame is carried from these.
+    pub fn relabel(&mut self, labels: &[i32]) -> Result<(), Error> {
+        if labels.len() != self.labels.len() {
+            return Err(Error::Fit(format!(
+                "{} labels for {} voxels",
+                labels.len(),
+                self.labels.len()
+            )));
+        }
+        self.labels = labels.to_vec();
+        Ok(())
+    }
+
     /// The labels of the next frame: each voxel takes the label of the nearest voxel of the
     /// previous frame once every part has been moved by its ICP motion.
     pub fn step(&mut self, points: &[[f64; 3]]) -> Result<Vec<i32>, Error> {
@@ -185,8 +199,12 @@ impl TransferTracker {
             .iter()
             .zip(&self.labels)
             .map(|(p, &l)| {
-                let m = motions.iter().find(|m| m.0 as i32 == l);
-                m.map_or(*p, |m| m.1.apply(*p))
+                // Unassigned voxels (stray pieces) move with the whole body.
+                let m = motions
+                    .iter()
+                    .find(|m| m.0 as i32 == l)
+                    .map_or(body, |m| m.1);
+                m.apply(*p)
             })
             .collect();
         let labelled = NearestIndex::new(&moved, 1)?;

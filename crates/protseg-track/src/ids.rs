@@ -202,6 +202,7 @@ impl Tracker {
             clusters,
             events: Vec::new(),
             tips: 0,
+            tipped: Vec::new(),
             k: 0,
             components: 0,
             unassigned,

@@ -36,9 +36,10 @@
 //! - Partition from the seeds: seeded k-means by default, k-wise behind
 //!   [`protseg_kwise::Clustering::KWise`] (see below).
 //!
-//! Mean (minimum) consistency on the committed fixtures (64 voxels of height, 20 frames,
-//! k from the data, eigenvectors 1..4; `cargo test -p protseg-tests --test track --
-//! --ignored --nocapture` prints the table):
+//! Mean (minimum) consistency of the tracker's own ids on the committed fixtures (64 voxels
+//! of height, 20 frames, k from the data, eigenvectors 1..4; measured by a table test since
+//! replaced by the quality floors of `tests/tests/floors.rs`, which guard the default,
+//! `lle-transfer`, whose ids come from [`dense`] naming):
 //!
 //! | fixture | k-means, persistence 2 | k-means, 1 | k-means, 3 | k-wise, 2 | k-means, 2, tips checked in 3-D |
 //! | --- | --- | --- | --- | --- | --- |
@@ -276,6 +277,8 @@ pub struct FrameResult {
     pub events: Vec<Event>,
     /// The number of tips found.
     pub tips: usize,
+    /// The ids of the clusters that hold a tip (the end of a protrusion), ascending.
+    pub tipped: Vec<u32>,
     /// The neighbourhood size used.
     pub k: usize,
     /// Connected components of the neighbourhood graph.
@@ -291,11 +294,13 @@ pub struct FrameResult {
 }
 
 mod cluster;
+pub mod dense;
 mod ids;
 mod propagate;
 mod state;
 mod topology;
 
+pub use dense::Naming;
 pub use state::State;
 
 /// Segments a sequence frame by frame with stable cluster ids (docs/method.md 4).
@@ -519,6 +524,14 @@ impl Tracker {
         self.record_ends(points, &branches, &input_of_row, &result);
         result.events = events;
         result.tips = branches.tips.len();
+        result.tipped = branches
+            .tips
+            .iter()
+            .filter_map(|t| input_of_row.get(t.point).filter(|&&i| i != usize::MAX))
+            .filter_map(|&i| u32::try_from(result.labels[i]).ok())
+            .collect();
+        result.tipped.sort_unstable();
+        result.tipped.dedup();
         result.k = k;
         result.components = embedding.components;
         result.timings = timings;

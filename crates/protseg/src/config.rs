@@ -27,12 +27,16 @@ pub struct Error(pub String);
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// LLE, tips, seeded k-means from the propagated seeds, merge and split.
-    #[default]
     LleKmeans,
     /// LLE, tips, the paper's k-wise (hypergraph) clustering from the seeds, merge and split.
     LleKwise,
     /// LLE, tips, k-lines clustering from the seeds, merge and split.
     LleKlines,
+    /// The default: lle-kmeans's parts, named by labels carried densely from the previous
+    /// frame (per-part ICP, nearest moved voxel), so that ids survive contacts and the seeds'
+    /// slips; a part the embedding finds off the body's core, with a tip, becomes a new one.
+    #[default]
+    LleTransfer,
     /// Time-consistent EM of a 3-D Gaussian mixture, started from lle-kmeans's first frame.
     Em,
     /// Time-consistent ISOMAP with seeded k-means, started from lle-kmeans's first frame.
@@ -44,10 +48,11 @@ pub enum Method {
 
 impl Method {
     /// Every method, in the order reports list them.
-    pub const ALL: [Method; 6] = [
+    pub const ALL: [Method; 7] = [
         Method::LleKmeans,
         Method::LleKwise,
         Method::LleKlines,
+        Method::LleTransfer,
         Method::Em,
         Method::Isomap,
         Method::Transfer,
@@ -59,6 +64,7 @@ impl Method {
             Method::LleKmeans => "lle-kmeans",
             Method::LleKwise => "lle-kwise",
             Method::LleKlines => "lle-klines",
+            Method::LleTransfer => "lle-transfer",
             Method::Em => "em",
             Method::Isomap => "isomap",
             Method::Transfer => "transfer",
@@ -71,9 +77,11 @@ impl Method {
         match self {
             Method::LleKwise => Clustering::KWise,
             Method::LleKlines => Clustering::KLines,
-            Method::LleKmeans | Method::Em | Method::Isomap | Method::Transfer => {
-                Clustering::KMeans
-            }
+            Method::LleKmeans
+            | Method::LleTransfer
+            | Method::Em
+            | Method::Isomap
+            | Method::Transfer => Clustering::KMeans,
         }
     }
 
@@ -81,7 +89,7 @@ impl Method {
     pub fn is_ours(self) -> bool {
         matches!(
             self,
-            Method::LleKmeans | Method::LleKwise | Method::LleKlines
+            Method::LleKmeans | Method::LleKwise | Method::LleKlines | Method::LleTransfer
         )
     }
 
@@ -250,8 +258,9 @@ impl MaxPoints {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, clap::Args)]
 #[serde(rename_all = "kebab-case", default, deny_unknown_fields)]
 pub struct Config {
-    /// The method: lle-kmeans (LLE, tips, seeded k-means, merge and split), lle-kwise (the
-    /// same with the paper's k-wise clustering), lle-klines, or the competing em
+    /// The method: lle-transfer (the parts of lle-kmeans named by dense label transfer from
+    /// frame to frame), lle-kmeans (LLE, tips, seeded k-means, merge and split), lle-kwise
+    /// (the same with the paper's k-wise clustering), lle-klines, or the competing em
     /// (time-consistent Gaussian mixture in 3-D) and isomap (time-consistent ISOMAP with
     /// seeded k-means), both started from lle-kmeans's first frame, and transfer (dense label
     /// transfer by per-part ICP, no embedding after the first frame).
@@ -534,6 +543,6 @@ mod tests {
         let c = Config::default();
         assert_eq!(c.tracker_options(), Options::default());
         assert!(c.validate().is_ok());
-        assert_eq!(c.method, Method::LleKmeans);
+        assert_eq!(c.method, Method::LleTransfer);
     }
 }

@@ -19,7 +19,7 @@
 use crate::config::{Config, Method};
 use protseg_baselines::{EmTracker, IsomapTracker, TransferTracker};
 use protseg_graph::Geometry;
-use protseg_track::{Event, State, Timings, Tracker};
+use protseg_track::{Event, FrameResult, Naming, State, Timings, Tracker};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -99,6 +99,8 @@ pub enum Baseline {
     Isomap(IsomapTracker),
     /// Dense label transfer.
     Transfer(TransferTracker),
+    /// Our parts named by dense label transfer: the carried labels and the naming.
+    Dense(TransferTracker, Naming),
 }
 
 /// The segmenter of `config.method`, continuing from `snapshot`
@@ -108,6 +110,11 @@ pub fn segmenter(config: &Config, snapshot: Snapshot) -> Box<dyn FrameSegmenter>
     let dims = config.selection().len();
     match config.method {
         Method::LleKmeans | Method::LleKwise | Method::LleKlines => Box::new(Ours { tracker }),
+        Method::LleTransfer => Box::new(Dense {
+            tracker,
+            carried: snapshot.baseline,
+            persistence: config.persistence,
+        }),
         Method::Em | Method::Isomap | Method::Transfer => Box::new(Competing {
             first: tracker,
             method: config.method,
@@ -123,21 +130,62 @@ struct Ours {
     tracker: Tracker,
 }
 
+/// Our frame's figures, with `labels` and `events`.
+fn ours(r: FrameResult, labels: Vec<i32>, events: Vec<Event>) -> Segmented {
+    Segmented {
+        labels,
+        events,
+        tips: r.tips,
+        k: r.k,
+        components: r.components,
+        sampled: r.sampled,
+        seconds: Seconds {
+            stages: r.timings,
+            ..Seconds::default()
+        },
+    }
+}
+
+/// Our parts, named by labels carried densely from the previous frame
+/// ([`protseg_track::dense`]).
+struct Dense {
+    tracker: Tracker,
+    /// `Baseline::Dense` once the first frame is segmented.
+    carried: Option<Baseline>,
+    persistence: usize,
+}
+
+impl FrameSegmenter for Dense {
+    fn step(&mut self, frame: &Geometry) -> Result<Segmented, String> {
+        let points = frame.points();
+        let r = self.tracker.step_in(frame).map_err(|e| e.to_string())?;
+        let found = r.labels.clone();
+        let Some(Baseline::Dense(transfer, naming)) = self.carried.as_mut() else {
+            let first_free = found.iter().max().map_or(0, |&m| (m + 1).max(0) as u32);
+            let transfer = TransferTracker::start(points, &found).map_err(|e| e.to_string())?;
+            let naming = Naming::new(first_free, self.persistence);
+            self.carried = Some(Baseline::Dense(transfer, naming));
+            return Ok(ours(r, found, Vec::new()));
+        };
+        let carried = transfer.step(points).map_err(|e| e.to_string())?;
+        let (labels, events) = naming.name(&found, &carried, &r.tipped);
+        transfer.relabel(&labels).map_err(|e| e.to_string())?;
+        Ok(ours(r, labels, events))
+    }
+
+    fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            tracker: self.tracker.state().clone(),
+            baseline: self.carried.clone(),
+        }
+    }
+}
+
 impl FrameSegmenter for Ours {
     fn step(&mut self, frame: &Geometry) -> Result<Segmented, String> {
         let r = self.tracker.step_in(frame).map_err(|e| e.to_string())?;
-        Ok(Segmented {
-            labels: r.labels,
-            events: r.events,
-            tips: r.tips,
-            k: r.k,
-            components: r.components,
-            sampled: r.sampled,
-            seconds: Seconds {
-                stages: r.timings,
-                ..Seconds::default()
-            },
-        })
+        let (labels, events) = (r.labels.clone(), r.events.clone());
+        Ok(ours(r, labels, events))
     }
 
     fn snapshot(&self) -> Snapshot {
@@ -166,6 +214,9 @@ impl FrameSegmenter for Competing {
             Some(Baseline::Em(em)) => em.step(points).map_err(|e| e.to_string())?,
             Some(Baseline::Isomap(iso)) => iso.step(points).map_err(|e| e.to_string())?,
             Some(Baseline::Transfer(t)) => t.step(points).map_err(|e| e.to_string())?,
+            Some(Baseline::Dense(..)) => {
+                return Err("a competing method resumed from lle-transfer's state".into());
+            }
             None => {
                 let r = self.first.step_in(frame).map_err(|e| e.to_string())?;
                 out.k = r.k;

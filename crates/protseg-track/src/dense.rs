@@ -1,0 +1,175 @@
+//! Dense identities: the parts the embedding finds in a frame, named by the labels carried
+//! densely from the previous frame (every voxel of it moved onto this one; docs/method.md 4).
+//!
+//! Takes, per voxel of the frame, the part it was `found` in (the tracker's clusters, whose
+//! ids follow one propagated seed each and so can move when a limb moves far), the label
+//! `carried` onto it from the previous frame's labels, and which found parts hold a tip.
+//! Guarantees:
+//! - each found part is named by the carried id it overlaps most, one found part per id (the
+//!   largest overlaps matched first), and a voxel keeps its carried label: the tracker's own
+//!   ids never reach the labels, so a seed that slips to the next branch moves no id;
+//! - a carried id whose found part is gone (two parts in contact found as one) keeps its
+//!   voxels: ids survive contacts;
+//! - a found part no carried id names becomes a new part, with an id never used before and a
+//!   split event, only when it comes off the body's core (most of its voxels carry the largest
+//!   part's id), holds a tip, and stays unnamed for [`Naming::persistence`] consecutive frames;
+//!   its voxels then take the new id;
+//! - voxels the embedding left out (off the largest component) are `-1`; a voxel with no
+//!   carried label takes its part's name.
+//!
+//! Deliberately moves no voxel and fits nothing: the labels are carried by the caller
+//! (`protseg_baselines::TransferTracker` in the driver). The found parts' own boundaries are
+//! not used: they move from frame to frame, and every move costs consistency
+//! (docs/experiments/2026-12-18-dense-naming.md).
+
+use crate::{Event, EventKind};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// What the naming carries from frame to frame.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Naming {
+    /// The next id a new part takes.
+    pub next_id: u32,
+    /// Found parts (tracker ids) that no carried id named, and for how many consecutive
+    /// frames.
+    pub unnamed: Vec<(u32, usize)>,
+    /// Consecutive frames a found part must go unnamed before it becomes a new part.
+    pub persistence: usize,
+}
+
+impl Naming {
+    /// A naming whose new ids start after `first_free`.
+    pub fn new(first_free: u32, persistence: usize) -> Self {
+        Naming {
+            next_id: first_free,
+            unnamed: Vec::new(),
+            persistence: persistence.max(1),
+        }
+    }
+
+    /// The frame's labels and its split events; `tipped` lists the found parts that hold a
+    /// tip (a protrusion's end).
+    pub fn name(
+        &mut self,
+        found: &[i32],
+        carried: &[i32],
+        tipped: &[u32],
+    ) -> (Vec<i32>, Vec<Event>) {
+        let mut overlap: BTreeMap<(u32, u32), usize> = BTreeMap::new();
+        let mut sizes: BTreeMap<u32, usize> = BTreeMap::new();
+        for (&f, &c) in found.iter().zip(carried) {
+            let Ok(f) = u32::try_from(f) else { continue };
+            *sizes.entry(f).or_insert(0) += 1;
+            if let Ok(c) = u32::try_from(c) {
+                *overlap.entry((f, c)).or_insert(0) += 1;
+            }
+        }
+        // Largest overlaps first; ties by (found, carried).
+        let mut pairs: Vec<((u32, u32), usize)> = overlap.iter().map(|(k, v)| (*k, *v)).collect();
+        pairs.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        let mut name_of: BTreeMap<u32, u32> = BTreeMap::new();
+        let mut named: Vec<u32> = Vec::new();
+        for ((f, c), _) in pairs {
+            if !name_of.contains_key(&f) && !named.contains(&c) {
+                name_of.insert(f, c);
+                named.push(c);
+            }
+        }
+        // Found parts no carried id names: new parts once they persist.
+        let mut events = Vec::new();
+        let mut unnamed = Vec::new();
+        let mut new = Vec::new();
+        let mut carried_sizes: BTreeMap<u32, usize> = BTreeMap::new();
+        for c in carried.iter().filter_map(|&c| u32::try_from(c).ok()) {
+            *carried_sizes.entry(c).or_insert(0) += 1;
+        }
+        let core = carried_sizes
+            .iter()
+            .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
+            .map(|(c, _)| *c);
+        let lost: Vec<u32> = sizes
+            .keys()
+            .copied()
+            .filter(|f| !name_of.contains_key(f))
+            .collect();
+        for f in lost {
+            let streak = 1 + self.unnamed.iter().find(|u| u.0 == f).map_or(0, |u| u.1);
+            let parent = overlap
+                .iter()
+                .filter(|((g, _), _)| *g == f)
+                .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
+                .map(|((_, c), _)| *c);
+            // Only the body's core (the largest carried part) grows new protrusions, and a
+            // protrusion ends in a tip: a limb found in two pieces is still one limb, and the
+            // core found in two pieces is still the core.
+            if streak < self.persistence || parent != core || !tipped.contains(&f) {
+                unnamed.push((f, streak));
+                continue;
+            }
+            let id = self.next_id;
+            self.next_id += 1;
+            if let Some(parent) = parent {
+                events.push(Event {
+                    kind: EventKind::Split,
+                    clusters: vec![parent, id],
+                    into: id,
+                });
+            }
+            name_of.insert(f, id);
+            named.push(id);
+            new.push(id);
+        }
+        self.unnamed = unnamed;
+        let labels = found
+            .iter()
+            .zip(carried)
+            .map(|(&f, &c)| {
+                let Ok(f) = u32::try_from(f) else { return -1 };
+                match name_of.get(&f) {
+                    Some(&id) if c < 0 || new.contains(&id) => id as i32,
+                    _ => c,
+                }
+            })
+            .collect();
+        (labels, events)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_carried_labels_name_the_parts_whatever_the_tracker_calls_them() {
+        let mut naming = Naming::new(10, 2);
+        // The tracker swapped its ids 1 and 2; the carried labels did not.
+        let found = [2, 2, 2, 1, 1, 1, 3, 3];
+        let carried = [5, 5, 5, 7, 7, 7, 9, 9];
+        let (labels, events) = naming.name(&found, &carried, &[1, 2, 3]);
+        assert_eq!(labels, carried.to_vec());
+        assert!(events.is_empty());
+        // A voxel with no carried label takes its part's name; one the embedding left out
+        // stays out.
+        let (labels, _) = naming.name(&[2, 2, 2, -1], &[5, -1, 5, 5], &[]);
+        assert_eq!(labels, vec![5, 5, 5, -1]);
+    }
+
+    #[test]
+    fn parts_in_contact_keep_their_ids_and_a_new_part_must_persist() {
+        let mut naming = Naming::new(10, 2);
+        // Two hands found as one part: each keeps its voxels.
+        let (labels, _) = naming.name(&[1, 1, 1, 1, 0, 0], &[5, 5, 6, 6, 0, 0], &[1]);
+        assert_eq!(labels, vec![5, 5, 6, 6, 0, 0]);
+        // A part no carried id names: carried labels for one frame, a new id on the second.
+        let found = [1, 1, 4, 4, 0, 0];
+        let carried = [5, 5, 5, 5, 0, 0];
+        let (labels, events) = naming.name(&found, &carried, &[4]);
+        assert_eq!(labels, vec![5, 5, 5, 5, 0, 0]);
+        assert!(events.is_empty());
+        let (labels, events) = naming.name(&found, &carried, &[4]);
+        assert_eq!(labels, vec![5, 5, 10, 10, 0, 0]);
+        assert_eq!(events.len(), 1);
+        assert_eq!(events[0].clusters, vec![5, 10]);
+    }
+}

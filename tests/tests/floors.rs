@@ -1,0 +1,131 @@
+//! Quality floors: the defaults on every committed fixture, the corrupted walk and the first
+//! sequences of the validation set (generated here, never tuned on), scored against their
+//! ground truth. Each floor sits just under the figure measured when it was set, so a change
+//! that loses quality fails like one that breaks correctness.
+//!
+//! The figures (mean consistency, its lowest frame, coarsening) are printed on every run:
+//! `cargo test -p protseg-tests --test floors -- --nocapture`, the command that measured the
+//! floors below (each the measured figure less 0.01, rounded down to the hundredth).
+#![allow(clippy::unwrap_used, clippy::print_stderr)]
+
+use protseg::config::Config;
+use protseg::eval::MeanScores;
+use std::path::{Path, PathBuf};
+
+/// A sequence's floors: mean consistency, lowest frame's consistency, mean coarsening.
+struct Floor {
+    name: &'static str,
+    consistency: f64,
+    lowest: f64,
+    coarsening: f64,
+}
+
+const fn floor(name: &'static str, consistency: f64, lowest: f64, coarsening: f64) -> Floor {
+    Floor {
+        name,
+        consistency,
+        lowest,
+        coarsening,
+    }
+}
+
+/// The committed fixtures (64 voxels of height, 20 frames), measured with the defaults.
+const COMMITTED: [Floor; 10] = [
+    floor("walk", 0.96, 0.95, 0.92),
+    floor("wave", 0.98, 0.98, 0.93),
+    floor("jumping-jack", 0.97, 0.96, 0.93),
+    floor("surf", 0.96, 0.95, 0.90),
+    floor("clap", 0.97, 0.86, 0.94),
+    floor("arm-to-torso", 0.98, 0.92, 0.93),
+    floor("wake-up", 0.98, 0.97, 0.95),
+    floor("hand", 0.95, 0.84, 0.88),
+    floor("quadruped", 0.97, 0.95, 0.96),
+    floor("walk-corrupted", 0.94, 0.90, 0.93),
+];
+
+/// The first [`protseg_body::VALIDATION_IN_TESTS`] sequences of the validation set, in its
+/// order, measured with the defaults.
+const VALIDATION: [Floor; protseg_body::VALIDATION_IN_TESTS] = [
+    floor("walk-h96-yup-every2", 0.97, 0.97, 0.93),
+    floor("wave-h48-zup-every3", 0.96, 0.94, 0.94),
+    floor("clap-h80-yup-every2", 0.96, 0.82, 0.93),
+    floor("jumping-jack-h56-yup-every3", 0.67, 0.55, 0.92),
+    floor("arm-to-torso-h72-zup-every2", 0.97, 0.89, 0.92),
+    floor("quadruped-h72-yup-every2", 0.95, 0.93, 0.96),
+];
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("floors")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// Segments the fixture in `dir` with the defaults and scores it.
+fn measure(dir: &Path, name: &str) -> MeanScores {
+    let out = scratch(name);
+    protseg::segment::segment(
+        &dir.join("frames"),
+        &out,
+        &Config::default(),
+        false,
+        &mut |_, _, _| {},
+    )
+    .unwrap_or_else(|e| panic!("{name}: {e}"));
+    let (_, mean) = protseg::report::score(&out, dir).unwrap_or_else(|e| panic!("{name}: {e}"));
+    mean
+}
+
+/// Checks every floor, after printing every figure, so that one run shows them all.
+fn check(measured: &[(&Floor, MeanScores)]) {
+    let mut failures = Vec::new();
+    for (f, m) in measured {
+        let (c, lowest, coarsening) = (
+            m.consistency.unwrap_or(0.0),
+            m.consistency_min.unwrap_or(0.0),
+            m.coarsening.unwrap_or(0.0),
+        );
+        eprintln!(
+            "floors: {:<28} consistency {c:.3} (floor {:.2}), lowest {lowest:.3} ({:.2}), coarsening {coarsening:.3} ({:.2})",
+            f.name, f.consistency, f.lowest, f.coarsening
+        );
+        for (what, value, min) in [
+            ("consistency", c, f.consistency),
+            ("lowest frame", lowest, f.lowest),
+            ("coarsening", coarsening, f.coarsening),
+        ] {
+            if value < min {
+                failures.push(format!(
+                    "{}: {what} {value:.3} below its floor {min:.2}",
+                    f.name
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn the_defaults_hold_their_floors_on_the_committed_fixtures() {
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures");
+    let measured: Vec<_> = COMMITTED
+        .iter()
+        .map(|f| (f, measure(&fixtures.join(f.name), f.name)))
+        .collect();
+    check(&measured);
+}
+
+#[test]
+fn the_defaults_hold_their_floors_on_the_validation_set() {
+    let set = protseg_body::validation_set();
+    let mut measured = Vec::new();
+    for (f, (name, spec)) in VALIDATION.iter().zip(&set) {
+        assert_eq!(f.name, name, "the floors follow the validation set's order");
+        let seq = protseg_body::generate(spec).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let dir = scratch(&format!("{name}-fixture"));
+        protseg::voxel::fixture::write_fixture(&dir, &seq.manifest, &seq.frames).unwrap();
+        measured.push((f, measure(&dir, name)));
+    }
+    check(&measured);
+}
