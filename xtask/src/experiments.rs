@@ -435,7 +435,7 @@ fn full_resolution(md: &mut String, plots: &Path) -> Result<()> {
     plot_series(
         "crane at pitch 0.009: vertex consistency",
         &[(
-            "lle-kwise".to_string(),
+            Method::default().name().to_string(),
             frames.iter().map(|f| f.vertex_consistency).collect(),
         )],
         &plots.join("crane-0.009.png"),
@@ -702,7 +702,7 @@ fn figures(md: &mut String, plots: &Path, fixtures: &Path, large_motion: bool) -
             ..Draw::default()
         };
         let mut images = Vec::new();
-        for label in ["lle-kwise", "em"] {
+        for label in [Method::default().name(), Method::Em.name()] {
             let scene = Scene::open(
                 &scratch().join("runs").join(format!("{tag}-{label}")),
                 &draw,

@@ -306,7 +306,7 @@ pub struct Config {
     pub extremity_reach: f64,
     /// Also recover the stick model of every frame: DIR/model.json (per cluster id the moment
     /// ellipsoid and its main-axis stick; joints between clusters that touch) and the
-    /// ellipsoids as meshes, DIR/ellipsoids/<stem>.obj and .ply.
+    /// ellipsoids as meshes, `DIR/ellipsoids/<stem>.obj` and `.ply`.
     #[arg(long)]
     pub model: bool,
 }

@@ -2,10 +2,12 @@
 //!
 //! A [`FrameSegmenter`] takes a sequence one frame at a time: a frame's [`Geometry`] in, one label
 //! per point (a cluster id stable along the sequence, or `-1`), the frame's merge and split
-//! events and its per-stage figures out. Our methods ([`Method::LleKmeans`],
-//! [`Method::LleKwise`], [`Method::LleKlines`]) are the [`Tracker`]; the competing ones
-//! ([`Method::Em`], [`Method::Isomap`]) start from the tracker's segmentation of their first
-//! good frame, so that every method has the same clusters at the start (docs/method.md 7).
+//! events and its per-stage figures out. Our methods are the [`Tracker`]
+//! ([`Method::LleKmeans`], [`Method::LleKwise`], [`Method::LleKlines`]), and the default,
+//! [`Method::LleTransfer`], the tracker's parts named by labels carried from frame to frame
+//! ([`protseg_track::dense`]); the others ([`Method::Em`], [`Method::Isomap`],
+//! [`Method::Transfer`]) start from the tracker's segmentation of their first good frame, so
+//! that every method has the same clusters at the start (docs/method.md 7).
 //! [`segmenter`] builds any of them from a [`Config`]; the driver, `cargo xtask experiments`
 //! and `cargo xtask bench` hold nothing method-specific.
 //!
@@ -31,8 +33,11 @@ pub struct Seconds {
     /// Our method's stages (sub-sample, choose k, embed, tips, merge and split, cluster).
     #[serde(flatten)]
     pub stages: Timings,
-    /// A competing method's whole step (EM or ISOMAP and its k-means).
+    /// A competing method's whole step (EM, ISOMAP and its k-means, or the transfer).
     pub method: f64,
+    /// The default's carrying of the last frame's labels and naming of the parts.
+    #[serde(default)]
+    pub transfer: f64,
     /// Writing the labels.
     pub write: f64,
 }
@@ -41,7 +46,7 @@ impl Seconds {
     /// The time spent segmenting (without reading, sub-sampling and writing).
     pub fn segmenting(&self) -> f64 {
         let s = self.stages;
-        s.choose_k + s.embed + s.tips + s.merge_split + s.cluster + self.method
+        s.choose_k + s.embed + s.tips + s.merge_split + s.cluster + self.method + self.transfer
     }
 }
 
@@ -167,10 +172,13 @@ impl FrameSegmenter for Dense {
             self.carried = Some(Baseline::Dense(transfer, naming));
             return Ok(ours(r, found, Vec::new()));
         };
+        let clock = Instant::now();
         let carried = transfer.step(points).map_err(|e| e.to_string())?;
         let (labels, events) = naming.name(&found, &carried, &r.tipped);
         transfer.relabel(&labels).map_err(|e| e.to_string())?;
-        Ok(ours(r, labels, events))
+        let mut out = ours(r, labels, events);
+        out.seconds.transfer = clock.elapsed().as_secs_f64();
+        Ok(out)
     }
 
     fn snapshot(&self) -> Snapshot {
