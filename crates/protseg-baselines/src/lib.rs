@@ -32,6 +32,7 @@
 
 pub mod em;
 pub mod isomap;
+pub mod refit;
 pub mod transfer;
 
 pub use transfer::TransferTracker;

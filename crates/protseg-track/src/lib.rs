@@ -294,12 +294,14 @@ pub struct FrameResult {
 }
 
 mod cluster;
+pub mod contacts;
 pub mod dense;
 mod ids;
 mod propagate;
 mod state;
 mod topology;
 
+pub use contacts::{Contact, Contacts};
 pub use dense::Naming;
 pub use state::State;
 

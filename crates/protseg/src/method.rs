@@ -19,6 +19,7 @@
 //! starts from), a type implementing [`FrameSegmenter`] here, and its arm in [`segmenter`].
 
 use crate::config::{Config, Method};
+use protseg_baselines::refit::{START_SWEEPS, SWEEPS};
 use protseg_baselines::{EmTracker, IsomapTracker, TransferTracker};
 use protseg_graph::Geometry;
 use protseg_track::{Event, FrameResult, Naming, State, Timings, Tracker};
@@ -130,6 +131,14 @@ pub fn segmenter(config: &Config, snapshot: Snapshot) -> Box<dyn FrameSegmenter>
     }
 }
 
+/// Carried labels refitted to the frame's boundaries ([`protseg_baselines::refit`]).
+fn refit_in(frame: &Geometry, labels: &mut [i32], sweeps: usize) -> Result<(), String> {
+    let spacing = frame.spacing().map_err(|e| e.to_string())?;
+    let touching = frame.touching().map_err(|e| e.to_string())?;
+    protseg_baselines::refit::refit(frame.points(), touching, spacing, labels, sweeps);
+    Ok(())
+}
+
 /// Our method: the tracker.
 struct Ours {
     tracker: Tracker,
@@ -167,13 +176,16 @@ impl FrameSegmenter for Dense {
         let found = r.labels.clone();
         let Some(Baseline::Dense(transfer, naming)) = self.carried.as_mut() else {
             let first_free = found.iter().max().map_or(0, |&m| (m + 1).max(0) as u32);
+            let mut found = found;
+            refit_in(frame, &mut found, START_SWEEPS)?;
             let transfer = TransferTracker::start(points, &found).map_err(|e| e.to_string())?;
             let naming = Naming::new(first_free, self.persistence);
             self.carried = Some(Baseline::Dense(transfer, naming));
             return Ok(ours(r, found, Vec::new()));
         };
         let clock = Instant::now();
-        let carried = transfer.step(points).map_err(|e| e.to_string())?;
+        let mut carried = transfer.step(points).map_err(|e| e.to_string())?;
+        refit_in(frame, &mut carried, SWEEPS)?;
         let (labels, events) = naming.name(&found, &carried, &r.tipped);
         transfer.relabel(&labels).map_err(|e| e.to_string())?;
         let mut out = ours(r, labels, events);
@@ -221,7 +233,12 @@ impl FrameSegmenter for Competing {
         out.labels = match self.baseline.as_mut() {
             Some(Baseline::Em(em)) => em.step(points).map_err(|e| e.to_string())?,
             Some(Baseline::Isomap(iso)) => iso.step(points).map_err(|e| e.to_string())?,
-            Some(Baseline::Transfer(t)) => t.step(points).map_err(|e| e.to_string())?,
+            Some(Baseline::Transfer(t)) => {
+                let mut labels = t.step(points).map_err(|e| e.to_string())?;
+                refit_in(frame, &mut labels, SWEEPS)?;
+                t.relabel(&labels).map_err(|e| e.to_string())?;
+                labels
+            }
             Some(Baseline::Dense(..)) => {
                 return Err("a competing method resumed from lle-transfer's state".into());
             }
@@ -229,7 +246,7 @@ impl FrameSegmenter for Competing {
                 let r = self.first.step_in(frame).map_err(|e| e.to_string())?;
                 out.k = r.k;
                 out.sampled = r.sampled;
-                let (baseline, labels) = self.start(points, &r).map_err(|e| e.to_string())?;
+                let (baseline, labels) = self.start(frame, &r).map_err(|e| e.to_string())?;
                 self.baseline = Some(baseline);
                 labels
             }
@@ -251,17 +268,20 @@ impl Competing {
     /// that frame.
     fn start(
         &self,
-        points: &[[f64; 3]],
+        frame: &Geometry,
         r: &protseg_track::FrameResult,
     ) -> Result<(Baseline, Vec<i32>), protseg_baselines::Error> {
+        let points = frame.points();
         if self.method == Method::Em {
             let em = EmTracker::start(points, &r.labels)?;
             let labels = em.labels(points)?;
             return Ok((Baseline::Em(em), labels));
         }
         if self.method == Method::Transfer {
-            let transfer = TransferTracker::start(points, &r.labels)?;
-            return Ok((Baseline::Transfer(transfer), r.labels.clone()));
+            let mut labels = r.labels.clone();
+            refit_in(frame, &mut labels, START_SWEEPS).map_err(protseg_baselines::Error::Fit)?;
+            let transfer = TransferTracker::start(points, &labels)?;
+            return Ok((Baseline::Transfer(transfer), labels));
         }
         let seeds = r.clusters.iter().map(|c| (c.id, c.seed_point)).collect();
         let mut iso = IsomapTracker::new(seeds, r.k, self.dims, self.seed);

@@ -14,7 +14,7 @@ use crate::config::Config;
 use crate::method::{Seconds, Snapshot, segmenter};
 use protseg_graph::Geometry;
 use protseg_model::Model;
-use protseg_track::Event;
+use protseg_track::{Contacts, Event};
 use protseg_voxel::frame::ReadOptions;
 use protseg_voxel::mesh::Fill;
 use protseg_voxel::sequence::Sequence;
@@ -112,7 +112,7 @@ pub struct FrameModel {
 /// The version of the run directory's files (`progress.json`, `summary.json`): raised
 /// whenever what they hold changes, so that a run directory of another version is refused
 /// with a clear error rather than misread. Version 1 files carry no `format` key.
-pub const FORMAT: u64 = 2;
+pub const FORMAT: u64 = 3;
 
 /// What `progress.json` holds: enough to continue an interrupted run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -133,6 +133,8 @@ struct Progress {
     trajectories: Vec<TrajectoryRow>,
     events: Vec<FrameEvent>,
     models: Vec<FrameModel>,
+    /// The contacts between parts so far (`contacts.json`).
+    contacts: Contacts,
 }
 
 /// The outcome of a run.
@@ -148,6 +150,8 @@ pub struct Outcome {
 
 const PROGRESS: &str = "progress.json";
 const SUMMARY: &str = "summary.json";
+/// The contacts between parts, in a run's directory.
+pub const CONTACTS: &str = "contacts.json";
 /// The stick models' file in a run's directory.
 pub const MODEL: &str = "model.json";
 
@@ -236,6 +240,8 @@ pub fn segment(
                         voxels,
                     },
                 ));
+                // A frame too small for its touching voxels has no contact to report.
+                let _ = progress.contacts.observe(index, &geometry, &labels);
                 labels
             }
             Err(e) => {
@@ -345,6 +351,7 @@ fn start(
         trajectories: Vec::new(),
         events: Vec::new(),
         models: Vec::new(),
+        contacts: Contacts::default(),
     };
     let previous = out.join(SUMMARY).exists() || progress_path.exists();
     if !resume {
@@ -461,6 +468,9 @@ fn finish(out: &Path, progress: &Progress) -> Result<(), Error> {
     write_atomic(&out.join("trajectories.csv"), csv.as_bytes())?;
     let path = out.join("events.json");
     write_atomic(&path, &json_bytes(&progress.events, &path)?)?;
+    let contacts = progress.contacts.all();
+    let path = out.join(CONTACTS);
+    write_atomic(&path, &json_bytes(&contacts, &path)?)?;
     if progress.config.model {
         let path = out.join(MODEL);
         let model = serde_json::json!({
@@ -484,6 +494,7 @@ fn finish(out: &Path, progress: &Progress) -> Result<(), Error> {
         "frames": progress.frames,
         "failed_frames": failed,
         "events": progress.events.len(),
+        "contacts": contacts.len(),
         "seconds": progress.frames.iter().map(|f| {
             let s = f.seconds;
             s.read + s.segmenting() + s.write

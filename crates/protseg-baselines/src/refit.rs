@@ -1,0 +1,162 @@
+//! Boundary refit: the labels carried onto a frame moved a few voxels towards where a Gaussian
+//! per part puts them.
+//!
+//! Carried labels keep the boundaries of the frame they started from, and a rigid motion per
+//! part cannot follow a joint that bends, so the cuts drift off the joints. Time-consistent EM
+//! refits its Gaussians every frame and keeps them there. The refit does the same, with a
+//! guard EM lacks: only a voxel on a boundary may change, and only to a label one of its
+//! touching voxels has, so that each sweep moves a boundary by at most one voxel and a part
+//! can neither jump across the body nor leave pieces of itself behind.
+//!
+//! One sweep: each part's mean, covariance and share of the voxels; each boundary voxel takes,
+//! among its own label and those of the voxels touching it, the one under whose Gaussian
+//! (weighted by its share, as in EM) it is likeliest; all voxels change at once.
+
+use nalgebra::{Cholesky, Matrix3, Vector3};
+use rayon::prelude::*;
+use std::collections::BTreeMap;
+
+/// Sweeps per frame: a boundary moves by at most this many voxels per frame.
+pub const SWEEPS: usize = 2;
+
+/// Sweeps on the frame a sequence starts from, whose boundaries are the embedding's own: as
+/// many as it takes to settle, within this bound.
+pub const START_SWEEPS: usize = 10;
+
+/// A part's Gaussian, ready for log-densities.
+struct Part {
+    mean: Vector3<f64>,
+    inverse_factor: Matrix3<f64>,
+    log_norm: f64,
+}
+
+impl Part {
+    fn log_density(&self, p: &[f64; 3]) -> f64 {
+        let z = self.inverse_factor * (Vector3::from(*p) - self.mean);
+        self.log_norm - 0.5 * z.norm_squared()
+    }
+}
+
+/// Each labelled part's Gaussian, with `floor` added to its covariance's diagonal; a part
+/// whose covariance cannot be factorised has none.
+fn parts(points: &[[f64; 3]], labels: &[i32], floor: f64) -> BTreeMap<i32, Part> {
+    let mut sums: BTreeMap<i32, (f64, Vector3<f64>, Matrix3<f64>)> = BTreeMap::new();
+    for (p, &l) in points.iter().zip(labels) {
+        if l < 0 {
+            continue;
+        }
+        let x = Vector3::from(*p);
+        let s = sums
+            .entry(l)
+            .or_insert((0.0, Vector3::zeros(), Matrix3::zeros()));
+        s.0 += 1.0;
+        s.1 += x;
+        s.2 += x * x.transpose();
+    }
+    let total: f64 = sums.values().map(|s| s.0).sum();
+    sums.into_iter()
+        .filter_map(|(l, (n, sum, outer))| {
+            let mean = sum / n;
+            let cov = outer / n - mean * mean.transpose() + Matrix3::identity() * floor;
+            let l_factor = Cholesky::new(cov)?.l();
+            let inverse_factor = l_factor.try_inverse()?;
+            let log_det: f64 = (0..3).map(|a| l_factor[(a, a)].ln()).sum::<f64>() * 2.0;
+            let log_norm = (n / total).ln() - 0.5 * log_det;
+            Some((
+                l,
+                Part {
+                    mean,
+                    inverse_factor,
+                    log_norm,
+                },
+            ))
+        })
+        .collect()
+}
+
+/// Refits the boundaries of `labels` (one per point, `-1` for none, which never changes) for
+/// `sweeps` sweeps; `touching` lists each point's touching points and `spacing` is the voxel
+/// pitch (a voxel's own spread, `spacing² / 12` per axis, floors every covariance). Returns
+/// how many voxels changed label.
+pub fn refit(
+    points: &[[f64; 3]],
+    touching: &[Vec<u32>],
+    spacing: f64,
+    labels: &mut [i32],
+    sweeps: usize,
+) -> usize {
+    let floor = spacing * spacing / 12.0;
+    let mut changed = 0;
+    for _ in 0..sweeps {
+        let gaussians = parts(points, labels, floor);
+        let current: &[i32] = labels;
+        let next: Vec<i32> = (0..points.len())
+            .into_par_iter()
+            .map(|i| {
+                let own = current[i];
+                let Some(mine) = gaussians.get(&own) else {
+                    return own;
+                };
+                let mut best = (own, mine.log_density(&points[i]));
+                for &j in touching.get(i).map_or(&[][..], |t| t.as_slice()) {
+                    let l = current[j as usize];
+                    if l < 0 || l == own || l == best.0 {
+                        continue;
+                    }
+                    if let Some(g) = gaussians.get(&l) {
+                        let d = g.log_density(&points[i]);
+                        if d > best.1 {
+                            best = (l, d);
+                        }
+                    }
+                }
+                best.0
+            })
+            .collect();
+        let moved = next
+            .iter()
+            .zip(labels.iter())
+            .filter(|(a, b)| a != b)
+            .count();
+        labels.copy_from_slice(&next);
+        changed += moved;
+        if moved == 0 {
+            break;
+        }
+    }
+    changed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_boundary_moves_back_to_where_two_parts_meet() {
+        // A thick slab (x < 10) and a thin rod along x (x >= 10), with the rod's first three
+        // voxels labelled as the slab's.
+        let mut points = Vec::new();
+        let mut truth = Vec::new();
+        for x in 0..20 {
+            let half = if x < 10 { 4 } else { 1 };
+            for y in -half..=half {
+                for z in -half..=half {
+                    points.push([x as f64, y as f64, z as f64]);
+                    truth.push(i32::from(x >= 10));
+                }
+            }
+        }
+        let touching = protseg_graph::Geometry::new(&points)
+            .touching()
+            .map(<[Vec<u32>]>::to_vec)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let mut labels: Vec<i32> = points.iter().map(|p| i32::from(p[0] >= 13.0)).collect();
+        let changed = refit(&points, &touching, 1.0, &mut labels, 4);
+        assert!(changed > 0);
+        let wrong = labels.iter().zip(&truth).filter(|(a, b)| a != b).count();
+        assert!(wrong <= 9, "{wrong} voxels still wrong");
+        // Unlabelled voxels stay so.
+        let mut none = vec![-1; points.len()];
+        assert_eq!(refit(&points, &touching, 1.0, &mut none, 2), 0);
+    }
+}
