@@ -36,6 +36,29 @@ pub struct Naming {
     pub unnamed: Vec<(u32, usize)>,
     /// Consecutive frames a found part must go unnamed before it becomes a new part.
     pub persistence: usize,
+    /// Each part of the last frame and its mean less the core's (the largest part's).
+    #[serde(default)]
+    pub last: Vec<(u32, [f64; 3])>,
+    /// Parts that have vanished, each with its mean less the core's when last seen: a new
+    /// part takes the id of the nearest of them.
+    #[serde(default)]
+    pub lost: Vec<(u32, [f64; 3])>,
+}
+
+/// Each labelled part's mean less that of the largest part.
+fn offsets(points: &[[f64; 3]], labels: &[i32]) -> Vec<(u32, [f64; 3])> {
+    let means = protseg_graph::label_means(points, labels);
+    let Some(core) = means
+        .iter()
+        .max_by(|a, b| a.2.cmp(&b.2).then(b.0.cmp(&a.0)))
+    else {
+        return Vec::new();
+    };
+    let c = core.1;
+    means
+        .iter()
+        .map(|(id, m, _)| (*id, [m[0] - c[0], m[1] - c[1], m[2] - c[2]]))
+        .collect()
 }
 
 impl Naming {
@@ -45,13 +68,16 @@ impl Naming {
             next_id: first_free,
             unnamed: Vec::new(),
             persistence: persistence.max(1),
+            last: Vec::new(),
+            lost: Vec::new(),
         }
     }
 
-    /// The frame's labels and its split events; `tipped` lists the found parts that hold a
-    /// tip (a protrusion's end).
+    /// The frame's labels and its split events, for the voxels at `points`; `tipped` lists
+    /// the found parts that hold a tip (a protrusion's end).
     pub fn name(
         &mut self,
+        points: &[[f64; 3]],
         found: &[i32],
         carried: &[i32],
         tipped: &[u32],
@@ -107,8 +133,11 @@ impl Naming {
                 unnamed.push((f, streak));
                 continue;
             }
-            let id = self.next_id;
-            self.next_id += 1;
+            let restored = core.and_then(|core| self.restore(points, found, carried, f, core));
+            let id = restored.unwrap_or_else(|| {
+                self.next_id += 1;
+                self.next_id - 1
+            });
             if let Some(parent) = parent {
                 events.push(Event {
                     kind: EventKind::Split,
@@ -121,7 +150,7 @@ impl Naming {
             new.push(id);
         }
         self.unnamed = unnamed;
-        let labels = found
+        let labels: Vec<i32> = found
             .iter()
             .zip(carried)
             .map(|(&f, &c)| {
@@ -132,13 +161,65 @@ impl Naming {
                 }
             })
             .collect();
+        let now = offsets(points, &labels);
+        let gone = self
+            .last
+            .iter()
+            .filter(|(id, _)| !now.iter().any(|n| n.0 == *id));
+        self.lost.extend(gone);
+        self.lost.retain(|(id, _)| !now.iter().any(|n| n.0 == *id));
+        self.last = now;
         (labels, events)
     }
+
+    /// The vanished part whose mean, relative to the core's, was nearest to where the found
+    /// part `f` is now (relative to the voxels carrying the `core` id), taken off the list of
+    /// lost parts.
+    fn restore(
+        &mut self,
+        points: &[[f64; 3]],
+        found: &[i32],
+        carried: &[i32],
+        f: u32,
+        core: u32,
+    ) -> Option<u32> {
+        if self.lost.is_empty() {
+            return None;
+        }
+        let mean_where = |keep: &dyn Fn(usize) -> bool| {
+            let part: Vec<i32> = (0..points.len())
+                .map(|i| if keep(i) { 0 } else { -1 })
+                .collect();
+            protseg_graph::label_means(points, &part)
+                .first()
+                .map(|m| m.1)
+        };
+        let here = mean_where(&|i| found[i] == f as i32)?;
+        let centre = mean_where(&|i| carried[i] == core as i32)?;
+        let offset = sub(here, centre);
+        let distance = |lost: &(u32, [f64; 3])| norm2(sub(lost.1, offset));
+        let nearest = (0..self.lost.len())
+            .min_by(|&a, &b| distance(&self.lost[a]).total_cmp(&distance(&self.lost[b])))?;
+        Some(self.lost.remove(nearest).0)
+    }
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn norm2(a: [f64; 3]) -> f64 {
+    a.iter().map(|x| x * x).sum()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `n` points along x.
+    fn line(n: usize) -> Vec<[f64; 3]> {
+        (0..n).map(|i| [i as f64, 0.0, 0.0]).collect()
+    }
 
     #[test]
     fn the_carried_labels_name_the_parts_whatever_the_tracker_calls_them() {
@@ -146,12 +227,12 @@ mod tests {
         // The tracker swapped its ids 1 and 2; the carried labels did not.
         let found = [2, 2, 2, 1, 1, 1, 3, 3];
         let carried = [5, 5, 5, 7, 7, 7, 9, 9];
-        let (labels, events) = naming.name(&found, &carried, &[1, 2, 3]);
+        let (labels, events) = naming.name(&line(8), &found, &carried, &[1, 2, 3]);
         assert_eq!(labels, carried.to_vec());
         assert!(events.is_empty());
         // A voxel with no carried label takes its part's name; one the embedding left out
         // stays out.
-        let (labels, _) = naming.name(&[2, 2, 2, -1], &[5, -1, 5, 5], &[]);
+        let (labels, _) = naming.name(&line(4), &[2, 2, 2, -1], &[5, -1, 5, 5], &[]);
         assert_eq!(labels, vec![5, 5, 5, -1]);
     }
 
@@ -159,17 +240,47 @@ mod tests {
     fn parts_in_contact_keep_their_ids_and_a_new_part_must_persist() {
         let mut naming = Naming::new(10, 2);
         // Two hands found as one part: each keeps its voxels.
-        let (labels, _) = naming.name(&[1, 1, 1, 1, 0, 0], &[5, 5, 6, 6, 0, 0], &[1]);
+        let (labels, _) = naming.name(&line(6), &[1, 1, 1, 1, 0, 0], &[5, 5, 6, 6, 0, 0], &[1]);
         assert_eq!(labels, vec![5, 5, 6, 6, 0, 0]);
-        // A part no carried id names: carried labels for one frame, a new id on the second.
+        // A part no carried id names: carried labels for one frame, an id on the second, that
+        // of the part which vanished (6) rather than a new one.
         let found = [1, 1, 4, 4, 0, 0];
         let carried = [5, 5, 5, 5, 0, 0];
-        let (labels, events) = naming.name(&found, &carried, &[4]);
+        let (labels, events) = naming.name(&line(6), &found, &carried, &[4]);
         assert_eq!(labels, vec![5, 5, 5, 5, 0, 0]);
         assert!(events.is_empty());
-        let (labels, events) = naming.name(&found, &carried, &[4]);
-        assert_eq!(labels, vec![5, 5, 10, 10, 0, 0]);
+        let (labels, events) = naming.name(&line(6), &found, &carried, &[4]);
+        assert_eq!(labels, vec![5, 5, 6, 6, 0, 0]);
         assert_eq!(events.len(), 1);
-        assert_eq!(events[0].clusters, vec![5, 10]);
+        assert_eq!(events[0].clusters, vec![5, 6]);
+        // With no part lost, a new id.
+        let found = [1, 1, 7, 7, 0, 0];
+        let carried = [5, 5, 5, 5, 6, 0];
+        naming.name(&line(6), &found, &carried, &[7]);
+        let (labels, _) = naming.name(&line(6), &found, &carried, &[7]);
+        assert_eq!(labels, vec![5, 5, 10, 10, 6, 0]);
+    }
+
+    #[test]
+    fn a_part_that_comes_back_gets_its_old_id() {
+        let mut naming = Naming::new(10, 1);
+        let points = line(8);
+        // The core (0) and an arm (5) at its end.
+        let (labels, _) = naming.name(
+            &points,
+            &[0, 0, 0, 0, 0, 0, 1, 1],
+            &[0, 0, 0, 0, 0, 0, 5, 5],
+            &[1],
+        );
+        assert_eq!(labels, vec![0, 0, 0, 0, 0, 0, 5, 5]);
+        // The arm folds into the core: its id vanishes.
+        let (labels, _) = naming.name(&points, &[0; 8], &[0; 8], &[]);
+        assert_eq!(labels, vec![0; 8]);
+        // It comes out again where it was: its old id, not a new one.
+        let (labels, events) = naming.name(&points, &[0, 0, 0, 0, 0, 0, 1, 1], &[0; 8], &[1]);
+        assert_eq!(labels, vec![0, 0, 0, 0, 0, 0, 5, 5]);
+        assert_eq!(events.len(), 1);
+        assert_eq!(events[0].into, 5);
+        assert_eq!(naming.next_id, 10);
     }
 }

@@ -186,7 +186,7 @@ impl FrameSegmenter for Dense {
         let clock = Instant::now();
         let mut carried = transfer.step(points).map_err(|e| e.to_string())?;
         refit_in(frame, &mut carried, SWEEPS)?;
-        let (labels, events) = naming.name(&found, &carried, &r.tipped);
+        let (labels, events) = naming.name(points, &found, &carried, &r.tipped);
         transfer.relabel(&labels).map_err(|e| e.to_string())?;
         let mut out = ours(r, labels, events);
         out.seconds.transfer = clock.elapsed().as_secs_f64();
