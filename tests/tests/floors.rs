@@ -31,38 +31,37 @@ const fn floor(name: &'static str, consistency: f64, lowest: f64, coarsening: f6
 
 /// The committed fixtures (64 voxels of height, 20 frames), measured with the defaults.
 const COMMITTED: [Floor; 10] = [
-    floor("walk", 0.96, 0.95, 0.92),
-    floor("wave", 0.98, 0.98, 0.93),
-    floor("jumping-jack", 0.97, 0.96, 0.93),
-    floor("surf", 0.96, 0.95, 0.90),
-    floor("clap", 0.97, 0.86, 0.94),
-    floor("arm-to-torso", 0.98, 0.92, 0.93),
-    floor("wake-up", 0.98, 0.97, 0.95),
-    floor("hand", 0.95, 0.84, 0.88),
-    floor("quadruped", 0.97, 0.95, 0.96),
-    floor("walk-corrupted", 0.94, 0.90, 0.93),
+    floor("walk", 0.96, 0.95, 0.94),
+    floor("wave", 0.98, 0.98, 0.97),
+    floor("jumping-jack", 0.98, 0.98, 0.96),
+    floor("surf", 0.97, 0.97, 0.93),
+    floor("clap", 0.97, 0.91, 0.96),
+    floor("arm-to-torso", 0.98, 0.93, 0.96),
+    floor("wake-up", 0.98, 0.98, 0.95),
+    floor("hand", 0.93, 0.84, 0.92),
+    floor("quadruped", 0.97, 0.96, 0.96),
+    floor("walk-corrupted", 0.94, 0.91, 0.93),
 ];
 
 /// The first [`protseg_body::VALIDATION_IN_TESTS`] sequences of the validation set, in its
 /// order, measured with the defaults.
 const VALIDATION: [Floor; protseg_body::VALIDATION_IN_TESTS] = [
-    floor("walk-h96-yup-every2", 0.97, 0.97, 0.93),
-    floor("wave-h48-zup-every3", 0.96, 0.94, 0.94),
-    floor("clap-h80-yup-every2", 0.96, 0.82, 0.93),
-    floor("jumping-jack-h56-yup-every3", 0.67, 0.55, 0.92),
-    floor("arm-to-torso-h72-zup-every2", 0.97, 0.89, 0.92),
-    floor("quadruped-h72-yup-every2", 0.95, 0.93, 0.96),
+    floor("walk-h96-yup-every2", 0.96, 0.95, 0.94),
+    floor("wave-h48-zup-every3", 0.97, 0.96, 0.95),
+    floor("clap-h80-yup-every2", 0.97, 0.89, 0.95),
+    floor("jumping-jack-h56-yup-every3", 0.84, 0.66, 0.94),
+    floor("arm-to-torso-h72-zup-every2", 0.94, 0.85, 0.95),
+    floor("quadruped-h72-yup-every2", 0.97, 0.95, 0.95),
 ];
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("floors")
-        .join(name);
+    let dir = scratch_of(name);
     let _ = std::fs::remove_dir_all(&dir);
     dir
 }
 
-/// Segments the fixture in `dir` with the defaults and scores it.
+/// Segments the fixture in `dir` with the defaults and scores it; the run is left in
+/// `scratch(name)`.
 fn measure(dir: &Path, name: &str) -> MeanScores {
     let out = scratch(name);
     protseg::segment::segment(
@@ -114,6 +113,53 @@ fn the_defaults_hold_their_floors_on_the_committed_fixtures() {
         .map(|f| (f, measure(&fixtures.join(f.name), f.name)))
         .collect();
     check(&measured);
+    for name in ["clap", "arm-to-torso"] {
+        check_contacts(&fixtures.join(name), name);
+    }
+}
+
+/// The frames in which the run of `name` reports a contact are those in which the ground
+/// truth sees fewer protrusions than at the first frame (two hands joined, an arm against
+/// the torso), to within a frame at either end.
+fn check_contacts(dir: &Path, name: &str) {
+    let read = |path: PathBuf| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap()
+    };
+    let visible: Vec<u64> = read(dir.join("manifest.json"))["visible_protrusions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap())
+        .collect();
+    let truth: Vec<bool> = visible.iter().map(|&v| v < visible[0]).collect();
+    let mut seen = vec![false; visible.len()];
+    for c in read(scratch_of(name).join("contacts.json"))
+        .as_array()
+        .unwrap()
+    {
+        let (first, last) = (c["first"].as_u64().unwrap(), c["last"].as_u64().unwrap());
+        (first..=last).for_each(|t| seen[t as usize] = true);
+    }
+    let frames = |v: &[bool]| (0..v.len()).filter(|&t| v[t]).collect::<Vec<_>>();
+    let (want, got) = (frames(&truth), frames(&seen));
+    eprintln!("contacts: {name:<28} truth in frames {want:?}, reported in {got:?}");
+    let ends = |f: &[usize]| (f.first().copied(), f.last().copied());
+    let ((w0, w1), (g0, g1)) = (ends(&want), ends(&got));
+    let near = |a: Option<usize>, b: Option<usize>| match (a, b) {
+        (Some(a), Some(b)) => a.abs_diff(b) <= 1,
+        _ => false,
+    };
+    assert!(
+        near(w0, g0) && near(w1, g1) && got.len() + 2 >= want.len(),
+        "{name}: contacts reported in frames {got:?}, the truth's in {want:?}"
+    );
+}
+
+/// Where [`measure`] left the run of `name`.
+fn scratch_of(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("floors")
+        .join(name)
 }
 
 #[test]

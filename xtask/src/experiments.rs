@@ -49,6 +49,8 @@ struct Tally {
     best: Vec<(Method, Method)>,
     /// Sequences on which our default's mean consistency is 0.95 or more.
     near_one: Vec<String>,
+    /// Per sequence, the default's contacts (`contacts.json`) as table rows.
+    contacts: Vec<String>,
 }
 
 impl Tally {
@@ -81,6 +83,12 @@ impl Tally {
             self.near_one.len(),
             self.near_one.join(", ")
         );
+        out += "Contacts the default reports (`contacts.json`: two parts touching away from \
+                where they are joined; docs/method.md 4):\n\n\
+                | sequence | parts | first frame | last frame | where (x, y, z) | voxels |\n\
+                | --- | --- | --- | --- | --- | --- |\n";
+        out += &self.contacts.concat();
+        out += "\n";
         out
     }
 }
@@ -111,6 +119,10 @@ fn compare(md: &mut String, sequences: &[(String, PathBuf)], started: Instant) -
             if method == Method::default() && c >= 0.95 {
                 tally.near_one.push(name.clone());
             }
+            if method == Method::default() {
+                let out = scratch().join("runs").join(format!("{name}-{method}"));
+                tally.contacts.push(contact_rows(name, &out)?);
+            }
             *md += &row(name, method.name(), &m);
         }
         tally.best.push((best.0.1, best.1.1));
@@ -120,6 +132,26 @@ fn compare(md: &mut String, sequences: &[(String, PathBuf)], started: Instant) -
         );
     }
     Ok(tally)
+}
+
+/// The rows of the contacts table for the run in `out` (one saying "none" when there is none).
+fn contact_rows(name: &str, out: &Path) -> Result<String> {
+    let path = out.join(protseg::segment::CONTACTS);
+    let contacts: Vec<protseg::track::Contact> = serde_json::from_slice(&std::fs::read(&path)?)
+        .with_context(|| format!("reading {}", path.display()))?;
+    if contacts.is_empty() {
+        return Ok(format!("| {name} | none | | | | |\n"));
+    }
+    Ok(contacts
+        .iter()
+        .map(|c| {
+            let [x, y, z] = c.at;
+            format!(
+                "| {name} | {}, {} | {} | {} | {x:.1}, {y:.1}, {z:.1} | {} |\n",
+                c.parts[0], c.parts[1], c.first, c.last, c.voxels
+            )
+        })
+        .collect())
 }
 
 /// A scratch directory under `target/`.

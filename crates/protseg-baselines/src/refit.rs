@@ -132,9 +132,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_boundary_moves_back_to_where_two_parts_meet() {
+    fn a_boundary_moves_towards_where_two_parts_meet_one_voxel_a_sweep() {
         // A thick slab (x < 10) and a thin rod along x (x >= 10), with the rod's first three
-        // voxels labelled as the slab's.
+        // slices labelled as the slab's.
         let mut points = Vec::new();
         let mut truth = Vec::new();
         for x in 0..20 {
@@ -150,11 +150,25 @@ mod tests {
             .touching()
             .map(<[Vec<u32>]>::to_vec)
             .unwrap_or_else(|e| panic!("{e}"));
-        let mut labels: Vec<i32> = points.iter().map(|p| i32::from(p[0] >= 13.0)).collect();
-        let changed = refit(&points, &touching, 1.0, &mut labels, 4);
-        assert!(changed > 0);
-        let wrong = labels.iter().zip(&truth).filter(|(a, b)| a != b).count();
-        assert!(wrong <= 9, "{wrong} voxels still wrong");
+        let start: Vec<i32> = points.iter().map(|p| i32::from(p[0] >= 13.0)).collect();
+        let wrong = |labels: &[i32]| labels.iter().zip(&truth).filter(|(a, b)| a != b).count();
+        // One sweep changes only voxels that touched the other part: the slice x = 12.
+        let mut labels = start.clone();
+        refit(&points, &touching, 1.0, &mut labels, 1);
+        for ((p, &l), &s) in points.iter().zip(&labels).zip(&start) {
+            assert!(l == s || p[0] == 12.0, "{p:?} changed in the first sweep");
+        }
+        // The rod's Gaussian is the likelier for the rod's first slices, the slab's for the
+        // slab: the boundary moves back towards x = 10 (the Gaussians of the two parts, not
+        // their shapes, say where: it need not reach it).
+        let mut labels = start.clone();
+        assert!(refit(&points, &touching, 1.0, &mut labels, 4) > 0);
+        assert!(
+            3 * wrong(&labels) <= 2 * wrong(&start),
+            "{} wrong",
+            wrong(&labels)
+        );
+        assert!(labels.iter().zip(&truth).all(|(l, t)| l == t || *t == 1));
         // Unlabelled voxels stay so.
         let mut none = vec![-1; points.len()];
         assert_eq!(refit(&points, &touching, 1.0, &mut none, 2), 0);

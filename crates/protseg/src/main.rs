@@ -17,7 +17,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Segment a sequence of frames into body parts with stable identities: DIR/labels/<stem>.npy,
-    /// DIR/trajectories.csv, DIR/events.json, DIR/summary.json.
+    /// DIR/trajectories.csv, DIR/events.json, DIR/contacts.json, DIR/summary.json.
     Segment(SegmentArgs),
     /// The LLE embedding of one frame: DIR/embedding.npy ((N, D) float64, input order, unit
     /// covariance; NaN rows for points left out of the largest connected component) and
