@@ -196,3 +196,39 @@ fn hand_model(
     });
     (tree && on_palm_or_finger).then_some((palm_cluster as u32, model))
 }
+
+/// The default method (`lle-transfer`) on the whole hand motion at the committed fixtures'
+/// resolution (64 voxels): in how many of the frames with five fingers visible its
+/// segmentation is the hand's model (one cluster per finger, one for the palm, a star of
+/// joints on the palm). The floor sits just under the count measured when it was set
+/// (`cargo test -p protseg-tests --test model -- --nocapture` prints it); the goal is 27 of
+/// 30.
+#[test]
+fn the_defaults_give_the_hand_model_in_most_frames_with_five_fingers() {
+    use protseg::config::Config;
+    use protseg::method::{Snapshot, segmenter};
+    let seq = protseg_body::generate(&protseg_body::Spec::new("hand")).unwrap();
+    let m = &seq.manifest;
+    let limbs = Apriori::all(&m.links, &m.apriori)
+        .into_iter()
+        .find(|a| a.name == "limbs")
+        .unwrap();
+    let mut method = segmenter(&Config::default(), Snapshot::default());
+    let (mut five, mut held) = (0, 0);
+    for (t, frame) in seq.frames.iter().enumerate() {
+        let points: Vec<[f64; 3]> = frame.points.iter().map(|p| p.map(f64::from)).collect();
+        let r = method
+            .step(&protseg_graph::Geometry::new(&points))
+            .unwrap();
+        if m.visible_protrusions[t] == 5 {
+            five += 1;
+            held += usize::from(hand_model(&limbs, &frame.truth, &r.labels, &points).is_some());
+        }
+    }
+    eprintln!("hand model: {held} of {five} frames with five fingers visible");
+    assert!(held >= HAND_MODEL_FLOOR, "{held} of {five} frames");
+}
+
+/// Frames of the hand motion with five fingers visible in which the defaults give the hand's
+/// model, less one (measured: see the test above).
+const HAND_MODEL_FLOOR: usize = 24;

@@ -393,9 +393,9 @@ fn pipeline(sklearn: &[(usize, f64)]) -> Result<()> {
         "\nWhole pipeline per frame (choose k on the first frame, embed, tips, merge/split, cluster), walk"
     );
     println!(
-        "| voxels | max points | voxels segmented | first frame | later frames (mean of 2) | embed | tips | merge/split | cluster | scikit-learn LLE alone |"
+        "| voxels | max points | voxels segmented | first frame | later frames (mean of 2) | embed | tips | merge/split | cluster | transfer and refit | scikit-learn LLE alone |"
     );
-    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     let every_voxel = Config {
         max_points: MaxPoints::All,
         ..Config::default()
@@ -411,15 +411,18 @@ fn pipeline(sklearn: &[(usize, f64)]) -> Result<()> {
             let (first, r) = step(&mut method, &frames[0])?;
             let sampled = r.sampled;
             let mut later = 0.0;
-            let mut stages = [0.0f64; 4];
+            let mut stages = [0.0f64; 5];
             for f in &frames[1..] {
                 let (seconds, r) = step(&mut method, f)?;
                 later += seconds / 2.0;
                 let s = r.seconds.stages;
-                for (slot, x) in stages
-                    .iter_mut()
-                    .zip([s.embed, s.tips, s.merge_split, s.cluster])
-                {
+                for (slot, x) in stages.iter_mut().zip([
+                    s.embed,
+                    s.tips,
+                    s.merge_split,
+                    s.cluster,
+                    r.seconds.transfer,
+                ]) {
                     *slot += x / 2.0;
                 }
             }
@@ -430,8 +433,8 @@ fn pipeline(sklearn: &[(usize, f64)]) -> Result<()> {
                     format!("{s:.2} s")
                 });
             println!(
-                "| {n} | {} | {sampled} | {first:.2} s | {later:.2} s | {:.2} s | {:.2} s | {:.2} s | {:.2} s | {sk} |",
-                config.max_points, stages[0], stages[1], stages[2], stages[3]
+                "| {n} | {} | {sampled} | {first:.2} s | {later:.2} s | {:.2} s | {:.2} s | {:.2} s | {:.2} s | {:.2} s | {sk} |",
+                config.max_points, stages[0], stages[1], stages[2], stages[3], stages[4]
             );
         }
     }
