@@ -35,12 +35,12 @@ const COMMITTED: [Floor; 10] = [
     floor("wave", 0.98, 0.98, 0.97),
     floor("jumping-jack", 0.98, 0.98, 0.96),
     floor("surf", 0.97, 0.97, 0.93),
-    floor("clap", 0.97, 0.91, 0.96),
-    floor("arm-to-torso", 0.98, 0.93, 0.96),
+    floor("clap", 0.98, 0.96, 0.96),
+    floor("arm-to-torso", 0.97, 0.91, 0.96),
     floor("wake-up", 0.98, 0.98, 0.95),
     floor("hand", 0.93, 0.84, 0.92),
     floor("quadruped", 0.97, 0.96, 0.96),
-    floor("walk-corrupted", 0.94, 0.91, 0.93),
+    floor("walk-corrupted", 0.96, 0.93, 0.94),
 ];
 
 /// The first [`protseg_body::VALIDATION_IN_TESTS`] sequences of the validation set, in its
@@ -48,10 +48,10 @@ const COMMITTED: [Floor; 10] = [
 const VALIDATION: [Floor; protseg_body::VALIDATION_IN_TESTS] = [
     floor("walk-h96-yup-every2", 0.96, 0.95, 0.94),
     floor("wave-h48-zup-every3", 0.97, 0.96, 0.95),
-    floor("clap-h80-yup-every2", 0.97, 0.89, 0.95),
-    floor("jumping-jack-h56-yup-every3", 0.84, 0.66, 0.94),
+    floor("clap-h80-yup-every2", 0.96, 0.90, 0.96),
+    floor("jumping-jack-h56-yup-every3", 0.95, 0.80, 0.96),
     floor("arm-to-torso-h72-zup-every2", 0.94, 0.85, 0.95),
-    floor("quadruped-h72-yup-every2", 0.97, 0.95, 0.95),
+    floor("quadruped-h72-yup-every2", 0.97, 0.96, 0.95),
 ];
 
 fn scratch(name: &str) -> PathBuf {

@@ -217,9 +217,7 @@ fn the_defaults_give_the_hand_model_in_most_frames_with_five_fingers() {
     let (mut five, mut held) = (0, 0);
     for (t, frame) in seq.frames.iter().enumerate() {
         let points: Vec<[f64; 3]> = frame.points.iter().map(|p| p.map(f64::from)).collect();
-        let r = method
-            .step(&protseg_graph::Geometry::new(&points))
-            .unwrap();
+        let r = method.step(&protseg_graph::Geometry::new(&points)).unwrap();
         if m.visible_protrusions[t] == 5 {
             five += 1;
             held += usize::from(hand_model(&limbs, &frame.truth, &r.labels, &points).is_some());

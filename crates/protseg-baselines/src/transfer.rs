@@ -9,6 +9,8 @@
 //! Per part, several starting motions are tried (none, the part's own last motion, the whole
 //! body's translation), each refined by ICP (nearest points, the pairs beyond the
 //! [`TRIM`] quantile left out, Kabsch's rotation), and the one with the lowest residual kept.
+//! Then each of the part's [`PIECES`] along its main axis is refined on its own from that
+//! motion, and keeps its own motion when it fits better (a bent limb).
 
 use crate::Error;
 use nalgebra::{Matrix3, Vector3};
@@ -25,6 +27,15 @@ pub const ICP_STEPS: usize = 12;
 /// At most this many voxels of a part drive its ICP (a grid-free regular sub-sample): enough
 /// for a rigid fit, few enough for every part and start in a few milliseconds.
 pub const ICP_POINTS: usize = 1500;
+
+/// Pieces a part is cut into along its main axis, each moved by its own ICP from the part's
+/// motion: a limb bends at one joint (an elbow, a knee), and one rigid motion for the whole
+/// limb carries its end onto whatever lies where the rigid limb would be (the other hand in a
+/// clap).
+pub const PIECES: usize = 2;
+
+/// The fewest voxels of a piece: fewer do not pin a rigid motion down.
+pub const PIECE_VOXELS: usize = 60;
 
 /// A rigid motion `x -> R x + t`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -89,12 +100,24 @@ fn kabsch(from: &[[f64; 3]], to: &[[f64; 3]]) -> Option<Rigid> {
     })
 }
 
-/// Trimmed ICP of `part` onto the points of `index` from `start`: the motion and its residual
-/// (mean squared distance of the kept pairs).
+/// Trimmed ICP of `part` onto the points of `index` from `start`, [`ICP_STEPS`] steps: the
+/// motion and its residual (mean squared distance of the kept pairs).
 fn icp(part: &[[f64; 3]], index: &NearestIndex, to: &[[f64; 3]], start: Rigid) -> (Rigid, f64) {
+    icp_steps(part, index, to, start, ICP_STEPS)
+}
+
+/// [`icp`] for at most `steps` steps; the residual is that of the last motion the pairs were
+/// found for (with one step, that of `start`).
+fn icp_steps(
+    part: &[[f64; 3]],
+    index: &NearestIndex,
+    to: &[[f64; 3]],
+    start: Rigid,
+    steps: usize,
+) -> (Rigid, f64) {
     let mut motion = start;
     let mut residual = f64::INFINITY;
-    for _ in 0..ICP_STEPS {
+    for _ in 0..steps {
         let moved: Vec<[f64; 3]> = part.iter().map(|p| motion.apply(*p)).collect();
         let Ok(nearest) = index.nearest(&moved) else {
             break;
@@ -111,6 +134,49 @@ fn icp(part: &[[f64; 3]], index: &NearestIndex, to: &[[f64; 3]], start: Rigid) -
         }
     }
     (motion, residual)
+}
+
+/// The pieces of a part (the voxels `members` of `points`) that move better on their own: the
+/// part cut into [`PIECES`] equal shares along its main axis, each refined by ICP from the
+/// part's `motion`, kept when that lowers the piece's residual. A part of fewer than
+/// [`PIECE_VOXELS`] voxels a piece is not cut.
+fn pieces(
+    points: &[[f64; 3]],
+    members: &[usize],
+    index: &NearestIndex,
+    to: &[[f64; 3]],
+    motion: Rigid,
+) -> Vec<(Vec<usize>, Rigid)> {
+    if members.len() < PIECE_VOXELS * PIECES {
+        return Vec::new();
+    }
+    let n = members.len() as f64;
+    let mean = members
+        .iter()
+        .fold(Vector3::zeros(), |acc, &i| acc + Vector3::from(points[i]))
+        / n;
+    let mut spread = Matrix3::zeros();
+    for &i in members {
+        let d = Vector3::from(points[i]) - mean;
+        spread += d * d.transpose();
+    }
+    let eigen = spread.symmetric_eigen();
+    let main = eigen.eigenvalues.imax();
+    let axis = eigen.eigenvectors.column(main).into_owned();
+    let along = |i: usize| axis.dot(&Vector3::from(points[i]));
+    let mut order = members.to_vec();
+    order.sort_by(|&a, &b| along(a).total_cmp(&along(b)).then(a.cmp(&b)));
+    let mut out = Vec::new();
+    for piece in order.chunks(order.len().div_ceil(PIECES)) {
+        let stride = piece.len().div_ceil(ICP_POINTS).max(1);
+        let sample: Vec<[f64; 3]> = piece.iter().step_by(stride).map(|&i| points[i]).collect();
+        let (_, before) = icp_steps(&sample, index, to, motion, 1);
+        let (refined, after) = icp(&sample, index, to, motion);
+        if after < before {
+            out.push((piece.to_vec(), refined));
+        }
+    }
+    out
 }
 
 /// The label-transfer tracker's state: the last frame's labelled voxels and each part's last
@@ -194,7 +260,7 @@ impl TransferTracker {
                 .map_or(Rigid::IDENTITY, |m| m.0);
             motions.push((id, best));
         }
-        let moved: Vec<[f64; 3]> = self
+        let mut moved: Vec<[f64; 3]> = self
             .points
             .iter()
             .zip(&self.labels)
@@ -207,6 +273,16 @@ impl TransferTracker {
                 m.apply(*p)
             })
             .collect();
+        for &(id, motion) in &motions {
+            let members: Vec<usize> = (0..self.points.len())
+                .filter(|&i| self.labels[i] == id as i32)
+                .collect();
+            for (piece, refined) in pieces(&self.points, &members, &index, points, motion) {
+                for i in piece {
+                    moved[i] = refined.apply(self.points[i]);
+                }
+            }
+        }
         let labelled = NearestIndex::new(&moved, 1)?;
         let labels: Vec<i32> = labelled
             .nearest(points)?
