@@ -138,8 +138,8 @@ fn icp_steps(
 
 /// The pieces of a part (the voxels `members` of `points`) that move better on their own: the
 /// part cut into [`PIECES`] equal shares along its main axis, each refined by ICP from the
-/// part's `motion`, kept when that lowers the piece's residual. A part of fewer than
-/// [`PIECE_VOXELS`] voxels a piece is not cut.
+/// part's `motion`, kept when that lowers the piece's residual. A part with fewer than
+/// [`PIECE_VOXELS`] voxels per piece is not cut.
 fn pieces(
     points: &[[f64; 3]],
     members: &[usize],

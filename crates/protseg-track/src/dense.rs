@@ -10,10 +10,11 @@
 //!   ids never reach the labels, so a seed that slips to the next branch moves no id;
 //! - a carried id whose found part is gone (two parts in contact found as one) keeps its
 //!   voxels: ids survive contacts;
-//! - a found part no carried id names becomes a new part, with an id never used before and a
-//!   split event, only when it comes off the body's core (most of its voxels carry the largest
-//!   part's id), holds a tip, and stays unnamed for [`Naming::persistence`] consecutive frames;
-//!   its voxels then take the new id;
+//! - a found part no carried id names becomes a new part, with a split event, only when it
+//!   comes off the body's core (most of its voxels carry the largest part's id), holds a tip,
+//!   and stays unnamed for [`Naming::persistence`] consecutive frames; its voxels then take
+//!   its id: that of a part which vanished (the one whose mean, relative to the core's, was
+//!   nearest when last seen), or else an id never used before;
 //! - voxels the embedding left out (off the largest component) are `-1`; a voxel with no
 //!   carried label takes its part's name.
 //!

@@ -5,7 +5,8 @@
 //! events and its per-stage figures out. Our methods are the [`Tracker`]
 //! ([`Method::LleKmeans`], [`Method::LleKwise`], [`Method::LleKlines`]), and the default,
 //! [`Method::LleTransfer`], the tracker's parts named by labels carried from frame to frame
-//! ([`protseg_track::dense`]); the others ([`Method::Em`], [`Method::Isomap`],
+//! and refitted to the frame's boundaries ([`protseg_baselines::refit`],
+//! [`protseg_track::dense`]); the others ([`Method::Em`], [`Method::Isomap`],
 //! [`Method::Transfer`]) start from the tracker's segmentation of their first good frame, so
 //! that every method has the same clusters at the start (docs/method.md 7).
 //! [`segmenter`] builds any of them from a [`Config`]; the driver, `cargo xtask experiments`

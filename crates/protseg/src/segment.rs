@@ -1,6 +1,7 @@
 //! `protseg segment`: a whole sequence through the pipeline, frame by frame, with the outputs
 //! of the file contracts (`labels/<stem>.npy`, `trajectories.csv`, `events.json`,
-//! `summary.json`), and with `model` the stick model of every frame (`model.json`, and the
+//! `summary.json`), the contacts between parts (`contacts.json`, [`protseg_track::contacts`]),
+//! and with `model` the stick model of every frame (`model.json`, and the
 //! ellipsoids as meshes in `ellipsoids/<stem>.obj` and `.ply`).
 //!
 //! Frames are streamed: one frame is in memory at a time, and the method
