@@ -25,11 +25,12 @@ fn median_seconds(runs: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64>
 }
 
 pub fn run(sections: &[String]) -> Result<ExitCode> {
-    const SECTIONS: [&str; 6] = [
+    const SECTIONS: [&str; 7] = [
         "io",
         "neighbours",
         "lle",
         "clustering",
+        "transfer",
         "pipeline",
         "render",
     ];
@@ -80,6 +81,9 @@ pub fn run(sections: &[String]) -> Result<ExitCode> {
     }
     if wanted("clustering") {
         clustering()?;
+    }
+    if wanted("transfer") {
+        transfer()?;
     }
     if wanted("pipeline") {
         pipeline(&sklearn)?;
@@ -370,6 +374,73 @@ fn lle() -> Result<Vec<(usize, f64)>> {
     }
     std::fs::remove_dir_all(&dir).ok();
     Ok(sklearn)
+}
+
+/// The default's stages after the embedding, on two walk frames labelled by the ground truth's
+/// `limbs`: the touching voxels of the frame, the label transfer (per-part ICP, halves, nearest
+/// moved voxel), the boundary refit (its sweeps per frame) and the contacts.
+fn transfer() -> Result<()> {
+    use protseg::baselines::TransferTracker;
+    use protseg::baselines::refit::{SWEEPS, refit};
+    use protseg_graph::Geometry;
+    use protseg_track::Contacts;
+    println!(
+        "\nAfter the embedding, per frame (walk, labels from the ground truth's limbs; medians of 5)"
+    );
+    println!("| voxels | touching voxels | transfer | refit | contacts |");
+    println!("| --- | --- | --- | --- | --- |");
+    for height in [114u32, 170, 215] {
+        let mut spec = Spec::new("walk");
+        spec.height = height;
+        spec.frames = Some(2);
+        let walk = generate(&spec)?;
+        let limbs = &walk.manifest.apriori["limbs"];
+        let names: Vec<&String> = limbs.values().collect();
+        let frames: Vec<(Vec<[f64; 3]>, Vec<i32>)> = walk
+            .frames
+            .iter()
+            .map(|f| {
+                let points = f.points.iter().map(|c| c.map(f64::from)).collect();
+                let labels = f
+                    .truth
+                    .iter()
+                    .map(|&link| {
+                        let segment = &limbs[&walk.manifest.links[link as usize]];
+                        names.iter().position(|n| *n == segment).unwrap_or(0) as i32
+                    })
+                    .collect();
+                (points, labels)
+            })
+            .collect();
+        let (first, next) = (&frames[0], &frames[1].0);
+        let touching = median_seconds(5, || {
+            Geometry::new(next).touching()?;
+            Ok(())
+        })?;
+        let start = TransferTracker::start(&first.0, &first.1)?;
+        let mut carried = Vec::new();
+        let transfer = median_seconds(5, || {
+            carried = start.clone().step(next)?;
+            Ok(())
+        })?;
+        let geometry = Geometry::new(next);
+        let near = geometry.touching()?;
+        let spacing = geometry.spacing()?;
+        let refitted = median_seconds(5, || {
+            let mut labels = carried.clone();
+            refit(next, near, spacing, &mut labels, SWEEPS);
+            Ok(())
+        })?;
+        let contacts = median_seconds(5, || {
+            Contacts::default().observe(0, &geometry, &carried)?;
+            Ok(())
+        })?;
+        println!(
+            "| {} | {touching:.3} s | {transfer:.3} s | {refitted:.3} s | {contacts:.3} s |",
+            next.len()
+        );
+    }
+    Ok(())
 }
 
 /// The whole per-frame pipeline of `protseg segment` with its defaults (k from the data,

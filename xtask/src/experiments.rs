@@ -44,9 +44,9 @@ const METHODS: [Method; 5] = [
 /// Which method scored highest, sequence by sequence.
 #[derive(Debug, Default, Clone)]
 struct Tally {
-    /// Per sequence, the method with the highest mean consistency, and with the highest
-    /// coarsening.
-    best: Vec<(Method, Method)>,
+    /// Per sequence, the methods with the highest mean consistency, and with the highest
+    /// coarsening ([`highest`]).
+    best: Vec<(Vec<Method>, Vec<Method>)>,
     /// Sequences on which our default's mean consistency is 0.95 or more.
     near_one: Vec<String>,
     /// Per sequence, the default's contacts (`contacts.json`) as table rows.
@@ -55,11 +55,11 @@ struct Tally {
 
 impl Tally {
     fn consistency_wins(&self, m: Method) -> usize {
-        self.best.iter().filter(|b| b.0 == m).count()
+        self.best.iter().filter(|b| b.0.contains(&m)).count()
     }
 
     fn coarsening_wins(&self, m: Method) -> usize {
-        self.best.iter().filter(|b| b.1 == m).count()
+        self.best.iter().filter(|b| b.1.contains(&m)).count()
     }
 
     /// The "highest on N of M" lines.
@@ -76,7 +76,10 @@ impl Tally {
                 .iter()
                 .map(|&m| format!("{m} on {} of {total}", wins(self, m)))
                 .collect();
-            out += &format!("Highest {what}: {}.\n", each.join(", "));
+            out += &format!(
+                "Highest {what} (ties at three decimals count for each): {}.\n",
+                each.join(", ")
+            );
         }
         out += &format!(
             "The default's mean consistency is 0.95 or more on {} ({}).\n\n",
@@ -93,15 +96,23 @@ impl Tally {
     }
 }
 
+/// The methods whose score, at the three decimals the tables show, is the highest.
+fn highest(scores: &[(Method, f64)]) -> Vec<Method> {
+    let shown = |x: f64| (x * 1000.0).round() as i64;
+    let top = scores.iter().map(|s| shown(s.1)).max();
+    scores
+        .iter()
+        .filter(|s| Some(shown(s.1)) == top)
+        .map(|s| s.0)
+        .collect()
+}
+
 /// Every method on every sequence (a fixture directory each): a row each, and the tally.
 fn compare(md: &mut String, sequences: &[(String, PathBuf)], started: Instant) -> Result<Tally> {
     *md += HEADER;
     let mut tally = Tally::default();
     for (name, dir) in sequences {
-        let mut best = (
-            (f64::NEG_INFINITY, METHODS[0]),
-            (f64::NEG_INFINITY, METHODS[0]),
-        );
+        let mut scores = Vec::new();
         for method in METHODS {
             let config = Config {
                 method,
@@ -109,13 +120,7 @@ fn compare(md: &mut String, sequences: &[(String, PathBuf)], started: Instant) -
             };
             let (_, m) = run(dir, &config, &format!("{name}-{method}"))?;
             let c = m.consistency.unwrap_or(0.0);
-            let coarsening = m.coarsening.unwrap_or(0.0);
-            if c > best.0.0 {
-                best.0 = (c, method);
-            }
-            if coarsening > best.1.0 {
-                best.1 = (coarsening, method);
-            }
+            scores.push((method, c, m.coarsening.unwrap_or(0.0)));
             if method == Method::default() && c >= 0.95 {
                 tally.near_one.push(name.clone());
             }
@@ -125,7 +130,9 @@ fn compare(md: &mut String, sequences: &[(String, PathBuf)], started: Instant) -
             }
             *md += &row(name, method.name(), &m);
         }
-        tally.best.push((best.0.1, best.1.1));
+        let consistency: Vec<(Method, f64)> = scores.iter().map(|s| (s.0, s.1)).collect();
+        let coarsening: Vec<(Method, f64)> = scores.iter().map(|s| (s.0, s.2)).collect();
+        tally.best.push((highest(&consistency), highest(&coarsening)));
         eprintln!(
             "experiments: {name} done ({:.0} s)",
             started.elapsed().as_secs_f64()
@@ -487,7 +494,7 @@ Every fourth frame of each motion's whole length (64 voxels of height), so that 
     let names = ["walk", "jumping-jack", "wave", "clap"];
     let mut wins = 0;
     for name in names {
-        let mut best = (f64::NEG_INFINITY, Method::Em);
+        let mut scores = Vec::new();
         let mut spec = Spec::new(name);
         spec.height = 64;
         let mut seq = generate(&spec)?;
@@ -515,13 +522,10 @@ Every fourth frame of each motion's whole length (64 voxels of height), so that 
                 ..Config::default()
             };
             let (_, mean) = run(&dir, &config, &format!("{name}-every-4th-{label}"))?;
-            let c = mean.consistency.unwrap_or(0.0);
-            if c > best.0 {
-                best = (c, method);
-            }
+            scores.push((method, mean.consistency.unwrap_or(0.0)));
             *md += &row(&format!("{name}, every 4th frame"), label, &mean);
         }
-        if best.1.is_ours() {
+        if highest(&scores).iter().any(|m| m.is_ours()) {
             wins += 1;
         }
     }
@@ -801,7 +805,7 @@ fn real_data(md: &mut String, plots: &Path, quick: bool) -> Result<()> {
     let mut ahead = Vec::new();
     let mut events = Vec::new();
     for (name, pitch, pattern, bones) in cases {
-        let mut best = (f64::NEG_INFINITY, "");
+        let mut scores = Vec::new();
         let input = data.join(name).join(pattern);
         let bones = bones.map(|b| data.join(name).join(b));
         let mut series = Vec::new();
@@ -846,9 +850,7 @@ fn real_data(md: &mut String, plots: &Path, quick: bool) -> Result<()> {
                 label.to_string(),
                 frames.iter().map(|f| f.vertex_consistency).collect(),
             ));
-            if let Some(v) = mean.vertex_consistency.filter(|v| *v > best.0) {
-                best = (v, label);
-            }
+            scores.push((method, mean.vertex_consistency.unwrap_or(0.0)));
             if method.is_ours() {
                 let first = outcome.events.first().map(|e| e.frame);
                 let before = frames
@@ -858,14 +860,14 @@ fn real_data(md: &mut String, plots: &Path, quick: bool) -> Result<()> {
                     .fold(1.0f64, f64::min);
                 events.push(match first {
                     Some(f) => format!(
-                        "{name}: {} merge/split events, the first at frame {f}; until then the vertex consistency stays at {before:.3} or above",
+                        "{name}, {label}: {} merge/split events, the first at frame {f}; until then the vertex consistency stays at {before:.3} or above",
                         outcome.events.len()
                     ),
-                    None => format!("{name}: no merge or split; lowest vertex consistency {before:.3}"),
+                    None => format!("{name}, {label}: no merge or split; lowest vertex consistency {before:.3}"),
                 });
             }
         }
-        if best.1 == Method::default().name() {
+        if highest(&scores).contains(&Method::default()) {
             ahead.push(name);
         }
         plot_series(
@@ -881,13 +883,14 @@ fn real_data(md: &mut String, plots: &Path, quick: bool) -> Result<()> {
     }
     writeln!(
         md,
-        "\nOur method has the highest mean vertex consistency on {} of {} real sequences{}. \
-         Ours, event by event: {}. Vertices change cluster for two reasons: merges and splits \
+        "\nThe default ({}) has the highest mean vertex consistency (ties at three decimals \
+         count) on {} of {} real sequences{}. Ours, event by event: {}. Vertices change cluster for two reasons: merges and splits \
          (a new id counts as a change for every vertex it takes), and, with no event at all, \
          ids that move to a neighbouring part when a limb travels far between frames and its \
          propagated 3-D centroid lands in the next branch (each part takes the id of the \
          oldest seed inside it). EM, started from our first frame, moves each Gaussian a \
          little per frame, never merges or splits, and keeps its ids.",
+        Method::default(),
         ahead.len(),
         cases.len(),
         if ahead.is_empty() {
