@@ -376,6 +376,19 @@ fn lle() -> Result<Vec<(usize, f64)>> {
     Ok(sklearn)
 }
 
+/// The `limbs` segment of each voxel of a frame of `walk` whose links are `truth`.
+fn limbs_of(walk: &protseg_body::Generated, truth: &[i32]) -> Vec<i32> {
+    let limbs = &walk.manifest.apriori["limbs"];
+    let names: Vec<&String> = limbs.values().collect();
+    truth
+        .iter()
+        .map(|&link| {
+            let segment = &limbs[&walk.manifest.links[link as usize]];
+            names.iter().position(|n| *n == segment).unwrap_or(0) as i32
+        })
+        .collect()
+}
+
 /// The default's stages after the embedding, on two walk frames labelled by the ground truth's
 /// `limbs`: the touching voxels of the frame, the label transfer (per-part ICP, halves, nearest
 /// moved voxel), the boundary refit (its sweeps per frame) and the contacts.
@@ -394,22 +407,12 @@ fn transfer() -> Result<()> {
         spec.height = height;
         spec.frames = Some(2);
         let walk = generate(&spec)?;
-        let limbs = &walk.manifest.apriori["limbs"];
-        let names: Vec<&String> = limbs.values().collect();
         let frames: Vec<(Vec<[f64; 3]>, Vec<i32>)> = walk
             .frames
             .iter()
             .map(|f| {
                 let points = f.points.iter().map(|c| c.map(f64::from)).collect();
-                let labels = f
-                    .truth
-                    .iter()
-                    .map(|&link| {
-                        let segment = &limbs[&walk.manifest.links[link as usize]];
-                        names.iter().position(|n| *n == segment).unwrap_or(0) as i32
-                    })
-                    .collect();
-                (points, labels)
+                (points, limbs_of(&walk, &f.truth))
             })
             .collect();
         let (first, next) = (&frames[0], &frames[1].0);
@@ -658,17 +661,7 @@ fn clustering() -> Result<()> {
         let walk = generate(&spec)?;
         let frame = &walk.frames[0];
         let points: Vec<[f64; 3]> = frame.points.iter().map(|c| c.map(f64::from)).collect();
-        // The `limbs` segment of each voxel.
-        let limbs = &walk.manifest.apriori["limbs"];
-        let names: Vec<&String> = limbs.values().collect();
-        let limb_of: Vec<i32> = frame
-            .truth
-            .iter()
-            .map(|&link| {
-                let segment = &limbs[&walk.manifest.links[link as usize]];
-                names.iter().position(|n| *n == segment).unwrap_or(0) as i32
-            })
-            .collect();
+        let limb_of = limbs_of(&walk, &frame.truth);
         let params = protseg_lle::Params {
             eigenvectors: vec![1, 2, 3, 4],
             ..protseg_lle::Params::default()
