@@ -132,7 +132,9 @@ fn compare(md: &mut String, sequences: &[(String, PathBuf)], started: Instant) -
         }
         let consistency: Vec<(Method, f64)> = scores.iter().map(|s| (s.0, s.1)).collect();
         let coarsening: Vec<(Method, f64)> = scores.iter().map(|s| (s.0, s.2)).collect();
-        tally.best.push((highest(&consistency), highest(&coarsening)));
+        tally
+            .best
+            .push((highest(&consistency), highest(&coarsening)));
         eprintln!(
             "experiments: {name} done ({:.0} s)",
             started.elapsed().as_secs_f64()
