@@ -5,8 +5,8 @@
 //! part cannot follow a joint that bends, so the cuts drift off the joints. Time-consistent EM
 //! refits its Gaussians every frame and keeps them there. The refit does the same, with a
 //! guard EM lacks: only a voxel on a boundary may change, and only to a label one of its
-//! touching voxels has, so that each sweep moves a boundary by at most one voxel and a part
-//! can neither jump across the body nor leave pieces of itself behind.
+//! touching voxels has, so that each sweep moves a boundary by at most one voxel and no part
+//! can jump across the body.
 //!
 //! One sweep: each part's mean, covariance and share of the voxels; each boundary voxel takes,
 //! among its own label and those of the voxels touching it, the one under whose Gaussian
