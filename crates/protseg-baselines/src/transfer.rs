@@ -240,16 +240,17 @@ impl TransferTracker {
         ids.sort_unstable();
         ids.dedup();
         let mut motions = Vec::with_capacity(ids.len());
+        let mut refined = Vec::new();
         for &id in &ids {
-            let members: Vec<[f64; 3]> = self
-                .points
-                .iter()
-                .zip(&self.labels)
-                .filter(|(_, l)| **l == id as i32)
-                .map(|(p, _)| *p)
+            let members: Vec<usize> = (0..self.points.len())
+                .filter(|&i| self.labels[i] == id as i32)
                 .collect();
             let stride = members.len().div_ceil(ICP_POINTS).max(1);
-            let part: Vec<[f64; 3]> = members.iter().step_by(stride).copied().collect();
+            let part: Vec<[f64; 3]> = members
+                .iter()
+                .step_by(stride)
+                .map(|&i| self.points[i])
+                .collect();
             let own = self.motions.iter().find(|m| m.0 == id).map(|m| m.1);
             let starts = [Some(Rigid::IDENTITY), own, Some(body)];
             let best = starts
@@ -259,6 +260,7 @@ impl TransferTracker {
                 .min_by(|a, b| a.1.total_cmp(&b.1))
                 .map_or(Rigid::IDENTITY, |m| m.0);
             motions.push((id, best));
+            refined.extend(pieces(&self.points, &members, &index, points, best));
         }
         let mut moved: Vec<[f64; 3]> = self
             .points
@@ -273,14 +275,9 @@ impl TransferTracker {
                 m.apply(*p)
             })
             .collect();
-        for &(id, motion) in &motions {
-            let members: Vec<usize> = (0..self.points.len())
-                .filter(|&i| self.labels[i] == id as i32)
-                .collect();
-            for (piece, refined) in pieces(&self.points, &members, &index, points, motion) {
-                for i in piece {
-                    moved[i] = refined.apply(self.points[i]);
-                }
+        for (piece, motion) in refined {
+            for i in piece {
+                moved[i] = motion.apply(self.points[i]);
             }
         }
         let labelled = NearestIndex::new(&moved, 1)?;

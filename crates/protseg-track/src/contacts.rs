@@ -17,7 +17,7 @@
 //!
 //! Deliberately reads labels and changes none: the ids stay what the method made them.
 
-use crate::Error;
+use crate::{Error, distance2};
 use protseg_graph::{Geometry, UnionFind};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -77,10 +77,6 @@ struct Joint {
     at: [f64; 3],
     /// The fewest touching voxels the joint has had.
     usual: usize,
-}
-
-fn distance2(a: [f64; 3], b: [f64; 3]) -> f64 {
-    (0..3).map(|k| (a[k] - b[k]).powi(2)).sum()
 }
 
 /// For every pair of labels that touch, the connected pieces of their touching voxels.
@@ -145,7 +141,7 @@ impl Contacts {
         let points = frame.points();
         for (pair, list) in pieces.iter_mut() {
             if let Some(joint) = self.joints.iter_mut().find(|j| j.parts == *pair) {
-                let d2 = |p: &Piece| distance2(p.mean, joint.at);
+                let d2 = |p: &Piece| distance2(&p.mean, &joint.at);
                 let nearest =
                     (0..list.len()).min_by(|&a, &b| d2(&list[a]).total_cmp(&d2(&list[b])));
                 if let Some(mut piece) = nearest.map(|i| list.swap_remove(i)) {
@@ -154,7 +150,7 @@ impl Contacts {
                     // joint, the rest are the contact.
                     if piece.voxels.len() > 3 * joint.usual + MIN_VOXELS {
                         let at = joint.at;
-                        let to = |v: &u32| distance2(points[*v as usize], at);
+                        let to = |v: &u32| distance2(&points[*v as usize], &at);
                         piece
                             .voxels
                             .sort_by(|a, b| to(a).total_cmp(&to(b)).then(a.cmp(b)));

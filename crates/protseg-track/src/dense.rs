@@ -23,7 +23,7 @@
 //! not used: they move from frame to frame, and every move costs consistency
 //! (docs/experiments/2026-12-18-dense-naming.md).
 
-use crate::{Event, EventKind};
+use crate::{Event, EventKind, distance2};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -188,29 +188,21 @@ impl Naming {
             return None;
         }
         let mean_where = |keep: &dyn Fn(usize) -> bool| {
-            let part: Vec<i32> = (0..points.len())
-                .map(|i| if keep(i) { 0 } else { -1 })
-                .collect();
-            protseg_graph::label_means(points, &part)
-                .first()
-                .map(|m| m.1)
+            let (n, sum) = (0..points.len())
+                .filter(|&i| keep(i))
+                .fold((0usize, [0.0; 3]), |(n, s), i| {
+                    (n + 1, [0, 1, 2].map(|k| s[k] + points[i][k]))
+                });
+            (n > 0).then(|| sum.map(|x| x / n as f64))
         };
         let here = mean_where(&|i| found[i] == f as i32)?;
         let centre = mean_where(&|i| carried[i] == core as i32)?;
-        let offset = sub(here, centre);
-        let distance = |lost: &(u32, [f64; 3])| norm2(sub(lost.1, offset));
+        let offset: [f64; 3] = [0, 1, 2].map(|k| here[k] - centre[k]);
+        let distance = |lost: &(u32, [f64; 3])| distance2(&lost.1, &offset);
         let nearest = (0..self.lost.len())
             .min_by(|&a, &b| distance(&self.lost[a]).total_cmp(&distance(&self.lost[b])))?;
         Some(self.lost.remove(nearest).0)
     }
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn norm2(a: [f64; 3]) -> f64 {
-    a.iter().map(|x| x * x).sum()
 }
 
 #[cfg(test)]
