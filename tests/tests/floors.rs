@@ -6,6 +6,10 @@
 //! The figures (mean consistency, its lowest frame, coarsening) are printed on every run:
 //! `cargo test -p protseg-tests --test floors -- --nocapture`, the command that measured the
 //! floors below (each the measured figure less 0.01, rounded down to the hundredth).
+//!
+//! A floor that went down was lowered with a measured reason, written beside it: the boundary
+//! refit and the halves of `docs/experiments/2026-12-18-boundary-refit.md` raised the mean
+//! consistency and coarsening of both sets and cost these sequences what is noted.
 #![allow(clippy::unwrap_used, clippy::print_stderr)]
 
 use protseg::config::Config;
@@ -36,8 +40,12 @@ const COMMITTED: [Floor; 10] = [
     floor("jumping-jack", 0.98, 0.98, 0.96),
     floor("surf", 0.97, 0.97, 0.93),
     floor("clap", 0.98, 0.96, 0.96),
+    // Lowered from 0.98, 0.92: measured 0.984 (0.924), against 0.992 (0.939) before the refit
+    // and the halves (the refit moves boundary voxels across the arm lying on the torso).
     floor("arm-to-torso", 0.97, 0.91, 0.96),
     floor("wake-up", 0.98, 0.98, 0.95),
+    // Consistency lowered from 0.95: measured 0.945, against 0.962 before the refit (its
+    // coarsening rose from 0.890 to 0.935).
     floor("hand", 0.93, 0.84, 0.92),
     floor("quadruped", 0.97, 0.96, 0.96),
     floor("walk-corrupted", 0.96, 0.93, 0.94),
@@ -46,11 +54,17 @@ const COMMITTED: [Floor; 10] = [
 /// The first [`protseg_body::VALIDATION_IN_TESTS`] sequences of the validation set, in its
 /// order, measured with the defaults.
 const VALIDATION: [Floor; protseg_body::VALIDATION_IN_TESTS] = [
+    // Lowered from 0.97, 0.97: measured 0.977 (0.961), against 0.988 (0.981) before the refit
+    // (coarsening 0.940 to 0.959).
     floor("walk-h96-yup-every2", 0.96, 0.95, 0.94),
     floor("wave-h48-zup-every3", 0.97, 0.96, 0.95),
     floor("clap-h80-yup-every2", 0.96, 0.90, 0.96),
     floor("jumping-jack-h56-yup-every3", 0.95, 0.80, 0.96),
+    // Lowered from 0.97, 0.89: measured 0.958 (0.869), against 0.983 (0.902) before the refit
+    // (the arm lies on the torso for many frames; coarsening 0.936 to 0.968).
     floor("arm-to-torso-h72-zup-every2", 0.94, 0.85, 0.95),
+    // Coarsening lowered from 0.96: measured 0.968, against 0.977 before the refit (its
+    // consistency rose from 0.963 to 0.984).
     floor("quadruped-h72-yup-every2", 0.97, 0.96, 0.95),
 ];
 
