@@ -431,7 +431,7 @@ fn transfer() -> Result<()> {
         let spacing = geometry.spacing()?;
         let refitted = median_seconds(5, || {
             let mut labels = carried.clone();
-            refit(next, near, spacing, &mut labels, SWEEPS);
+            refit(next, near, spacing, &mut labels, SWEEPS)?;
             Ok(())
         })?;
         let contacts = median_seconds(5, || {

@@ -12,6 +12,7 @@
 //! among its own label and those of the voxels touching it, the one under whose Gaussian
 //! (weighted by its share, as in EM) it is likeliest; all voxels change at once.
 
+use crate::Error;
 use nalgebra::{Cholesky, Matrix3, Vector3};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -77,14 +78,28 @@ fn parts(points: &[[f64; 3]], labels: &[i32], floor: f64) -> BTreeMap<i32, Part>
 /// Refits the boundaries of `labels` (one per point, `-1` for none, which never changes) for
 /// `sweeps` sweeps; `touching` lists each point's touching points and `spacing` is the voxel
 /// pitch (a voxel's own spread, `spacing² / 12` per axis, floors every covariance). Returns
-/// how many voxels changed label.
+/// how many voxels changed label, or an error when `labels` or `touching` do not have one entry
+/// per point or a touching index is out of range.
 pub fn refit(
     points: &[[f64; 3]],
     touching: &[Vec<u32>],
     spacing: f64,
     labels: &mut [i32],
     sweeps: usize,
-) -> usize {
+) -> Result<usize, Error> {
+    let n = points.len();
+    if labels.len() != n || touching.len() != n {
+        return Err(Error::Fit(format!(
+            "{n} points, {} labels and {} touching lists",
+            labels.len(),
+            touching.len()
+        )));
+    }
+    if touching.iter().flatten().any(|&j| j as usize >= n) {
+        return Err(Error::Fit(format!(
+            "a touching index beyond the {n} points"
+        )));
+    }
     let floor = spacing * spacing / 12.0;
     let mut changed = 0;
     for _ in 0..sweeps {
@@ -98,7 +113,7 @@ pub fn refit(
                     return own;
                 };
                 let mut best = (own, mine.log_density(&points[i]));
-                for &j in touching.get(i).map_or(&[][..], |t| t.as_slice()) {
+                for &j in &touching[i] {
                     let l = current[j as usize];
                     if l < 0 || l == own || l == best.0 {
                         continue;
@@ -124,7 +139,7 @@ pub fn refit(
             break;
         }
     }
-    changed
+    Ok(changed)
 }
 
 #[cfg(test)]
@@ -154,7 +169,7 @@ mod tests {
         let wrong = |labels: &[i32]| labels.iter().zip(&truth).filter(|(a, b)| a != b).count();
         // One sweep changes only voxels that touched the other part: the slice x = 12.
         let mut labels = start.clone();
-        refit(&points, &touching, 1.0, &mut labels, 1);
+        refit(&points, &touching, 1.0, &mut labels, 1).unwrap_or_else(|e| panic!("{e}"));
         for ((p, &l), &s) in points.iter().zip(&labels).zip(&start) {
             assert!(l == s || p[0] == 12.0, "{p:?} changed in the first sweep");
         }
@@ -162,7 +177,9 @@ mod tests {
         // slab: the boundary moves back towards x = 10 (the Gaussians of the two parts, not
         // their shapes, say where: it need not reach it).
         let mut labels = start.clone();
-        assert!(refit(&points, &touching, 1.0, &mut labels, 4) > 0);
+        assert!(
+            refit(&points, &touching, 1.0, &mut labels, 4).unwrap_or_else(|e| panic!("{e}")) > 0
+        );
         assert!(
             3 * wrong(&labels) <= 2 * wrong(&start),
             "{} wrong",
@@ -171,6 +188,8 @@ mod tests {
         assert!(labels.iter().zip(&truth).all(|(l, t)| l == t || *t == 1));
         // Unlabelled voxels stay so.
         let mut none = vec![-1; points.len()];
-        assert_eq!(refit(&points, &touching, 1.0, &mut none, 2), 0);
+        assert_eq!(refit(&points, &touching, 1.0, &mut none, 2), Ok(0));
+        // Labels that do not match the points are an error, not a panic.
+        assert!(refit(&points, &touching, 1.0, &mut none[1..], 2).is_err());
     }
 }

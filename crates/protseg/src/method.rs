@@ -136,7 +136,8 @@ pub fn segmenter(config: &Config, snapshot: Snapshot) -> Box<dyn FrameSegmenter>
 fn refit_in(frame: &Geometry, labels: &mut [i32], sweeps: usize) -> Result<(), String> {
     let spacing = frame.spacing().map_err(|e| e.to_string())?;
     let touching = frame.touching().map_err(|e| e.to_string())?;
-    protseg_baselines::refit::refit(frame.points(), touching, spacing, labels, sweeps);
+    protseg_baselines::refit::refit(frame.points(), touching, spacing, labels, sweeps)
+        .map_err(|e| e.to_string())?;
     Ok(())
 }
 
