@@ -36,9 +36,9 @@ const fn floor(name: &'static str, consistency: f64, lowest: f64, coarsening: f6
 /// The committed fixtures (64 voxels of height, 20 frames), measured with the defaults.
 const COMMITTED: [Floor; 10] = [
     floor("walk", 0.96, 0.95, 0.94),
-    floor("wave", 0.98, 0.98, 0.97),
+    floor("wave", 0.99, 0.98, 0.97),
     floor("jumping-jack", 0.98, 0.98, 0.96),
-    floor("surf", 0.97, 0.97, 0.93),
+    floor("surf", 0.98, 0.97, 0.93),
     floor("clap", 0.98, 0.96, 0.96),
     // Lowered from 0.98, 0.92: measured 0.984 (0.924), against 0.992 (0.939) before the refit
     // and the halves (the refit moves boundary voxels across the arm lying on the torso).
@@ -46,7 +46,7 @@ const COMMITTED: [Floor; 10] = [
     floor("wake-up", 0.98, 0.98, 0.95),
     // Consistency lowered from 0.95: measured 0.945, against 0.962 before the refit (its
     // coarsening rose from 0.890 to 0.935).
-    floor("hand", 0.93, 0.84, 0.92),
+    floor("hand", 0.93, 0.85, 0.92),
     floor("quadruped", 0.97, 0.96, 0.96),
     floor("walk-corrupted", 0.96, 0.93, 0.94),
 ];
@@ -62,7 +62,7 @@ const VALIDATION: [Floor; protseg_body::VALIDATION_IN_TESTS] = [
     floor("jumping-jack-h56-yup-every3", 0.95, 0.80, 0.96),
     // Lowered from 0.97, 0.89: measured 0.958 (0.869), against 0.983 (0.902) before the refit
     // (the arm lies on the torso for many frames; coarsening 0.936 to 0.968).
-    floor("arm-to-torso-h72-zup-every2", 0.94, 0.85, 0.95),
+    floor("arm-to-torso-h72-zup-every2", 0.95, 0.86, 0.95),
     // Coarsening lowered from 0.96: measured 0.968, against 0.977 before the refit (its
     // consistency rose from 0.963 to 0.984).
     floor("quadruped-h72-yup-every2", 0.97, 0.96, 0.95),

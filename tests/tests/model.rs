@@ -229,4 +229,4 @@ fn the_defaults_give_the_hand_model_in_most_frames_with_five_fingers() {
 
 /// Frames of the hand motion with five fingers visible in which the defaults give the hand's
 /// model, less one (measured: see the test above).
-const HAND_MODEL_FLOOR: usize = 24;
+const HAND_MODEL_FLOOR: usize = 33;

@@ -21,8 +21,26 @@ use std::collections::BTreeMap;
 pub const SWEEPS: usize = 2;
 
 /// Sweeps on the frame a sequence starts from, whose boundaries are the embedding's own: as
-/// many as it takes to settle, within this bound.
-pub const START_SWEEPS: usize = 10;
+/// many as it takes to settle (no voxel changes), within the body's largest extent in voxels
+/// (`spacing`), which no boundary can cross in fewer sweeps. Settled boundaries stay where the
+/// next frames' two sweeps put them; a frame left ten sweeps short of settling kept moving its
+/// boundaries for the rest of the sequence, and every move counted against consistency.
+pub fn start_sweeps(points: &[[f64; 3]], spacing: f64) -> usize {
+    let extent = (0..3)
+        .map(|a| {
+            let (lo, hi) = points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(p[a]), hi.max(p[a]))
+                });
+            hi - lo
+        })
+        .fold(0.0, f64::max);
+    if spacing.is_nan() || spacing <= 0.0 || !extent.is_finite() {
+        return SWEEPS;
+    }
+    ((extent / spacing).ceil() as usize).max(SWEEPS)
+}
 
 /// A part's Gaussian, ready for log-densities.
 struct Part {
@@ -191,5 +209,14 @@ mod tests {
         assert_eq!(refit(&points, &touching, 1.0, &mut none, 2), Ok(0));
         // Labels that do not match the points are an error, not a panic.
         assert!(refit(&points, &touching, 1.0, &mut none[1..], 2).is_err());
+    }
+
+    #[test]
+    fn the_first_frame_settles_within_the_bodys_extent_in_voxels() {
+        let rod: Vec<[f64; 3]> = (0..40).map(|x| [x as f64 * 0.5, 0.0, 0.0]).collect();
+        assert_eq!(start_sweeps(&rod, 0.5), 39);
+        // Nothing to measure by: the carried frames' sweeps.
+        assert_eq!(start_sweeps(&rod, 0.0), SWEEPS);
+        assert_eq!(start_sweeps(&[], 1.0), SWEEPS);
     }
 }

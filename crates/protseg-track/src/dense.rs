@@ -12,7 +12,9 @@
 //!   voxels: ids survive contacts;
 //! - a found part no carried id names becomes a new part, with a split event, only when it
 //!   comes off the body's core (most of its voxels carry the largest part's id), holds a tip,
-//!   and stays unnamed for [`Naming::persistence`] consecutive frames; its voxels then take
+//!   is no larger than the largest carried part but the core (a larger one is a piece of the
+//!   core the embedding cut off: a quadruped's tail found with half its trunk), and stays
+//!   unnamed for [`Naming::persistence`] consecutive frames; its voxels then take
 //!   its id: that of a part which vanished (the one whose mean, relative to the core's, was
 //!   nearest when last seen), or else an id never used before;
 //! - voxels the embedding left out (off the largest component) are `-1`; a voxel with no
@@ -120,8 +122,16 @@ impl Naming {
             .copied()
             .filter(|f| !name_of.contains_key(f))
             .collect();
+        // The largest protrusion carried (any part but the core): a new protrusion is no
+        // larger. A found part bigger than that is a piece of the core the embedding cut off.
+        let largest_limb = carried_sizes
+            .iter()
+            .filter(|(c, _)| Some(**c) != core)
+            .map(|(_, &n)| n)
+            .max();
         for f in lost {
             let streak = 1 + self.unnamed.iter().find(|u| u.0 == f).map_or(0, |u| u.1);
+            let too_large = largest_limb.is_some_and(|n| sizes[&f] > n);
             let parent = overlap
                 .iter()
                 .filter(|((g, _), _)| *g == f)
@@ -130,7 +140,7 @@ impl Naming {
             // Only the body's core (the largest carried part) grows new protrusions, and a
             // protrusion ends in a tip: a limb found in two pieces is still one limb, and the
             // core found in two pieces is still the core.
-            if streak < self.persistence || parent != core || !tipped.contains(&f) {
+            if streak < self.persistence || parent != core || !tipped.contains(&f) || too_large {
                 unnamed.push((f, streak));
                 continue;
             }
@@ -247,11 +257,30 @@ mod tests {
         assert_eq!(events.len(), 1);
         assert_eq!(events[0].clusters, vec![5, 6]);
         // With no part lost, a new id.
-        let found = [1, 1, 7, 7, 0, 0];
-        let carried = [5, 5, 5, 5, 6, 0];
-        naming.name(&line(6), &found, &carried, &[7]);
-        let (labels, _) = naming.name(&line(6), &found, &carried, &[7]);
-        assert_eq!(labels, vec![5, 5, 10, 10, 6, 0]);
+        let found = [1, 1, 1, 7, 7, 0, 0, 0];
+        let carried = [5, 5, 5, 5, 5, 6, 6, 0];
+        naming.name(&line(8), &found, &carried, &[7]);
+        let (labels, _) = naming.name(&line(8), &found, &carried, &[7]);
+        assert_eq!(labels, vec![5, 5, 5, 10, 10, 6, 6, 0]);
+    }
+
+    #[test]
+    fn a_found_part_larger_than_every_limb_is_not_a_new_part() {
+        let mut naming = Naming::new(10, 1);
+        // The core (5, eight voxels) and one limb (6, two voxels); the embedding cuts three
+        // voxels off the core, tip and all.
+        let found = [1, 1, 1, 1, 1, 7, 7, 7, 0, 0];
+        let carried = [5, 5, 5, 5, 5, 5, 5, 5, 6, 6];
+        for _ in 0..3 {
+            let (labels, events) = naming.name(&line(10), &found, &carried, &[7]);
+            assert_eq!(labels, carried.to_vec());
+            assert!(events.is_empty());
+        }
+        // Two voxels, no larger than the limb: a new part.
+        let found = [1, 1, 1, 1, 1, 1, 7, 7, 0, 0];
+        let (labels, events) = naming.name(&line(10), &found, &carried, &[7]);
+        assert_eq!(labels, vec![5, 5, 5, 5, 5, 5, 10, 10, 6, 6]);
+        assert_eq!(events.len(), 1);
     }
 
     #[test]

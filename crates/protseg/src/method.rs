@@ -20,7 +20,7 @@
 //! starts from), a type implementing [`FrameSegmenter`] here, and its arm in [`segmenter`].
 
 use crate::config::{Config, Method};
-use protseg_baselines::refit::{START_SWEEPS, SWEEPS};
+use protseg_baselines::refit::{SWEEPS, start_sweeps};
 use protseg_baselines::{EmTracker, IsomapTracker, TransferTracker};
 use protseg_graph::Geometry;
 use protseg_track::{Event, FrameResult, Naming, State, Timings, Tracker};
@@ -132,10 +132,23 @@ pub fn segmenter(config: &Config, snapshot: Snapshot) -> Box<dyn FrameSegmenter>
     }
 }
 
-/// Carried labels refitted to the frame's boundaries ([`protseg_baselines::refit`]).
-fn refit_in(frame: &Geometry, labels: &mut [i32], sweeps: usize) -> Result<(), String> {
+/// Which labels a refit moves.
+#[derive(Clone, Copy)]
+enum Settle {
+    /// The embedding's labels of the first frame: refitted until they settle.
+    Start,
+    /// Labels carried from the previous frame: [`SWEEPS`] sweeps.
+    Carried,
+}
+
+/// Labels refitted to the frame's boundaries ([`protseg_baselines::refit`]).
+fn refit_in(frame: &Geometry, labels: &mut [i32], settle: Settle) -> Result<(), String> {
     let spacing = frame.spacing().map_err(|e| e.to_string())?;
     let touching = frame.touching().map_err(|e| e.to_string())?;
+    let sweeps = match settle {
+        Settle::Start => start_sweeps(frame.points(), spacing),
+        Settle::Carried => SWEEPS,
+    };
     protseg_baselines::refit::refit(frame.points(), touching, spacing, labels, sweeps)
         .map_err(|e| e.to_string())?;
     Ok(())
@@ -179,7 +192,7 @@ impl FrameSegmenter for Dense {
         let Some(Baseline::Dense(transfer, naming)) = self.carried.as_mut() else {
             let first_free = found.iter().max().map_or(0, |&m| (m + 1).max(0) as u32);
             let mut found = found;
-            refit_in(frame, &mut found, START_SWEEPS)?;
+            refit_in(frame, &mut found, Settle::Start)?;
             let transfer = TransferTracker::start(points, &found).map_err(|e| e.to_string())?;
             let naming = Naming::new(first_free, self.persistence);
             self.carried = Some(Baseline::Dense(transfer, naming));
@@ -187,7 +200,7 @@ impl FrameSegmenter for Dense {
         };
         let clock = Instant::now();
         let mut carried = transfer.step(points).map_err(|e| e.to_string())?;
-        refit_in(frame, &mut carried, SWEEPS)?;
+        refit_in(frame, &mut carried, Settle::Carried)?;
         let (labels, events) = naming.name(points, &found, &carried, &r.tipped);
         transfer.relabel(&labels).map_err(|e| e.to_string())?;
         let mut out = ours(r, labels, events);
@@ -237,7 +250,7 @@ impl FrameSegmenter for Competing {
             Some(Baseline::Isomap(iso)) => iso.step(points).map_err(|e| e.to_string())?,
             Some(Baseline::Transfer(t)) => {
                 let mut labels = t.step(points).map_err(|e| e.to_string())?;
-                refit_in(frame, &mut labels, SWEEPS)?;
+                refit_in(frame, &mut labels, Settle::Carried)?;
                 t.relabel(&labels).map_err(|e| e.to_string())?;
                 labels
             }
@@ -281,7 +294,7 @@ impl Competing {
         }
         if self.method == Method::Transfer {
             let mut labels = r.labels.clone();
-            refit_in(frame, &mut labels, START_SWEEPS).map_err(protseg_baselines::Error::Fit)?;
+            refit_in(frame, &mut labels, Settle::Start).map_err(protseg_baselines::Error::Fit)?;
             let transfer = TransferTracker::start(points, &labels)?;
             return Ok((Baseline::Transfer(transfer), labels));
         }
