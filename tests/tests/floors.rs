@@ -35,14 +35,14 @@ const fn floor(name: &'static str, consistency: f64, lowest: f64, coarsening: f6
 
 /// The committed fixtures (64 voxels of height, 20 frames), measured with the defaults.
 const COMMITTED: [Floor; 10] = [
-    floor("walk", 0.96, 0.95, 0.94),
+    floor("walk", 0.97, 0.95, 0.94),
     floor("wave", 0.99, 0.98, 0.97),
     floor("jumping-jack", 0.98, 0.98, 0.96),
     floor("surf", 0.98, 0.97, 0.93),
     floor("clap", 0.98, 0.96, 0.96),
-    // Lowered from 0.98, 0.92: measured 0.984 (0.924), against 0.992 (0.939) before the refit
-    // and the halves (the refit moves boundary voxels across the arm lying on the torso).
-    floor("arm-to-torso", 0.97, 0.91, 0.96),
+    // Lowered from 0.98: measured 0.987 (0.930), against 0.992 (0.939) before the refit and
+    // the halves (the refit moves boundary voxels across the arm lying on the torso).
+    floor("arm-to-torso", 0.97, 0.92, 0.96),
     floor("wake-up", 0.98, 0.98, 0.95),
     // Consistency lowered from 0.95: measured 0.945, against 0.962 before the refit (its
     // coarsening rose from 0.890 to 0.935).

@@ -420,15 +420,15 @@ fn transfer() -> Result<()> {
             Geometry::new(next).touching()?;
             Ok(())
         })?;
-        let start = TransferTracker::start(&first.0, &first.1)?;
-        let mut carried = Vec::new();
-        let transfer = median_seconds(5, || {
-            carried = start.clone().step(next)?;
-            Ok(())
-        })?;
         let geometry = Geometry::new(next);
         let near = geometry.touching()?;
         let spacing = geometry.spacing()?;
+        let start = TransferTracker::start(&first.0, &first.1)?;
+        let mut carried = Vec::new();
+        let transfer = median_seconds(5, || {
+            carried = start.clone().step(next, spacing)?;
+            Ok(())
+        })?;
         let refitted = median_seconds(5, || {
             let mut labels = carried.clone();
             refit(next, near, spacing, &mut labels, SWEEPS)?;

@@ -8,7 +8,8 @@
 //!
 //! Per part, several starting motions are tried (none, the part's own last motion, the whole
 //! body's translation), each refined by ICP (nearest points, the pairs beyond the
-//! [`TRIM`] quantile left out, Kabsch's rotation), and the one with the lowest residual kept.
+//! [`TRIM`] quantile left out, Kabsch's rotation; until a step would move no voxel by more
+//! than [`SETTLED`] of the pitch), and the one with the lowest residual kept.
 //! Then each of the part's [`PIECES`] along its main axis is refined on its own from that
 //! motion, and keeps its own motion when it fits better (a bent limb).
 
@@ -21,8 +22,13 @@ use serde::{Deserialize, Serialize};
 /// part that the next frame no longer shows where the part went (a contact, an occlusion).
 pub const TRIM: f64 = 0.8;
 
-/// ICP steps per starting motion.
+/// ICP steps per starting motion, at most.
 pub const ICP_STEPS: usize = 12;
+
+/// ICP stops once no point of the part moves by more than this share of the voxel pitch from
+/// one step's motion to the next: its pairs then change only at the margin, and further steps
+/// move the part by less than any voxel can show.
+pub const SETTLED: f64 = 0.01;
 
 /// At most this many voxels of a part drive its ICP (a grid-free regular sub-sample): enough
 /// for a rigid fit, few enough for every part and start in a few milliseconds.
@@ -100,13 +106,21 @@ fn kabsch(from: &[[f64; 3]], to: &[[f64; 3]]) -> Option<Rigid> {
     })
 }
 
-/// Trimmed ICP of `part` onto the points of `index` from `start`, [`ICP_STEPS`] steps: the
+/// Trimmed ICP of `part` onto the points of `index` from `start`, at most [`ICP_STEPS`] steps,
+/// fewer once settled (no point moves by more than [`SETTLED`] times `spacing` in a step): the
 /// motion and its residual (mean squared distance of the kept pairs).
-fn icp(part: &[[f64; 3]], index: &NearestIndex, to: &[[f64; 3]], start: Rigid) -> (Rigid, f64) {
-    icp_steps(part, index, to, start, ICP_STEPS)
+fn icp(
+    part: &[[f64; 3]],
+    index: &NearestIndex,
+    to: &[[f64; 3]],
+    start: Rigid,
+    spacing: f64,
+) -> (Rigid, f64) {
+    icp_steps(part, index, to, start, ICP_STEPS, spacing)
 }
 
-/// [`icp`] for at most `steps` steps; the residual is that of the last motion the pairs were
+/// [`icp`] for at most `steps` steps, stopping before a step that would move no point by more
+/// than [`SETTLED`] times `spacing`; the residual is that of the last motion the pairs were
 /// found for (with one step, that of `start`).
 fn icp_steps(
     part: &[[f64; 3]],
@@ -114,7 +128,9 @@ fn icp_steps(
     to: &[[f64; 3]],
     start: Rigid,
     steps: usize,
+    spacing: f64,
 ) -> (Rigid, f64) {
+    let settled = (SETTLED * spacing).powi(2);
     let mut motion = start;
     let mut residual = f64::INFINITY;
     for _ in 0..steps {
@@ -128,10 +144,20 @@ fn icp_steps(
         residual = order.iter().map(|&i| nearest[i].1).sum::<f64>() / order.len() as f64;
         let from: Vec<[f64; 3]> = order.iter().map(|&i| part[i]).collect();
         let onto: Vec<[f64; 3]> = order.iter().map(|&i| to[nearest[i].0 as usize]).collect();
-        match kabsch(&from, &onto) {
-            Some(next) if next != motion => motion = next,
-            _ => break,
+        let Some(next) = kabsch(&from, &onto) else {
+            break;
+        };
+        let shift = part
+            .iter()
+            .map(|p| {
+                let (a, b) = (next.apply(*p), motion.apply(*p));
+                (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>()
+            })
+            .fold(0.0, f64::max);
+        if shift <= settled {
+            break;
         }
+        motion = next;
     }
     (motion, residual)
 }
@@ -146,6 +172,7 @@ fn pieces(
     index: &NearestIndex,
     to: &[[f64; 3]],
     motion: Rigid,
+    spacing: f64,
 ) -> Vec<(Vec<usize>, Rigid)> {
     if members.len() < PIECE_VOXELS * PIECES {
         return Vec::new();
@@ -170,8 +197,8 @@ fn pieces(
     for piece in order.chunks(order.len().div_ceil(PIECES)) {
         let stride = piece.len().div_ceil(ICP_POINTS).max(1);
         let sample: Vec<[f64; 3]> = piece.iter().step_by(stride).map(|&i| points[i]).collect();
-        let (_, before) = icp_steps(&sample, index, to, motion, 1);
-        let (refined, after) = icp(&sample, index, to, motion);
+        let (_, before) = icp_steps(&sample, index, to, motion, 1, spacing);
+        let (refined, after) = icp(&sample, index, to, motion, spacing);
         if after < before {
             out.push((piece.to_vec(), refined));
         }
@@ -222,9 +249,10 @@ impl TransferTracker {
         Ok(())
     }
 
-    /// The labels of the next frame: each voxel takes the label of the nearest voxel of the
-    /// previous frame once every part has been moved by its ICP motion.
-    pub fn step(&mut self, points: &[[f64; 3]]) -> Result<Vec<i32>, Error> {
+    /// The labels of the next frame, whose voxel pitch is `spacing`: each voxel takes the label
+    /// of the nearest voxel of the previous frame once every part has been moved by its ICP
+    /// motion.
+    pub fn step(&mut self, points: &[[f64; 3]], spacing: f64) -> Result<Vec<i32>, Error> {
         let index = NearestIndex::new(points, 1)?;
         let mean = |s: &[[f64; 3]]| {
             let n = s.len().max(1) as f64;
@@ -256,11 +284,18 @@ impl TransferTracker {
             let best = starts
                 .into_iter()
                 .flatten()
-                .map(|start| icp(&part, &index, points, start))
+                .map(|start| icp(&part, &index, points, start, spacing))
                 .min_by(|a, b| a.1.total_cmp(&b.1))
                 .map_or(Rigid::IDENTITY, |m| m.0);
             motions.push((id, best));
-            refined.extend(pieces(&self.points, &members, &index, points, best));
+            refined.extend(pieces(
+                &self.points,
+                &members,
+                &index,
+                points,
+                best,
+                spacing,
+            ));
         }
         let mut moved: Vec<[f64; 3]> = self
             .points
@@ -341,7 +376,7 @@ mod tests {
         // The second rod slides by two voxels along itself and one across.
         let moved: Vec<[f64; 3]> = b.iter().map(|p| [p[0] + 2.0, p[1] + 1.0, p[2]]).collect();
         let second: Vec<[f64; 3]> = a.iter().chain(&moved).copied().collect();
-        let next = tracker.step(&second).unwrap_or_else(|e| panic!("{e}"));
+        let next = tracker.step(&second, 1.0).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(next, labels);
     }
 }

@@ -199,7 +199,8 @@ impl FrameSegmenter for Dense {
             return Ok(ours(r, found, Vec::new()));
         };
         let clock = Instant::now();
-        let mut carried = transfer.step(points).map_err(|e| e.to_string())?;
+        let spacing = frame.spacing().map_err(|e| e.to_string())?;
+        let mut carried = transfer.step(points, spacing).map_err(|e| e.to_string())?;
         refit_in(frame, &mut carried, Settle::Carried)?;
         let (labels, events) = naming.name(points, &found, &carried, &r.tipped);
         transfer.relabel(&labels).map_err(|e| e.to_string())?;
@@ -249,7 +250,8 @@ impl FrameSegmenter for Competing {
             Some(Baseline::Em(em)) => em.step(points).map_err(|e| e.to_string())?,
             Some(Baseline::Isomap(iso)) => iso.step(points).map_err(|e| e.to_string())?,
             Some(Baseline::Transfer(t)) => {
-                let mut labels = t.step(points).map_err(|e| e.to_string())?;
+                let spacing = frame.spacing().map_err(|e| e.to_string())?;
+                let mut labels = t.step(points, spacing).map_err(|e| e.to_string())?;
                 refit_in(frame, &mut labels, Settle::Carried)?;
                 t.relabel(&labels).map_err(|e| e.to_string())?;
                 labels
