@@ -278,7 +278,8 @@ pub fn run_all(args: &Args) -> Result<()> {
             md,
             "## The validation set\n\nSequences nobody tunes on (`cargo xtask fixtures --validation`): \
              other heights (48 to 160 voxels), y or z up, every 2nd to 4th frame of the motion, \
-             corruptions with seeds of their own. A change is kept only when it does not help the \
+             corruptions with seeds of their own, and one motion played backwards (`-reversed`: \
+             the arm starts on the torso and lifts off, a part that appears after frame 0). A change is kept only when it does not help the \
              tuning set at the validation set's expense.\n"
         )?;
         let dir = scratch().join("validation");

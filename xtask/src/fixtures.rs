@@ -135,6 +135,7 @@ impl Args {
                     height: self.height,
                     frames: self.frames,
                     every: 1,
+                    reverse: false,
                     surface: self.surface,
                     up: if self.up == "y" { Up::Y } else { Up::Z },
                     seed: self.seed,
@@ -214,7 +215,21 @@ pub fn run(args: Args) -> Result<ExitCode> {
     };
     for ((name, _), seq) in specs.iter().zip(&sequences) {
         let dir = out.join(name);
+        let files = fixture::encode_fixture(&seq.manifest, &seq.frames)?;
+        let stale = not_generated(&dir, &files);
+        if !stale.is_empty() && !dir.join("manifest.json").is_file() {
+            bail!(
+                "{} holds files of another sequence ({}, ...): remove them or choose another --out",
+                dir.display(),
+                stale[0].display()
+            );
+        }
         fixture::write_fixture(&dir, &seq.manifest, &seq.frames)?;
+        // A fixture written here before, with more frames: its extra frames would be read as
+        // part of this one.
+        for path in stale {
+            std::fs::remove_file(&path).with_context(|| format!("removing {}", path.display()))?;
+        }
         let voxels: usize = seq.frames.iter().map(|f| f.points.len()).sum();
         println!(
             "{}: {} frames, {} voxels per frame on average",
@@ -224,6 +239,25 @@ pub fn run(args: Args) -> Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The files in the `frames/` and `truth/` of the sequence directory `root` that are not among
+/// `files` (relative paths).
+fn not_generated(root: &Path, files: &[(PathBuf, Vec<u8>)]) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for sub in ["frames", "truth"] {
+        let Ok(entries) = std::fs::read_dir(root.join(sub)) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            let relative = Path::new(sub).join(entry.file_name());
+            if !files.iter().any(|(r, _)| *r == relative) {
+                out.push(entry.path());
+            }
+        }
+    }
+    out.sort();
+    out
 }
 
 /// Compares `fixtures/` with the committed set, file by file.
@@ -242,16 +276,8 @@ fn check(dir: &Path) -> Result<ExitCode> {
                 Err(_) => problems.push(format!("{} is missing", path.display())),
             }
         }
-        for sub in ["frames", "truth"] {
-            let Ok(entries) = std::fs::read_dir(root.join(sub)) else {
-                continue;
-            };
-            for entry in entries.flatten() {
-                let relative = Path::new(sub).join(entry.file_name());
-                if !files.iter().any(|(r, _)| *r == relative) {
-                    problems.push(format!("{} is not generated", entry.path().display()));
-                }
-            }
+        for path in not_generated(&root, &files) {
+            problems.push(format!("{} is not generated", path.display()));
         }
     }
     if problems.is_empty() {

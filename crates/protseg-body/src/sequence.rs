@@ -58,6 +58,9 @@ pub struct Spec {
     /// Every how many of the motion's frames one is kept: 1 is the motion's own rate, 2 a
     /// body that moves twice as far between frames.
     pub every: usize,
+    /// The motion played backwards: from its last kept frame to its first (a limb that ends
+    /// lying on the body starts there and lifts off, a part appearing after the first frame).
+    pub reverse: bool,
     /// Keep only a one-voxel shell instead of the solid.
     pub surface: bool,
     /// The up axis of the output.
@@ -76,6 +79,7 @@ impl Spec {
             height: 200,
             frames: None,
             every: 1,
+            reverse: false,
             surface: false,
             up: Up::Z,
             seed: 0,
@@ -100,7 +104,8 @@ pub const FIXTURES: [(&str, &str, &str); 9] = [
 /// The validation set: sequences that no default is tuned on, unlike the committed fixtures
 /// (every motion at 64 voxels of height, z up, the motion's own rate, seed 0). Each changes
 /// what the committed ones hold fixed: the height (48 to 160 voxels), the up axis, the frame
-/// rate (every 2nd to 4th frame of the motion) and the corruptions, with seeds of their own.
+/// rate (every 2nd to 4th frame of the motion), the corruptions, with seeds of their own, and
+/// the direction of one motion (played backwards, an arm lifts off the torso).
 /// `(name, spec)`; the first [`VALIDATION_IN_TESTS`] are small enough for the default test
 /// suite.
 pub fn validation_set() -> Vec<(String, Spec)> {
@@ -128,7 +133,12 @@ pub fn validation_set() -> Vec<(String, Spec)> {
         case("wake-up", 112, Up::Y, 2, 18),
         case("surf", 128, Up::Z, 3, 19),
         case("walk", 160, Up::Z, 4, 20),
+        case("arm-to-torso", 88, Up::Y, 1, 21),
     ];
+    // The first half of the motion backwards: the arm starts on the torso and lifts off, a
+    // part that appears after the first frame.
+    set[10].reverse = true;
+    set[10].frames = Some(24);
     set[1].corruptions.noise = corruption(0.05);
     set[4].corruptions.dropout = corruption(0.03);
     set[5].corruptions.clutter = corruption(2.0);
@@ -136,11 +146,12 @@ pub fn validation_set() -> Vec<(String, Spec)> {
     set.into_iter()
         .map(|spec| {
             let name = format!(
-                "{}-h{}-{}-every{}",
+                "{}-h{}-{}-every{}{}",
                 spec.fixture,
                 spec.height,
                 if spec.up == Up::Y { "yup" } else { "zup" },
-                spec.every
+                spec.every,
+                if spec.reverse { "-reversed" } else { "" }
             );
             (name, spec)
         })
@@ -243,7 +254,8 @@ pub fn generate(spec: &Spec) -> Result<Generated, Error> {
     let mut visible = Vec::with_capacity(frames);
     let mut joints = Vec::with_capacity(frames);
     for f in 0..frames {
-        let pose = placed_pose(&model, &motion, f * spec.every);
+        let at = if spec.reverse { frames - 1 - f } else { f };
+        let pose = placed_pose(&model, &motion, at * spec.every);
         let world = model.forward(&pose);
         let prims = model.posed_primitives(&world);
         let (lo, hi) = model.bounds(&pose);
@@ -366,7 +378,7 @@ fn generator_json(spec: &Spec, model: &Body, motion: &Motion, frames: usize) -> 
             )
         })
         .collect();
-    json!({
+    let mut generator = json!({
         "fixture": spec.fixture,
         "model": model.name,
         "motion": motion.name,
@@ -377,5 +389,13 @@ fn generator_json(spec: &Spec, model: &Body, motion: &Motion, frames: usize) -> 
         "up": spec.up.name(),
         "corruptions": corruptions,
         "version": env!("CARGO_PKG_VERSION"),
-    })
+    });
+    // Only when not the default, so that the committed fixtures' manifests stay as they were.
+    if spec.every != 1 {
+        generator["every"] = json!(spec.every);
+    }
+    if spec.reverse {
+        generator["reverse"] = json!(true);
+    }
+    generator
 }

@@ -180,6 +180,22 @@ fn same_arguments_give_the_same_bytes() {
     assert_ne!(bytes(&s), bytes(&other), "the seed must matter");
 }
 
+#[test]
+fn a_reversed_motion_plays_the_same_frames_backwards() {
+    let forward = generate(&spec("arm-to-torso", 32, Some(6))).unwrap();
+    let mut s = spec("arm-to-torso", 32, Some(6));
+    s.reverse = true;
+    let backward = generate(&s).unwrap();
+    for (f, frame) in backward.frames.iter().enumerate() {
+        let twin = &forward.frames[5 - f];
+        assert_eq!(frame.points, twin.points, "frame {f}");
+        assert_eq!(frame.truth, twin.truth, "frame {f}");
+    }
+    let mut visible = forward.manifest.visible_protrusions.clone();
+    visible.reverse();
+    assert_eq!(backward.manifest.visible_protrusions, visible);
+}
+
 fn corrupted(name: &str, height: u32, frames: usize, c: Corruptions) -> protseg_body::Generated {
     let mut s = spec(name, height, Some(frames));
     s.corruptions = c;
