@@ -7,8 +7,8 @@
 //! `cargo test -p protseg-tests --test floors -- --nocapture`, the command that measured the
 //! floors below (each the measured figure less 0.01, rounded down to the hundredth).
 //!
-//! A floor that went down was lowered with a measured reason, written beside it: the boundary
-//! refit and the halves of `docs/experiments/2026-12-18-boundary-refit.md` raised the mean
+//! A floor that went down was lowered with a measured reason, written beside it: the refit's
+//! two Gaussians per part (`docs/experiments/2026-12-18-boundary-refit.md`) raised the mean
 //! consistency and coarsening of both sets and cost these sequences what is noted.
 #![allow(clippy::unwrap_used, clippy::print_stderr)]
 
@@ -35,37 +35,42 @@ const fn floor(name: &'static str, consistency: f64, lowest: f64, coarsening: f6
 
 /// The committed fixtures (64 voxels of height, 20 frames), measured with the defaults.
 const COMMITTED: [Floor; 10] = [
-    floor("walk", 0.97, 0.95, 0.94),
-    floor("wave", 0.99, 0.98, 0.97),
-    floor("jumping-jack", 0.98, 0.98, 0.96),
-    floor("surf", 0.98, 0.97, 0.93),
-    floor("clap", 0.98, 0.96, 0.96),
-    // Lowered from 0.98: measured 0.987 (0.930), against 0.992 (0.939) before the refit and
-    // the halves (the refit moves boundary voxels across the arm lying on the torso).
-    floor("arm-to-torso", 0.97, 0.92, 0.96),
-    floor("wake-up", 0.98, 0.98, 0.95),
-    // Consistency lowered from 0.95: measured 0.945, against 0.962 before the refit (its
-    // coarsening rose from 0.890 to 0.935).
-    floor("hand", 0.93, 0.85, 0.92),
-    floor("quadruped", 0.97, 0.96, 0.96),
-    floor("walk-corrupted", 0.96, 0.93, 0.94),
+    floor("walk", 0.98, 0.97, 0.96),
+    // Lowered from 0.99, 0.97: measured 0.996 (0.996), coarsening 0.976, against 1.000
+    // (0.999), 0.980 before the refit's two Gaussians per part (which raised both sets' means:
+    // docs/experiments/2026-12-18-boundary-refit.md).
+    floor("wave", 0.98, 0.98, 0.96),
+    // Lowered from 0.98, 0.98: measured 0.986 (0.978), against 0.995 (0.989) before the two
+    // Gaussians per part (coarsening 0.978 to 0.985).
+    floor("jumping-jack", 0.97, 0.96, 0.97),
+    floor("surf", 0.98, 0.98, 0.97),
+    // Lowest frame and coarsening lowered from 0.96, 0.96: measured 0.959, 0.968, against
+    // 0.975, 0.979 before the two Gaussians per part (the hands' contact).
+    floor("clap", 0.98, 0.94, 0.95),
+    floor("arm-to-torso", 0.98, 0.98, 0.96),
+    floor("wake-up", 0.98, 0.98, 0.96),
+    floor("hand", 0.98, 0.93, 0.96),
+    floor("quadruped", 0.97, 0.97, 0.97),
+    floor("walk-corrupted", 0.97, 0.95, 0.96),
 ];
 
 /// The first [`protseg_body::VALIDATION_IN_TESTS`] sequences of the validation set, in its
 /// order, measured with the defaults.
 const VALIDATION: [Floor; protseg_body::VALIDATION_IN_TESTS] = [
-    // Lowered from 0.97, 0.97: measured 0.977 (0.961), against 0.988 (0.981) before the refit
-    // (coarsening 0.940 to 0.959).
-    floor("walk-h96-yup-every2", 0.96, 0.95, 0.94),
-    floor("wave-h48-zup-every3", 0.97, 0.96, 0.95),
-    floor("clap-h80-yup-every2", 0.96, 0.90, 0.96),
-    floor("jumping-jack-h56-yup-every3", 0.95, 0.80, 0.96),
-    // Lowered from 0.97, 0.89: measured 0.958 (0.869), against 0.983 (0.902) before the refit
-    // (the arm lies on the torso for many frames; coarsening 0.936 to 0.968).
-    floor("arm-to-torso-h72-zup-every2", 0.95, 0.86, 0.95),
-    // Coarsening lowered from 0.96: measured 0.968, against 0.977 before the refit (its
-    // consistency rose from 0.963 to 0.984).
-    floor("quadruped-h72-yup-every2", 0.97, 0.96, 0.95),
+    floor("walk-h96-yup-every2", 0.98, 0.97, 0.97),
+    floor("wave-h48-zup-every3", 0.98, 0.98, 0.96),
+    // Lowest frame lowered from 0.90: measured 0.844, against 0.904 before the two Gaussians
+    // per part (the hands' contact; the mean 0.982 to 0.980, coarsening 0.969 to 0.976).
+    floor("clap-h80-yup-every2", 0.97, 0.83, 0.96),
+    // Lowered from 0.95, 0.80, 0.96: measured 0.950 (0.706), 0.966, against 0.969 (0.815),
+    // 0.970 before the two Gaussians per part (an arm swung far between frames is carried onto
+    // the leg and taken back two frames later, with its id).
+    floor("jumping-jack-h56-yup-every3", 0.94, 0.69, 0.95),
+    floor("arm-to-torso-h72-zup-every2", 0.98, 0.98, 0.97),
+    // Lowered from 0.97, 0.96: measured 0.963 (0.838), against 0.984 (0.972) before the two
+    // Gaussians per part (the head's neck half grows into the trunk; coarsening 0.969 to
+    // 0.979).
+    floor("quadruped-h72-yup-every2", 0.95, 0.82, 0.96),
 ];
 
 fn scratch(name: &str) -> PathBuf {

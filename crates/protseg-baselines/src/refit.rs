@@ -8,9 +8,12 @@
 //! touching voxels has, so that each sweep moves a boundary by at most one voxel and no part
 //! can jump across the body.
 //!
-//! One sweep: each part's mean, covariance and share of the voxels; each boundary voxel takes,
-//! among its own label and those of the voxels touching it, the one under whose Gaussian
-//! (weighted by its share, as in EM) it is likeliest; all voxels change at once.
+//! One sweep: each part's two Gaussians, one per half of the part along its main axis (a
+//! limb bends at one joint, and one Gaussian for a bent arm reaches past its hand into
+//! whatever the hand touches), each with its mean, covariance and share of the voxels; each
+//! boundary voxel takes, among its own label and those of the voxels touching it, the one
+//! under one of whose Gaussians (weighted by its share, as in EM) it is likeliest; all voxels
+//! change at once.
 
 use crate::Error;
 use nalgebra::{Cholesky, Matrix3, Vector3};
@@ -56,42 +59,100 @@ impl Part {
     }
 }
 
-/// Each labelled part's Gaussian, with `floor` added to its covariance's diagonal; a part
-/// whose covariance cannot be factorised has none.
-fn parts(points: &[[f64; 3]], labels: &[i32], floor: f64) -> BTreeMap<i32, Part> {
-    let mut sums: BTreeMap<i32, (f64, Vector3<f64>, Matrix3<f64>)> = BTreeMap::new();
-    for (p, &l) in points.iter().zip(labels) {
-        if l < 0 {
-            continue;
-        }
-        let x = Vector3::from(*p);
-        let s = sums
-            .entry(l)
-            .or_insert((0.0, Vector3::zeros(), Matrix3::zeros()));
+/// A Gaussian from the sums of `n` points (their sum and the sum of their outer products),
+/// with `floor` added to its covariance's diagonal and `n / total` as its weight; none when the
+/// covariance cannot be factorised.
+fn gaussian(
+    n: f64,
+    sum: Vector3<f64>,
+    outer: Matrix3<f64>,
+    floor: f64,
+    total: f64,
+) -> Option<Part> {
+    let mean = sum / n;
+    let cov = outer / n - mean * mean.transpose() + Matrix3::identity() * floor;
+    let l_factor = Cholesky::new(cov)?.l();
+    let inverse_factor = l_factor.try_inverse()?;
+    let log_det: f64 = (0..3).map(|a| l_factor[(a, a)].ln()).sum::<f64>() * 2.0;
+    let log_norm = (n / total).ln() - 0.5 * log_det;
+    Some(Part {
+        mean,
+        inverse_factor,
+        log_norm,
+    })
+}
+
+type Sums = (f64, Vector3<f64>, Matrix3<f64>);
+
+/// Each labelled part's Gaussians, with `floor` added to their covariances' diagonals: one
+/// per half of the part along its main axis (a part of fewer than twice [`HALF_VOXELS`] voxels
+/// has one for the whole).
+fn parts(points: &[[f64; 3]], labels: &[i32], floor: f64) -> BTreeMap<i32, Vec<Part>> {
+    let add = |s: &mut Sums, x: Vector3<f64>| {
         s.0 += 1.0;
         s.1 += x;
         s.2 += x * x.transpose();
+    };
+    let zero = || (0.0, Vector3::zeros(), Matrix3::zeros());
+    let mut sums: BTreeMap<i32, Sums> = BTreeMap::new();
+    for (p, &l) in points.iter().zip(labels) {
+        if l >= 0 {
+            add(sums.entry(l).or_insert_with(zero), Vector3::from(*p));
+        }
     }
     let total: f64 = sums.values().map(|s| s.0).sum();
+    let half = HALF_VOXELS as f64;
+    // Each part's mean and main axis.
+    let axes: BTreeMap<i32, (Vector3<f64>, Vector3<f64>)> = sums
+        .iter()
+        .filter(|(_, s)| s.0 >= 2.0 * half)
+        .map(|(&l, s)| {
+            let mean = s.1 / s.0;
+            let cov = s.2 / s.0 - mean * mean.transpose();
+            let eigen = cov.symmetric_eigen();
+            let axis = eigen
+                .eigenvectors
+                .column(eigen.eigenvalues.imax())
+                .into_owned();
+            (l, (mean, axis))
+        })
+        .collect();
+    let mut split: BTreeMap<(i32, bool), Sums> = BTreeMap::new();
+    for (p, &l) in points.iter().zip(labels) {
+        if let Some((mean, axis)) = axes.get(&l) {
+            let x = Vector3::from(*p);
+            add(
+                split
+                    .entry((l, axis.dot(&(x - mean)) > 0.0))
+                    .or_insert_with(zero),
+                x,
+            );
+        }
+    }
     sums.into_iter()
-        .filter_map(|(l, (n, sum, outer))| {
-            let mean = sum / n;
-            let cov = outer / n - mean * mean.transpose() + Matrix3::identity() * floor;
-            let l_factor = Cholesky::new(cov)?.l();
-            let inverse_factor = l_factor.try_inverse()?;
-            let log_det: f64 = (0..3).map(|a| l_factor[(a, a)].ln()).sum::<f64>() * 2.0;
-            let log_norm = (n / total).ln() - 0.5 * log_det;
-            Some((
-                l,
-                Part {
-                    mean,
-                    inverse_factor,
-                    log_norm,
-                },
-            ))
+        .map(|(l, whole)| {
+            let pieces: Vec<Sums> = [false, true]
+                .iter()
+                .filter_map(|side| split.get(&(l, *side)).copied())
+                .filter(|s| s.0 >= half)
+                .collect();
+            let pieces = if pieces.len() == 2 {
+                pieces
+            } else {
+                vec![whole]
+            };
+            let gaussians = pieces
+                .into_iter()
+                .filter_map(|(n, sum, outer)| gaussian(n, sum, outer, floor, total))
+                .collect();
+            (l, gaussians)
         })
         .collect()
 }
+
+/// The fewest voxels of a part's half that gets a Gaussian of its own: the transfer's fewest
+/// voxels of a piece moved on its own, for the same reason (fewer do not pin it down).
+pub const HALF_VOXELS: usize = crate::transfer::PIECE_VOXELS;
 
 /// Refits the boundaries of `labels` (one per point, `-1` for none, which never changes) for
 /// `sweeps` sweeps; `touching` lists each point's touching points and `spacing` is the voxel
@@ -127,17 +188,23 @@ pub fn refit(
             .into_par_iter()
             .map(|i| {
                 let own = current[i];
-                let Some(mine) = gaussians.get(&own) else {
+                let density = |parts: &Vec<Part>| {
+                    parts
+                        .iter()
+                        .map(|g| g.log_density(&points[i]))
+                        .fold(f64::NEG_INFINITY, f64::max)
+                };
+                let Some(mine) = gaussians.get(&own).filter(|g| !g.is_empty()) else {
                     return own;
                 };
-                let mut best = (own, mine.log_density(&points[i]));
+                let mut best = (own, density(mine));
                 for &j in &touching[i] {
                     let l = current[j as usize];
                     if l < 0 || l == own || l == best.0 {
                         continue;
                     }
-                    if let Some(g) = gaussians.get(&l) {
-                        let d = g.log_density(&points[i]);
+                    if let Some(g) = gaussians.get(&l).filter(|g| !g.is_empty()) {
+                        let d = density(g);
                         if d > best.1 {
                             best = (l, d);
                         }
@@ -209,6 +276,23 @@ mod tests {
         assert_eq!(refit(&points, &touching, 1.0, &mut none, 2), Ok(0));
         // Labels that do not match the points are an error, not a panic.
         assert!(refit(&points, &touching, 1.0, &mut none[1..], 2).is_err());
+    }
+
+    #[test]
+    fn a_part_of_two_halves_worth_of_voxels_gets_a_gaussian_per_half() {
+        // A rod along x of 2 * HALF_VOXELS voxels (label 0) and one of fewer (label 1).
+        let n = 2 * HALF_VOXELS;
+        let mut points: Vec<[f64; 3]> = (0..n).map(|x| [x as f64, 0.0, 0.0]).collect();
+        points.extend((0..n - 1).map(|x| [x as f64, 5.0, 0.0]));
+        let labels: Vec<i32> = (0..points.len()).map(|i| i32::from(i >= n)).collect();
+        let gaussians = parts(&points, &labels, 1.0 / 12.0);
+        assert_eq!(gaussians[&0].len(), 2);
+        assert_eq!(gaussians[&1].len(), 1);
+        // Each half's mean is the middle of its half.
+        let mut means: Vec<f64> = gaussians[&0].iter().map(|g| g.mean[0]).collect();
+        means.sort_by(f64::total_cmp);
+        let quarter = (n as f64 - 1.0) / 4.0;
+        assert!((means[0] - quarter).abs() < 1.0 && (means[1] - 3.0 * quarter).abs() < 1.0);
     }
 
     #[test]

@@ -11,7 +11,8 @@
 //! - a carried id whose found part is gone (two parts in contact found as one) keeps its
 //!   voxels: ids survive contacts;
 //! - a found part no carried id names becomes a new part, with a split event, only when it
-//!   comes off the body's core (most of its voxels carry the largest part's id), holds a tip,
+//!   comes off the body's core (most of its voxels carry the largest part's id; or any part,
+//!   when a part has vanished, whose id it then takes back), holds a tip,
 //!   is no larger than the largest carried part but the core (a larger one is a piece of the
 //!   core the embedding cut off: a quadruped's tail found with half its trunk), and stays
 //!   unnamed for [`Naming::persistence`] consecutive frames; its voxels then take
@@ -139,16 +140,28 @@ impl Naming {
                 .map(|((_, c), _)| *c);
             // Only the body's core (the largest carried part) grows new protrusions, and a
             // protrusion ends in a tip: a limb found in two pieces is still one limb, and the
-            // core found in two pieces is still the core.
-            if streak < self.persistence || parent != core || !tipped.contains(&f) || too_large {
+            // core found in two pieces is still the core. A part that vanished into another
+            // (a swung arm carried onto the leg) may come back from it, with its own id.
+            if streak < self.persistence
+                || (parent != core && self.lost.is_empty())
+                || !tipped.contains(&f)
+                || too_large
+            {
                 unnamed.push((f, streak));
                 continue;
             }
             let restored = core.and_then(|core| self.restore(points, found, carried, f, core));
-            let id = restored.unwrap_or_else(|| {
-                self.next_id += 1;
-                self.next_id - 1
-            });
+            let id = match restored {
+                Some(id) => id,
+                None if parent != core => {
+                    unnamed.push((f, streak));
+                    continue;
+                }
+                None => {
+                    self.next_id += 1;
+                    self.next_id - 1
+                }
+            };
             if let Some(parent) = parent {
                 events.push(Event {
                     kind: EventKind::Split,
@@ -304,5 +317,32 @@ mod tests {
         assert_eq!(events.len(), 1);
         assert_eq!(events[0].into, 5);
         assert_eq!(naming.next_id, 10);
+    }
+
+    #[test]
+    fn a_part_carried_onto_a_neighbour_comes_back_from_it() {
+        let mut naming = Naming::new(10, 1);
+        let points = line(12);
+        // The core (0), a leg (6) and an arm (5).
+        let found = [0, 0, 0, 0, 0, 0, 2, 2, 2, 2, 1, 1];
+        let carried = [0, 0, 0, 0, 0, 0, 6, 6, 6, 6, 5, 5];
+        naming.name(&points, &found, &carried, &[1, 2]);
+        // The arm is carried onto the leg: its id vanishes.
+        let onto = [0, 0, 0, 0, 0, 0, 6, 6, 6, 6, 6, 6];
+        let one = [0, 0, 0, 0, 0, 0, 2, 2, 2, 2, 2, 2];
+        let (labels, _) = naming.name(&points, &one, &onto, &[2]);
+        assert_eq!(labels, onto.to_vec());
+        // The embedding finds it again, inside the leg's carried voxels: its old id.
+        let (labels, events) = naming.name(&points, &found, &onto, &[1, 2]);
+        assert_eq!(labels, carried.to_vec());
+        assert_eq!(events.len(), 1);
+        assert_eq!(events[0].clusters, vec![6, 5]);
+        // With nothing lost, a limb found in two pieces stays one limb.
+        let mut naming = Naming::new(10, 1);
+        for _ in 0..2 {
+            let (labels, events) = naming.name(&points, &found, &onto, &[1, 2]);
+            assert_eq!(labels, onto.to_vec());
+            assert!(events.is_empty());
+        }
     }
 }
