@@ -1,5 +1,5 @@
-//! Boundary refit: the labels carried onto a frame moved a few voxels towards where a Gaussian
-//! per part puts them.
+//! Boundary refit: the labels carried onto a frame moved a few voxels towards where each part's
+//! Gaussians put them.
 //!
 //! Carried labels keep the boundaries of the frame they started from, and a rigid motion per
 //! part cannot follow a joint that bends, so the cuts drift off the joints. Time-consistent EM
@@ -10,7 +10,7 @@
 //!
 //! One sweep: each part's two Gaussians, one per half of the part along its main axis (a
 //! limb bends at one joint, and one Gaussian for a bent arm reaches past its hand into
-//! whatever the hand touches), each with its mean, covariance and share of the voxels; each
+//! whatever the hand touches; a part too small to halve has one), each with its mean, covariance and share of the voxels; each
 //! boundary voxel takes, among its own label and those of the voxels touching it, the one
 //! under one of whose Gaussians (weighted by its share, as in EM) it is likeliest; all voxels
 //! change at once.
@@ -82,6 +82,7 @@ fn gaussian(
     })
 }
 
+/// The count, sum and sum of outer products of a set of points.
 type Sums = (f64, Vector3<f64>, Matrix3<f64>);
 
 /// Each labelled part's Gaussians, with `floor` added to their covariances' diagonals: one

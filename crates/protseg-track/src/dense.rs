@@ -11,13 +11,13 @@
 //! - a carried id whose found part is gone (two parts in contact found as one) keeps its
 //!   voxels: ids survive contacts;
 //! - a found part no carried id names becomes a new part, with a split event, only when it
-//!   comes off the body's core (most of its voxels carry the largest part's id; or any part,
-//!   when a part has vanished, whose id it then takes back), holds a tip,
-//!   is no larger than the largest carried part but the core (a larger one is a piece of the
-//!   core the embedding cut off: a quadruped's tail found with half its trunk), and stays
-//!   unnamed for [`Naming::persistence`] consecutive frames; its voxels then take
-//!   its id: that of a part which vanished (the one whose mean, relative to the core's, was
-//!   nearest when last seen), or else an id never used before;
+//!   comes off the body's core (most of its voxels carry the largest part's id; or off any
+//!   part, when a part has vanished, whose id it then takes back), holds a tip, is no larger
+//!   than the largest carried part but the core (a larger one is a piece of the core the
+//!   embedding cut off: a quadruped's tail found with half its trunk), and stays unnamed for
+//!   [`Naming::persistence`] consecutive frames; its voxels then take its id: that of a part
+//!   which vanished (the one whose mean, relative to the core's, was nearest when last seen),
+//!   or else an id never used before;
 //! - voxels the embedding left out (off the largest component) are `-1`; a voxel with no
 //!   carried label takes its part's name.
 //!
