@@ -218,7 +218,7 @@ impl IsomapTracker {
 
 /// The embedded row of the input point nearest (in 3-D) to `p`.
 fn nearest_row(e: &isomap::Isomap, points: &[[f64; 3]], p: &[f64; 3]) -> usize {
-    let d2 = |q: &[f64; 3]| (0..3).map(|a| (q[a] - p[a]).powi(2)).sum::<f64>();
+    let d2 = |q: &[f64; 3]| protseg_graph::distance2(q, p);
     points
         .iter()
         .zip(&e.row_of)

@@ -149,10 +149,7 @@ fn icp_steps(
         };
         let shift = part
             .iter()
-            .map(|p| {
-                let (a, b) = (next.apply(*p), motion.apply(*p));
-                (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>()
-            })
+            .map(|p| protseg_graph::distance2(&next.apply(*p), &motion.apply(*p)))
             .fold(0.0, f64::max);
         if shift <= settled {
             break;

@@ -152,6 +152,12 @@ pub fn components(nb: &Neighbours) -> (Vec<u32>, Vec<usize>) {
     (ids, sizes)
 }
 
+/// The squared Euclidean distance between two points of the same dimension (3-D points or
+/// embedded rows); the one every crate uses.
+pub fn distance2(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
 /// The typical spacing of the points: the median distance to the nearest neighbour.
 pub fn spacing(nb: &Neighbours) -> f64 {
     let mut d: Vec<f64> = (0..nb.len())

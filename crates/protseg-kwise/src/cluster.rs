@@ -5,6 +5,7 @@
 use crate::Error;
 use crate::cloud::{Cloud, Rng};
 use nalgebra::{DMatrix, DVector};
+use protseg_graph::distance2;
 use protseg_linalg::SymMatrix;
 use protseg_linalg::eigen::{EigenOptions, Factor, smallest};
 use rayon::prelude::*;
@@ -121,10 +122,6 @@ pub struct Partition {
     pub representatives: Vec<usize>,
     /// Points per cluster.
     pub sizes: Vec<usize>,
-}
-
-fn distance2(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }
 
 /// The index of the nearest of `centres` to `x` (lowest index on ties).

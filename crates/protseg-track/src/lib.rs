@@ -312,9 +312,7 @@ pub struct Tracker {
     state: State,
 }
 
-pub(crate) fn distance2(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
-}
+pub(crate) use protseg_graph::distance2;
 
 impl Tracker {
     /// A tracker at the start of a sequence.

@@ -35,9 +35,10 @@ pub(crate) fn extremities(
         return Ok(vec![true; branches.tips.len()]);
     }
     let centroid = frame.mean();
-    let d2 = |p: &[f64; 3], q: &[f64; 3]| (0..3).map(|a| (p[a] - q[a]).powi(2)).sum::<f64>();
     let centre = (0..n)
-        .min_by(|&a, &b| d2(&points[a], &centroid).total_cmp(&d2(&points[b], &centroid)))
+        .min_by(|&a, &b| {
+            distance2(&points[a], &centroid).total_cmp(&distance2(&points[b], &centroid))
+        })
         .unwrap_or(0);
     let nb = frame.knn(8)?;
     let g = protseg_graph::geodesic_distances(points, &nb, &[centre]);
