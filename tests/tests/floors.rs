@@ -35,7 +35,7 @@ const fn floor(name: &'static str, consistency: f64, lowest: f64, coarsening: f6
 
 /// The committed fixtures (64 voxels of height, 20 frames), measured with the defaults.
 const COMMITTED: [Floor; 10] = [
-    floor("walk", 0.98, 0.97, 0.96),
+    floor("walk", 0.98, 0.98, 0.96),
     // Consistency lowered from 0.99 and coarsening from 0.97: measured 0.996 (0.996), 0.976,
     // against 1.000 (0.999), 0.980 before the refit's two Gaussians per part (which raised both sets' means:
     // docs/experiments/2026-12-18-boundary-refit.md).
@@ -50,27 +50,21 @@ const COMMITTED: [Floor; 10] = [
     floor("arm-to-torso", 0.98, 0.98, 0.96),
     floor("wake-up", 0.98, 0.98, 0.96),
     floor("hand", 0.98, 0.93, 0.96),
-    floor("quadruped", 0.97, 0.97, 0.97),
-    floor("walk-corrupted", 0.97, 0.95, 0.96),
+    floor("quadruped", 0.98, 0.97, 0.97),
+    floor("walk-corrupted", 0.97, 0.96, 0.96),
 ];
 
 /// The first [`protseg_body::VALIDATION_IN_TESTS`] sequences of the validation set, in its
 /// order, measured with the defaults.
 const VALIDATION: [Floor; protseg_body::VALIDATION_IN_TESTS] = [
-    floor("walk-h96-yup-every2", 0.98, 0.97, 0.97),
+    floor("walk-h96-yup-every2", 0.98, 0.98, 0.97),
     floor("wave-h48-zup-every3", 0.98, 0.98, 0.96),
-    // Lowest frame lowered from 0.90: measured 0.844, against 0.904 before the two Gaussians
-    // per part (the hands' contact; the mean 0.982 to 0.980, coarsening 0.969 to 0.976).
-    floor("clap-h80-yup-every2", 0.97, 0.83, 0.96),
-    // Lowered from 0.95, 0.80, 0.96: measured 0.950 (0.706), 0.966, against 0.969 (0.815),
-    // 0.970 before the two Gaussians per part (an arm swung far between frames is carried onto
-    // the leg and taken back two frames later, with its id).
-    floor("jumping-jack-h56-yup-every3", 0.94, 0.69, 0.95),
+    // Lowest frame lowered from 0.90: measured 0.853, against 0.904 before the two Gaussians
+    // per part (the hands' contact; the mean 0.982 to 0.980, coarsening 0.969 to 0.975).
+    floor("clap-h80-yup-every2", 0.97, 0.84, 0.96),
+    floor("jumping-jack-h56-yup-every3", 0.96, 0.89, 0.97),
     floor("arm-to-torso-h72-zup-every2", 0.98, 0.98, 0.97),
-    // Lowered from 0.97, 0.96: measured 0.963 (0.838), against 0.984 (0.972) before the two
-    // Gaussians per part (the head's neck half grows into the trunk; coarsening 0.969 to
-    // 0.979).
-    floor("quadruped-h72-yup-every2", 0.95, 0.82, 0.96),
+    floor("quadruped-h72-yup-every2", 0.98, 0.97, 0.97),
 ];
 
 fn scratch(name: &str) -> PathBuf {

@@ -395,6 +395,7 @@ fn limbs_of(walk: &protseg_body::Generated, truth: &[i32]) -> Vec<i32> {
 fn transfer() -> Result<()> {
     use protseg::baselines::TransferTracker;
     use protseg::baselines::refit::{SWEEPS, refit};
+    use protseg::baselines::transfer::on_surface;
     use protseg_graph::Geometry;
     use protseg_track::Contacts;
     println!(
@@ -423,10 +424,12 @@ fn transfer() -> Result<()> {
         let geometry = Geometry::new(next);
         let near = geometry.touching()?;
         let spacing = geometry.spacing()?;
-        let start = TransferTracker::start(&first.0, &first.1)?;
+        let start_surface = on_surface(Geometry::new(&first.0).touching()?);
+        let start = TransferTracker::start(&first.0, &first.1, &start_surface)?;
+        let surface = on_surface(near);
         let mut carried = Vec::new();
         let transfer = median_seconds(5, || {
-            carried = start.clone().step(next, spacing)?;
+            carried = start.clone().step(next, spacing, &surface)?;
             Ok(())
         })?;
         let refitted = median_seconds(5, || {

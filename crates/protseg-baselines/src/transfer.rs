@@ -9,9 +9,15 @@
 //! Per part, several starting motions are tried (none, the part's own last motion, the whole
 //! body's translation), each refined by ICP (nearest points, the pairs beyond the
 //! [`TRIM`] quantile left out, Kabsch's rotation; until a step would move no voxel by more
-//! than [`SETTLED`] of the pitch), and the one with the lowest residual kept.
+//! than [`SETTLED`] of the pitch), and the one with the lowest residual kept. ICP matches the
+//! part's voxels on the body's surface to the next frame's surface voxels ([`on_surface`]):
+//! matched to every voxel, a limb moved into the trunk fits as well as one moved to where it
+//! went, since a voxel lies next to it either way.
 //! Then each of the part's [`PIECES`] along its main axis is refined on its own from that
-//! motion, and keeps its own motion when it fits better (a bent limb).
+//! motion, against every voxel, and keeps its own motion when it fits better (a bent limb).
+//! Every voxel here, not the surface: the piece starts where its part went, and where a hand
+//! lies on the chest its surface voxels are buried; matched to the surface, they pull the
+//! hand off it.
 
 use crate::Error;
 use nalgebra::{Matrix3, Vector3};
@@ -42,6 +48,28 @@ pub const PIECES: usize = 2;
 
 /// The fewest voxels of a piece: fewer do not pin a rigid motion down.
 pub const PIECE_VOXELS: usize = 60;
+
+/// Which voxels lie on the body's surface: those touching fewer than the 26 others a voxel
+/// inside the body touches (`touching` lists each voxel's touching voxels, as
+/// [`protseg_graph::Geometry::touching`] does).
+pub fn on_surface(touching: &[Vec<u32>]) -> Vec<bool> {
+    touching.iter().map(|t| t.len() < 26).collect()
+}
+
+/// The voxels of `members` on the surface, or all of them when fewer than [`PIECE_VOXELS`]
+/// are (a part buried in the body, or a surface not known).
+fn surface_of(members: &[usize], surface: &[bool]) -> Vec<usize> {
+    let on: Vec<usize> = members
+        .iter()
+        .copied()
+        .filter(|&i| surface.get(i).copied().unwrap_or(true))
+        .collect();
+    if on.len() < PIECE_VOXELS.min(members.len()) {
+        members.to_vec()
+    } else {
+        on
+    }
+}
 
 /// A rigid motion `x -> R x + t`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -203,23 +231,28 @@ fn pieces(
     out
 }
 
-/// The label-transfer tracker's state: the last frame's labelled voxels and each part's last
-/// motion.
+/// The label-transfer tracker's state: the last frame's labelled voxels, which of them lie on
+/// the surface, and each part's last motion.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TransferTracker {
     points: Vec<[f64; 3]>,
     labels: Vec<i32>,
     motions: Vec<(u32, Rigid)>,
+    /// Empty when not known (every voxel counts as on the surface).
+    #[serde(default)]
+    surface: Vec<bool>,
 }
 
 impl TransferTracker {
-    /// A tracker that starts from a labelled frame.
-    pub fn start(points: &[[f64; 3]], labels: &[i32]) -> Result<Self, Error> {
-        if points.len() != labels.len() {
+    /// A tracker that starts from a labelled frame, with its voxels on the `surface`
+    /// ([`on_surface`]).
+    pub fn start(points: &[[f64; 3]], labels: &[i32], surface: &[bool]) -> Result<Self, Error> {
+        if points.len() != labels.len() || points.len() != surface.len() {
             return Err(Error::Fit(format!(
-                "{} points and {} labels",
+                "{} points, {} labels and {} surface flags",
                 points.len(),
-                labels.len()
+                labels.len(),
+                surface.len()
             )));
         }
         if !labels.iter().any(|&l| l >= 0) {
@@ -229,6 +262,7 @@ impl TransferTracker {
             points: points.to_vec(),
             labels: labels.to_vec(),
             motions: Vec::new(),
+            surface: surface.to_vec(),
         })
     }
 
@@ -246,11 +280,29 @@ impl TransferTracker {
         Ok(())
     }
 
-    /// The labels of the next frame, whose voxel pitch is `spacing`: each voxel takes the label
-    /// of the nearest voxel of the previous frame once every part has been moved by its ICP
-    /// motion.
-    pub fn step(&mut self, points: &[[f64; 3]], spacing: f64) -> Result<Vec<i32>, Error> {
-        let index = NearestIndex::new(points, 1)?;
+    /// The labels of the next frame, whose voxel pitch is `spacing` and whose voxels on the
+    /// `surface` are flagged ([`on_surface`]): each voxel takes the label of the nearest voxel
+    /// of the previous frame once every part has been moved by its ICP motion.
+    pub fn step(
+        &mut self,
+        points: &[[f64; 3]],
+        spacing: f64,
+        surface: &[bool],
+    ) -> Result<Vec<i32>, Error> {
+        if surface.len() != points.len() {
+            return Err(Error::Fit(format!(
+                "{} points and {} surface flags",
+                points.len(),
+                surface.len()
+            )));
+        }
+        let all: Vec<usize> = (0..points.len()).collect();
+        let to: Vec<[f64; 3]> = surface_of(&all, surface)
+            .into_iter()
+            .map(|i| points[i])
+            .collect();
+        let index = NearestIndex::new(&to, 1)?;
+        let every = NearestIndex::new(points, 1)?;
         let mean = |s: &[[f64; 3]]| {
             let n = s.len().max(1) as f64;
             [0, 1, 2].map(|a| s.iter().map(|p| p[a]).sum::<f64>() / n)
@@ -270,8 +322,9 @@ impl TransferTracker {
             let members: Vec<usize> = (0..self.points.len())
                 .filter(|&i| self.labels[i] == id as i32)
                 .collect();
-            let stride = members.len().div_ceil(ICP_POINTS).max(1);
-            let part: Vec<[f64; 3]> = members
+            let fitted = surface_of(&members, &self.surface);
+            let stride = fitted.len().div_ceil(ICP_POINTS).max(1);
+            let part: Vec<[f64; 3]> = fitted
                 .iter()
                 .step_by(stride)
                 .map(|&i| self.points[i])
@@ -281,14 +334,14 @@ impl TransferTracker {
             let best = starts
                 .into_iter()
                 .flatten()
-                .map(|start| icp(&part, &index, points, start, spacing))
+                .map(|start| icp(&part, &index, &to, start, spacing))
                 .min_by(|a, b| a.1.total_cmp(&b.1))
                 .map_or(Rigid::IDENTITY, |m| m.0);
             motions.push((id, best));
             refined.extend(pieces(
                 &self.points,
                 &members,
-                &index,
+                &every,
                 points,
                 best,
                 spacing,
@@ -321,6 +374,7 @@ impl TransferTracker {
         self.points = points.to_vec();
         self.labels = labels.clone();
         self.motions = motions;
+        self.surface = surface.to_vec();
         Ok(labels)
     }
 }
@@ -362,6 +416,48 @@ mod tests {
     }
 
     #[test]
+    fn a_part_moved_into_the_body_fits_worse_than_one_moved_where_it_went() {
+        // A block (label 0) and a rod (label 1) out of its side along x; both move 4 voxels
+        // along x, so that the block now fills where the rod was. Matched to every voxel, the
+        // rod left where it was fits as well as the rod moved with the body; matched surface
+        // to surface, it does not.
+        let frame = |dx: f64| {
+            let mut points = Vec::new();
+            let mut labels = Vec::new();
+            for x in 0..12 {
+                for y in 0..8 {
+                    for z in 0..8 {
+                        let rod = x >= 8;
+                        if !rod || ((3..6).contains(&y) && (3..6).contains(&z)) {
+                            points.push([x as f64 + dx, y as f64, z as f64]);
+                            labels.push(i32::from(rod));
+                        }
+                    }
+                }
+            }
+            (points, labels)
+        };
+        let surface = |points: &[[f64; 3]]| {
+            let near = protseg_graph::Geometry::new(points)
+                .touching()
+                .map(on_surface)
+                .unwrap_or_else(|e| panic!("{e}"));
+            assert!(near.iter().any(|s| !s) && near.iter().any(|s| *s));
+            near
+        };
+        let (first, labels) = frame(0.0);
+        let (second, truth) = frame(4.0);
+        let mut tracker = TransferTracker::start(&first, &labels, &surface(&first))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let next = tracker
+            .step(&second, 1.0, &surface(&second))
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(next, truth);
+        // Flags that do not match the points are an error.
+        assert!(tracker.step(&second, 1.0, &[true]).is_err());
+    }
+
+    #[test]
     fn two_rods_keep_their_labels_as_one_moves() {
         let a = rod(10, [0.0; 3], [1.0, 0.0, 0.0]);
         let b = rod(10, [0.0, 10.0, 0.0], [1.0, 0.0, 0.0]);
@@ -369,11 +465,15 @@ mod tests {
         let labels: Vec<i32> = (0..first.len())
             .map(|i| if i < a.len() { 4 } else { 9 })
             .collect();
-        let mut tracker = TransferTracker::start(&first, &labels).unwrap_or_else(|e| panic!("{e}"));
+        let surface = vec![true; first.len()];
+        let mut tracker =
+            TransferTracker::start(&first, &labels, &surface).unwrap_or_else(|e| panic!("{e}"));
         // The second rod slides by two voxels along itself and one across.
         let moved: Vec<[f64; 3]> = b.iter().map(|p| [p[0] + 2.0, p[1] + 1.0, p[2]]).collect();
         let second: Vec<[f64; 3]> = a.iter().chain(&moved).copied().collect();
-        let next = tracker.step(&second, 1.0).unwrap_or_else(|e| panic!("{e}"));
+        let next = tracker
+            .step(&second, 1.0, &surface)
+            .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(next, labels);
     }
 }

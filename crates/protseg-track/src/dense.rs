@@ -30,6 +30,10 @@ use crate::{Event, EventKind, distance2};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+/// A carried part with fewer voxels than this share of a new found part's, and no found part
+/// of its own, is what is left of a lost part: the new part may take its id back.
+pub const REMNANT: f64 = 0.25;
+
 /// What the naming carries from frame to frame.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Naming {
@@ -138,19 +142,34 @@ impl Naming {
                 .filter(|((g, _), _)| *g == f)
                 .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
                 .map(|((_, c), _)| *c);
+            // Carried ids no found part names, with fewer voxels than a [`REMNANT`] share of
+            // this part's: what is left of a part the transfer lost (a fast-swung arm carried
+            // onto the body but for its shoulder end), which this part may be.
+            let remnants: Vec<(u32, [f64; 3])> = self
+                .last
+                .iter()
+                .filter(|(c, _)| {
+                    !named.contains(c)
+                        && carried_sizes
+                            .get(c)
+                            .is_some_and(|&n| (n as f64) < REMNANT * sizes[&f] as f64)
+                })
+                .copied()
+                .collect();
             // Only the body's core (the largest carried part) grows new protrusions, and a
             // protrusion ends in a tip: a limb found in two pieces is still one limb, and the
             // core found in two pieces is still the core. A part that vanished into another
             // (a swung arm carried onto the leg) may come back from it, with its own id.
             if streak < self.persistence
-                || (parent != core && self.lost.is_empty())
+                || (parent != core && self.lost.is_empty() && remnants.is_empty())
                 || !tipped.contains(&f)
                 || too_large
             {
                 unnamed.push((f, streak));
                 continue;
             }
-            let restored = core.and_then(|core| self.restore(points, found, carried, f, core));
+            let restored =
+                core.and_then(|core| self.restore(points, found, carried, f, core, &remnants));
             let id = match restored {
                 Some(id) => id,
                 None if parent != core => {
@@ -181,6 +200,8 @@ impl Naming {
                 let Ok(f) = u32::try_from(f) else { return -1 };
                 match name_of.get(&f) {
                     Some(&id) if c < 0 || new.contains(&id) => id as i32,
+                    // A remnant's voxels outside the part that took its id back.
+                    Some(&id) if new.contains(&(c as u32)) => id as i32,
                     _ => c,
                 }
             })
@@ -198,7 +219,8 @@ impl Naming {
 
     /// The vanished part whose mean, relative to the core's, was nearest to where the found
     /// part `f` is now (relative to the voxels carrying the `core` id), taken off the list of
-    /// lost parts.
+    /// lost parts; `remnants` (each with its mean less the core's last frame) are candidates
+    /// too.
     fn restore(
         &mut self,
         points: &[[f64; 3]],
@@ -206,8 +228,9 @@ impl Naming {
         carried: &[i32],
         f: u32,
         core: u32,
+        remnants: &[(u32, [f64; 3])],
     ) -> Option<u32> {
-        if self.lost.is_empty() {
+        if self.lost.is_empty() && remnants.is_empty() {
             return None;
         }
         let mean_where = |keep: &dyn Fn(usize) -> bool| {
@@ -222,9 +245,13 @@ impl Naming {
         let centre = mean_where(&|i| carried[i] == core as i32)?;
         let offset: [f64; 3] = [0, 1, 2].map(|k| here[k] - centre[k]);
         let distance = |lost: &(u32, [f64; 3])| distance2(&lost.1, &offset);
-        let nearest = (0..self.lost.len())
-            .min_by(|&a, &b| distance(&self.lost[a]).total_cmp(&distance(&self.lost[b])))?;
-        Some(self.lost.remove(nearest).0)
+        let nearest = *self
+            .lost
+            .iter()
+            .chain(remnants)
+            .min_by(|a, b| distance(a).total_cmp(&distance(b)))?;
+        self.lost.retain(|l| l.0 != nearest.0);
+        Some(nearest.0)
     }
 }
 
@@ -317,6 +344,36 @@ mod tests {
         assert_eq!(events.len(), 1);
         assert_eq!(events[0].into, 5);
         assert_eq!(naming.next_id, 10);
+    }
+
+    #[test]
+    fn a_part_lost_but_for_a_remnant_comes_back_with_its_id() {
+        let points = line(18);
+        // The core (0), a leg (6) and an arm (5) of five voxels.
+        let found = [0, 0, 0, 0, 0, 0, 0, 0, 2, 2, 2, 2, 2, 1, 1, 1, 1, 1];
+        let carried = [0, 0, 0, 0, 0, 0, 0, 0, 6, 6, 6, 6, 6, 5, 5, 5, 5, 5];
+        // The arm carried onto the core but for one voxel, which the core's found part holds.
+        let mut onto = carried;
+        onto[13..].fill(0);
+        onto[3] = 5;
+        let mut naming = Naming::new(10, 1);
+        naming.name(&points, &found, &carried, &[1, 2]);
+        // The arm found where it went takes its id back, and the remnant goes to the core.
+        let (labels, events) = naming.name(&points, &found, &onto, &[1, 2]);
+        assert_eq!(labels, carried.to_vec());
+        assert_eq!(events.len(), 1);
+        assert_eq!(events[0].into, 5);
+        assert_eq!(naming.next_id, 10);
+        // A carried part of a quarter of the found part's voxels or more is no remnant: the
+        // arm found in four voxels is a new part.
+        let mut found = found;
+        found[13] = 0;
+        let mut naming = Naming::new(10, 1);
+        naming.name(&points, &found, &carried, &[1, 2]);
+        let (labels, _) = naming.name(&points, &found, &onto, &[1, 2]);
+        let mut new = onto;
+        new[14..].fill(10);
+        assert_eq!(labels, new.to_vec());
     }
 
     #[test]

@@ -21,6 +21,7 @@
 
 use crate::config::{Config, Method};
 use protseg_baselines::refit::{SWEEPS, start_sweeps};
+use protseg_baselines::transfer::on_surface;
 use protseg_baselines::{EmTracker, IsomapTracker, TransferTracker};
 use protseg_graph::Geometry;
 use protseg_track::{Event, FrameResult, Naming, State, Timings, Tracker};
@@ -154,6 +155,11 @@ fn refit_in(frame: &Geometry, labels: &mut [i32], settle: Settle) -> Result<(), 
     Ok(())
 }
 
+/// Which of the frame's voxels lie on the body's surface ([`on_surface`]).
+fn surface(frame: &Geometry) -> Result<Vec<bool>, String> {
+    Ok(on_surface(frame.touching().map_err(|e| e.to_string())?))
+}
+
 /// Our method: the tracker.
 struct Ours {
     tracker: Tracker,
@@ -193,14 +199,17 @@ impl FrameSegmenter for Dense {
             let first_free = found.iter().max().map_or(0, |&m| (m + 1).max(0) as u32);
             let mut found = found;
             refit_in(frame, &mut found, Settle::Start)?;
-            let transfer = TransferTracker::start(points, &found).map_err(|e| e.to_string())?;
+            let transfer = TransferTracker::start(points, &found, &surface(frame)?)
+                .map_err(|e| e.to_string())?;
             let naming = Naming::new(first_free, self.persistence);
             self.carried = Some(Baseline::Dense(transfer, naming));
             return Ok(ours(r, found, Vec::new()));
         };
         let clock = Instant::now();
         let spacing = frame.spacing().map_err(|e| e.to_string())?;
-        let mut carried = transfer.step(points, spacing).map_err(|e| e.to_string())?;
+        let mut carried = transfer
+            .step(points, spacing, &surface(frame)?)
+            .map_err(|e| e.to_string())?;
         refit_in(frame, &mut carried, Settle::Carried)?;
         let (labels, events) = naming.name(points, &found, &carried, &r.tipped);
         transfer.relabel(&labels).map_err(|e| e.to_string())?;
@@ -251,7 +260,9 @@ impl FrameSegmenter for Competing {
             Some(Baseline::Isomap(iso)) => iso.step(points).map_err(|e| e.to_string())?,
             Some(Baseline::Transfer(t)) => {
                 let spacing = frame.spacing().map_err(|e| e.to_string())?;
-                let mut labels = t.step(points, spacing).map_err(|e| e.to_string())?;
+                let mut labels = t
+                    .step(points, spacing, &surface(frame)?)
+                    .map_err(|e| e.to_string())?;
                 refit_in(frame, &mut labels, Settle::Carried)?;
                 t.relabel(&labels).map_err(|e| e.to_string())?;
                 labels
@@ -297,7 +308,8 @@ impl Competing {
         if self.method == Method::Transfer {
             let mut labels = r.labels.clone();
             refit_in(frame, &mut labels, Settle::Start).map_err(protseg_baselines::Error::Fit)?;
-            let transfer = TransferTracker::start(points, &labels)?;
+            let surface = surface(frame).map_err(protseg_baselines::Error::Fit)?;
+            let transfer = TransferTracker::start(points, &labels, &surface)?;
             return Ok((Baseline::Transfer(transfer), labels));
         }
         let seeds = r.clusters.iter().map(|c| (c.id, c.seed_point)).collect();
