@@ -143,13 +143,15 @@ impl Naming {
                 .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
                 .map(|((_, c), _)| *c);
             // Carried ids no found part names, with fewer voxels than a [`REMNANT`] share of
-            // this part's: what is left of a part the transfer lost (a fast-swung arm carried
-            // onto the body but for its shoulder end), which this part may be.
+            // this part's: what is left of a part that vanished into the core (a fast-swung
+            // arm carried onto the body but for its shoulder end), which this part, coming off
+            // the core, may be.
             let remnants: Vec<(u32, [f64; 3])> = self
                 .last
                 .iter()
                 .filter(|(c, _)| {
-                    !named.contains(c)
+                    parent == core
+                        && !named.contains(c)
                         && carried_sizes
                             .get(c)
                             .is_some_and(|&n| (n as f64) < REMNANT * sizes[&f] as f64)
@@ -161,7 +163,7 @@ impl Naming {
             // core found in two pieces is still the core. A part that vanished into another
             // (a swung arm carried onto the leg) may come back from it, with its own id.
             if streak < self.persistence
-                || (parent != core && self.lost.is_empty() && remnants.is_empty())
+                || (parent != core && self.lost.is_empty())
                 || !tipped.contains(&f)
                 || too_large
             {
