@@ -379,6 +379,30 @@ mod tests {
     }
 
     #[test]
+    fn only_a_part_off_the_core_takes_a_remnants_id() {
+        let points = line(32);
+        // The core (0), a leg (6) of twelve voxels and an arm (5); the arm is lost but for one
+        // voxel, and the embedding finds five voxels of the leg on their own.
+        let mut found = [0; 32];
+        found[16..28].fill(2);
+        found[28..].fill(1);
+        let mut carried = [0; 32];
+        carried[16..28].fill(6);
+        carried[28..].fill(5);
+        let mut naming = Naming::new(10, 1);
+        naming.name(&points, &found, &carried, &[1, 2]);
+        let mut onto = carried;
+        onto[28..].fill(0);
+        onto[3] = 5;
+        let mut leg_piece = found;
+        leg_piece[28..].fill(0);
+        leg_piece[23..28].fill(3);
+        let (labels, events) = naming.name(&points, &leg_piece, &onto, &[2, 3]);
+        assert_eq!(labels, onto.to_vec());
+        assert!(events.is_empty());
+    }
+
+    #[test]
     fn a_part_carried_onto_a_neighbour_comes_back_from_it() {
         let mut naming = Naming::new(10, 1);
         let points = line(12);
