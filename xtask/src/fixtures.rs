@@ -30,9 +30,13 @@ pub struct Args {
     /// Voxels along the body's largest dimension (the human's standing height).
     #[arg(long, default_value_t = 200)]
     height: u32,
-    /// Number of frames (default: the motion's own length, 30 to 50).
+    /// Number of frames (default: the motion's own length, 30 to 50, at `--every`).
     #[arg(long)]
     frames: Option<usize>,
+    /// Keep one of every this many of the motion's frames (4: four times the motion between
+    /// frames).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    every: u32,
     /// Keep only a one-voxel surface shell instead of the solid.
     #[arg(long)]
     surface: bool,
@@ -106,6 +110,7 @@ impl Args {
         !self.motions.is_empty()
             || self.height != 200
             || self.frames.is_some()
+            || self.every != 1
             || self.surface
             || self.up != "z"
             || self.seed != 0
@@ -134,7 +139,7 @@ impl Args {
                     fixture: name.clone(),
                     height: self.height,
                     frames: self.frames,
-                    every: 1,
+                    every: self.every as usize,
                     reverse: false,
                     surface: self.surface,
                     up: if self.up == "y" { Up::Y } else { Up::Z },
