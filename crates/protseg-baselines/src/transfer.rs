@@ -57,7 +57,8 @@ pub fn on_surface(touching: &[Vec<u32>]) -> Vec<bool> {
 }
 
 /// The voxels of `members` on the surface, or all of them when fewer than [`PIECE_VOXELS`]
-/// are (a part buried in the body, or a surface not known).
+/// are (a part buried in the body, or a surface not known; for a part of fewer voxels than
+/// that, when any of them is off the surface).
 fn surface_of(members: &[usize], surface: &[bool]) -> Vec<usize> {
     let on: Vec<usize> = members
         .iter()

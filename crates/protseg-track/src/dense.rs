@@ -17,7 +17,9 @@
 //!   embedding cut off: a quadruped's tail found with half its trunk), and stays unnamed for
 //!   [`Naming::persistence`] consecutive frames; its voxels then take its id: that of a part
 //!   which vanished (the one whose mean, relative to the core's, was nearest when last seen),
-//!   or else an id never used before;
+//!   or, for a part off the core, of a remnant (a carried part no found part names, with
+//!   fewer voxels than a [`REMNANT`] share of the new part's; its voxels go to the parts they
+//!   were found in), or else an id never used before;
 //! - voxels the embedding left out (off the largest component) are `-1`; a voxel with no
 //!   carried label takes its part's name.
 //!

@@ -97,7 +97,7 @@ pub struct Snapshot {
 }
 
 /// A competing method's state between frames (`{"transfer": ...}` holds the last frame's
-/// voxels, labels and each part's last rigid motion).
+/// voxels, labels, which of them lie on the surface and each part's last rigid motion).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Baseline {
