@@ -1,7 +1,8 @@
-//! Quality floors: the defaults on every committed fixture, the corrupted walk and the first
-//! sequences of the validation set (generated here, never tuned on), scored against their
-//! ground truth. Each floor sits just under the figure measured when it was set, so a change
-//! that loses quality fails like one that breaks correctness.
+//! Quality floors: the defaults on every committed fixture, the corrupted walk, the first
+//! sequences of the validation set (generated here, never tuned on) and two motions with every
+//! 4th frame kept, scored against their ground truth. Each floor sits just under the figure
+//! measured when it was set, so a change that loses quality fails like one that breaks
+//! correctness.
 //!
 //! The figures (mean consistency, its lowest frame, coarsening) are printed on every run:
 //! `cargo test -p protseg-tests --test floors -- --nocapture`, the command that measured the
@@ -65,6 +66,13 @@ const VALIDATION: [Floor; protseg_body::VALIDATION_IN_TESTS] = [
     floor("jumping-jack-h56-yup-every3", 0.96, 0.89, 0.97),
     floor("arm-to-torso-h72-zup-every2", 0.98, 0.98, 0.97),
     floor("quadruped-h72-yup-every2", 0.98, 0.97, 0.97),
+];
+
+/// Two motions with every 4th frame kept (64 voxels of height, the motion's own length):
+/// four times the motion between frames, where a swung limb lands far from where it was.
+const FOUR_TIMES: [Floor; 2] = [
+    floor("jumping-jack-every-4th", 0.96, 0.93, 0.96),
+    floor("wave-every-4th", 0.97, 0.91, 0.96),
 ];
 
 fn scratch(name: &str) -> PathBuf {
@@ -185,6 +193,21 @@ fn the_defaults_hold_their_floors_on_the_validation_set() {
         let dir = scratch(&format!("{name}-fixture"));
         protseg::voxel::fixture::write_fixture(&dir, &seq.manifest, &seq.frames).unwrap();
         measured.push((f, measure(&dir, name)));
+    }
+    check(&measured);
+}
+
+#[test]
+fn the_defaults_hold_their_floors_with_four_times_the_motion() {
+    let mut measured = Vec::new();
+    for f in &FOUR_TIMES {
+        let mut spec = protseg_body::Spec::new(f.name.trim_end_matches("-every-4th"));
+        spec.height = 64;
+        spec.every = 4;
+        let seq = protseg_body::generate(&spec).unwrap_or_else(|e| panic!("{}: {e}", f.name));
+        let dir = scratch(&format!("{}-fixture", f.name));
+        protseg::voxel::fixture::write_fixture(&dir, &seq.manifest, &seq.frames).unwrap();
+        measured.push((f, measure(&dir, f.name)));
     }
     check(&measured);
 }
