@@ -38,8 +38,8 @@ const fn floor(name: &'static str, consistency: f64, lowest: f64, coarsening: f6
 const COMMITTED: [Floor; 10] = [
     floor("walk", 0.98, 0.98, 0.96),
     // Consistency lowered from 0.99 and coarsening from 0.97: measured 0.996 (0.996), 0.976,
-    // against 1.000 (0.999), 0.980 before the refit's two Gaussians per part (which raised both sets' means:
-    // docs/experiments/2026-12-18-boundary-refit.md).
+    // against 1.000 (0.999), 0.980 before the refit's two Gaussians per part (which raised
+    // both sets' means: docs/experiments/2026-12-18-boundary-refit.md).
     floor("wave", 0.98, 0.98, 0.96),
     // Lowered from 0.98, 0.98: measured 0.986 (0.978), against 0.995 (0.989) before the two
     // Gaussians per part (coarsening 0.978 to 0.985).

@@ -10,10 +10,10 @@
 //!
 //! One sweep: each part's two Gaussians, one per half of the part along its main axis (a
 //! limb bends at one joint, and one Gaussian for a bent arm reaches past its hand into
-//! whatever the hand touches; a part too small to halve has one), each with its mean, covariance and share of the voxels; each
-//! boundary voxel takes, among its own label and those of the voxels touching it, the one
-//! under one of whose Gaussians (weighted by its share, as in EM) it is likeliest; all voxels
-//! change at once.
+//! whatever the hand touches; a part too small to halve has one), each with its mean,
+//! covariance and share of the voxels; each boundary voxel takes, among its own label and
+//! those of the voxels touching it, the one under one of whose Gaussians (weighted by its
+//! share, as in EM) it is likeliest; all voxels change at once.
 
 use crate::Error;
 use nalgebra::{Cholesky, Matrix3, Vector3};

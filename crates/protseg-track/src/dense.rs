@@ -144,22 +144,6 @@ impl Naming {
                 .filter(|((g, _), _)| *g == f)
                 .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
                 .map(|((_, c), _)| *c);
-            // Carried ids no found part names, with fewer voxels than a [`REMNANT`] share of
-            // this part's: what is left of a part that vanished into the core (a fast-swung
-            // arm carried onto the body but for its shoulder end), which this part, coming off
-            // the core, may be.
-            let remnants: Vec<(u32, [f64; 3])> = self
-                .last
-                .iter()
-                .filter(|(c, _)| {
-                    parent == core
-                        && !named.contains(c)
-                        && carried_sizes
-                            .get(c)
-                            .is_some_and(|&n| (n as f64) < REMNANT * sizes[&f] as f64)
-                })
-                .copied()
-                .collect();
             // Only the body's core (the largest carried part) grows new protrusions, and a
             // protrusion ends in a tip: a limb found in two pieces is still one limb, and the
             // core found in two pieces is still the core. A part that vanished into another
@@ -172,6 +156,24 @@ impl Naming {
                 unnamed.push((f, streak));
                 continue;
             }
+            // Carried ids no found part names, with fewer voxels than a [`REMNANT`] share of
+            // this part's: what is left of a part that vanished into the core (a fast-swung
+            // arm carried onto the body but for its shoulder end), which this part, coming off
+            // the core, may be.
+            let remnants: Vec<(u32, [f64; 3])> = if parent == core {
+                let small = |c: &u32| {
+                    carried_sizes
+                        .get(c)
+                        .is_some_and(|&n| (n as f64) < REMNANT * sizes[&f] as f64)
+                };
+                self.last
+                    .iter()
+                    .filter(|(c, _)| !named.contains(c) && small(c))
+                    .copied()
+                    .collect()
+            } else {
+                Vec::new()
+            };
             let restored =
                 core.and_then(|core| self.restore(points, found, carried, f, core, &remnants));
             let id = match restored {

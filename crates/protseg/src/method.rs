@@ -160,6 +160,16 @@ fn surface(frame: &Geometry) -> Result<Vec<bool>, String> {
     Ok(on_surface(frame.touching().map_err(|e| e.to_string())?))
 }
 
+/// The labels `transfer` carries onto the frame, refitted to its boundaries.
+fn carry(transfer: &mut TransferTracker, frame: &Geometry) -> Result<Vec<i32>, String> {
+    let spacing = frame.spacing().map_err(|e| e.to_string())?;
+    let mut labels = transfer
+        .step(frame.points(), spacing, &surface(frame)?)
+        .map_err(|e| e.to_string())?;
+    refit_in(frame, &mut labels, Settle::Carried)?;
+    Ok(labels)
+}
+
 /// Our method: the tracker.
 struct Ours {
     tracker: Tracker,
@@ -206,11 +216,7 @@ impl FrameSegmenter for Dense {
             return Ok(ours(r, found, Vec::new()));
         };
         let clock = Instant::now();
-        let spacing = frame.spacing().map_err(|e| e.to_string())?;
-        let mut carried = transfer
-            .step(points, spacing, &surface(frame)?)
-            .map_err(|e| e.to_string())?;
-        refit_in(frame, &mut carried, Settle::Carried)?;
+        let carried = carry(transfer, frame)?;
         let (labels, events) = naming.name(points, &found, &carried, &r.tipped);
         transfer.relabel(&labels).map_err(|e| e.to_string())?;
         let mut out = ours(r, labels, events);
@@ -259,11 +265,7 @@ impl FrameSegmenter for Competing {
             Some(Baseline::Em(em)) => em.step(points).map_err(|e| e.to_string())?,
             Some(Baseline::Isomap(iso)) => iso.step(points).map_err(|e| e.to_string())?,
             Some(Baseline::Transfer(t)) => {
-                let spacing = frame.spacing().map_err(|e| e.to_string())?;
-                let mut labels = t
-                    .step(points, spacing, &surface(frame)?)
-                    .map_err(|e| e.to_string())?;
-                refit_in(frame, &mut labels, Settle::Carried)?;
+                let labels = carry(t, frame)?;
                 t.relabel(&labels).map_err(|e| e.to_string())?;
                 labels
             }
