@@ -191,14 +191,101 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     tmp_name.push(file_name);
     tmp_name.push(format!(".{}.tmp", std::process::id()));
     let tmp = path.with_file_name(tmp_name);
-    std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::io(path, e)
+    // A failed write (a full disk) leaves neither the final file nor the temporary one.
+    std::fs::write(&tmp, bytes)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            Error::io(path, e)
+        })
+}
+
+/// Whether `name` is a temporary file of [`write_atomic`] (`.NAME.PID.tmp`), which a process
+/// killed between its write and its rename leaves behind.
+pub fn is_atomic_leftover(name: &str) -> bool {
+    let Some(inner) = name.strip_prefix('.').and_then(|n| n.strip_suffix(".tmp")) else {
+        return false;
+    };
+    inner.rsplit_once('.').is_some_and(|(file, pid)| {
+        !file.is_empty() && !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit())
     })
+}
+
+/// A file's size and a 64-bit FNV-1a hash of its bytes, to tell whether a file is the one a
+/// run read before. FNV-1a is fixed by its definition (unlike the standard library's hasher,
+/// which may change between releases), and detecting another file needs no cryptography.
+pub fn fingerprint(path: &Path) -> Result<(u64, u64), Error> {
+    use std::io::Read;
+    let mut file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut size = 0u64;
+    let mut buffer = vec![0u8; 1 << 16];
+    loop {
+        let n = file.read(&mut buffer).map_err(|e| Error::io(path, e))?;
+        if n == 0 {
+            return Ok((size, hash));
+        }
+        size += n as u64;
+        for &b in &buffer[..n] {
+            hash = (hash ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
 }
 
 /// Reads a whole file, naming it in the error.
 pub fn read_file(path: &Path) -> Result<Vec<u8>, Error> {
     std::fs::read(path).map_err(|e| Error::io(path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fingerprint_is_fnv1a_of_the_bytes() {
+        // The published FNV-1a 64-bit test vectors: "" and "a" and "foobar".
+        let dir = std::env::temp_dir().join(format!("protseg-fnv-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for (text, hash) in [
+            ("", 0xcbf2_9ce4_8422_2325u64),
+            ("a", 0xaf63_dc4c_8601_ec8c),
+            ("foobar", 0x8594_4171_f739_67e8),
+        ] {
+            let path = dir.join("file");
+            std::fs::write(&path, text).unwrap();
+            assert_eq!(fingerprint(&path).unwrap(), (text.len() as u64, hash));
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn leftovers_are_told_from_other_files() {
+        assert!(is_atomic_leftover(".0007.npy.4242.tmp"));
+        assert!(is_atomic_leftover(".summary.json.1.tmp"));
+        for other in [
+            "0007.npy",
+            ".0007.npy.tmp",
+            ".x.12a.tmp",
+            "..1.tmp",
+            ".a.1.tmp.bak",
+        ] {
+            assert!(!is_atomic_leftover(other), "{other}");
+        }
+    }
+
+    #[test]
+    fn a_failed_write_leaves_nothing() {
+        let dir = std::env::temp_dir().join(format!("protseg-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        // The target is a directory, so the rename fails after the write succeeded.
+        let target = dir.join("taken");
+        std::fs::create_dir_all(target.join("inside")).unwrap();
+        assert!(write_atomic(&target, b"bytes").is_err());
+        let names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("taken")]);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

@@ -113,7 +113,35 @@ pub struct FrameModel {
 /// The version of the run directory's files (`progress.json`, `summary.json`): raised
 /// whenever what they hold changes, so that a run directory of another version is refused
 /// with a clear error rather than misread. Version 1 files carry no `format` key.
-pub const FORMAT: u64 = 3;
+pub const FORMAT: u64 = 4;
+
+/// A frame file as a run read it: `--resume` checks that the input is still these files.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct InputFile {
+    /// The frame's stem.
+    pub frame: String,
+    /// Its size in bytes.
+    pub bytes: u64,
+    /// The FNV-1a hash of its bytes, in hexadecimal ([`protseg_voxel::fingerprint`]).
+    pub fnv1a: String,
+}
+
+/// The frame files of `sequence`, each with its size and hash.
+fn input_files(sequence: &Sequence) -> Result<Vec<InputFile>, Error> {
+    sequence
+        .paths
+        .iter()
+        .zip(&sequence.stems)
+        .map(|(path, stem)| {
+            let (bytes, hash) = protseg_voxel::fingerprint(path)?;
+            Ok(InputFile {
+                frame: stem.clone(),
+                bytes,
+                fnv1a: format!("{hash:016x}"),
+            })
+        })
+        .collect()
+}
 
 /// What `progress.json` holds: enough to continue an interrupted run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -125,8 +153,8 @@ struct Progress {
     config: Config,
     /// The input, absolute when it could be made so.
     input: PathBuf,
-    /// The frame stems of the whole sequence, in order.
-    stems: Vec<String>,
+    /// The frame files of the whole sequence, in order.
+    files: Vec<InputFile>,
     /// What the next frame starts from.
     snapshot: Snapshot,
     /// The lines of the summary, trajectories, events and models so far.
@@ -346,7 +374,7 @@ fn start(
         config: config.clone(),
         // Absolute, so that `protseg render` finds the frames from anywhere.
         input: std::fs::canonicalize(input).unwrap_or_else(|_| input.to_path_buf()),
-        stems: sequence.stems.clone(),
+        files: input_files(sequence)?,
         snapshot: Snapshot::default(),
         frames: Vec::new(),
         trajectories: Vec::new(),
@@ -381,20 +409,84 @@ fn start(
         .map_err(|e| protseg_voxel::Error::content(&progress_path, e.to_string()))?;
     if saved.config != *config {
         return Err(Error::Usage(format!(
-            "{}: the run was started with other options: {}",
+            "{}: the run was started with other options ({}): pass the same options, or segment into a new --out",
             progress_path.display(),
-            serde_json::to_string(&saved.config).unwrap_or_default()
+            config_differences(&saved.config, config).join(", ")
         )));
     }
-    if saved.stems != sequence.stems {
+    if let Some(what) = input_difference(&saved.files, &fresh.files) {
         return Err(Error::Usage(format!(
-            "{}: the run was started on another sequence ({} frames from {})",
+            "{}: the run was started on another input ({} then, {} now): {what}; resume with the same frames, or segment into a new --out",
             progress_path.display(),
-            saved.stems.len(),
-            saved.input.display()
+            saved.input.display(),
+            fresh.input.display()
         )));
     }
+    remove_leftovers(out)?;
     Ok(saved)
+}
+
+/// The options that differ between the recorded configuration and the given one, as
+/// `key = recorded, now given`.
+fn config_differences(saved: &Config, given: &Config) -> Vec<String> {
+    let table = |c: &Config| {
+        serde_json::to_value(c)
+            .ok()
+            .and_then(|v| v.as_object().cloned())
+            .unwrap_or_default()
+    };
+    let (before, now) = (table(saved), table(given));
+    let mut keys: Vec<&String> = before.keys().chain(now.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    keys.into_iter()
+        .filter(|k| before.get(*k) != now.get(*k))
+        .map(|k| {
+            let show = |v: Option<&serde_json::Value>| v.map_or("unset".into(), |v| v.to_string());
+            format!(
+                "{k} = {} then, {} now",
+                show(before.get(k)),
+                show(now.get(k))
+            )
+        })
+        .collect()
+}
+
+/// What differs between the frame files a run read and those it is given now, if anything.
+fn input_difference(saved: &[InputFile], now: &[InputFile]) -> Option<String> {
+    if saved.len() != now.len() {
+        return Some(format!("{} frames then, {} now", saved.len(), now.len()));
+    }
+    let (a, b) = saved.iter().zip(now).find(|(a, b)| a != b)?;
+    Some(if a.frame != b.frame {
+        format!("frame {} was {}", b.frame, a.frame)
+    } else if a.bytes != b.bytes {
+        format!("frame {} was {} bytes, is {}", a.frame, a.bytes, b.bytes)
+    } else {
+        format!("frame {} has other content (same size)", a.frame)
+    })
+}
+
+/// Removes the temporary files of a run that was killed while writing
+/// ([`protseg_voxel::is_atomic_leftover`]) from `out` and its per-frame folders.
+fn remove_leftovers(out: &Path) -> Result<(), Error> {
+    for dir in [
+        out.to_path_buf(),
+        out.join("labels"),
+        out.join("ellipsoids"),
+    ] {
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            let name = entry.file_name();
+            if name.to_str().is_some_and(protseg_voxel::is_atomic_leftover) {
+                let path = entry.path();
+                std::fs::remove_file(&path).map_err(|e| protseg_voxel::Error::io(&path, e))?;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Refuses a `progress.json` of another format, saying what to do.
@@ -487,6 +579,7 @@ fn finish(out: &Path, progress: &Progress) -> Result<(), Error> {
         "version": crate::VERSION,
         "format": FORMAT,
         "input": progress.input,
+        "files": progress.files,
         "parameters": {
             "config": progress.config,
             "eigenvectors": progress.config.selection(),

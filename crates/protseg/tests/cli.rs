@@ -216,6 +216,133 @@ fn an_interrupted_run_resumes_to_the_same_outputs() {
 }
 
 #[test]
+fn a_run_killed_at_random_moments_resumes_to_the_same_bytes() {
+    let dir = scratch("kill");
+    let input = first_frames("clap", 8, &dir);
+    let whole = dir.join("whole");
+    let run = |out: &Path, resume: bool| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_protseg"));
+        c.args([
+            "segment",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        c.args(["--quiet", "--model"]);
+        if resume {
+            c.arg("--resume");
+        }
+        c.stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null());
+        c
+    };
+    assert!(run(&whole, false).status().unwrap().success());
+
+    // SIGKILL (`Child::kill` on Unix) after a pseudo-random delay, then resume, until a run
+    // ends by itself. The delays come from a fixed linear congruential sequence.
+    let cut = dir.join("cut");
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let (mut kills, mut finished) = (0, false);
+    for attempt in 0..40 {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1);
+        let delay = 50 + (state >> 33) % 400;
+        let mut child = run(&cut, attempt > 0).spawn().unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay));
+        if let Some(status) = child.try_wait().unwrap() {
+            assert!(status.success(), "attempt {attempt} failed: {status}");
+            finished = true;
+            break;
+        }
+        child.kill().unwrap();
+        let status = child.wait().unwrap();
+        if status.success() {
+            finished = true;
+            break;
+        }
+        kills += 1;
+    }
+    if !finished {
+        assert!(run(&cut, true).status().unwrap().success());
+    }
+    assert!(kills >= 2, "only {kills} runs were killed before the end");
+    let (a, b) = (files_of(&cut), files_of(&whole));
+    let names = |f: &[(String, Vec<u8>)]| f.iter().map(|x| x.0.clone()).collect::<Vec<_>>();
+    assert_eq!(
+        names(&a),
+        names(&b),
+        "the same files, no temporary one left"
+    );
+    for ((name, x), (_, y)) in a.iter().zip(&b) {
+        assert!(x == y, "{name} differs after {kills} kills and resumes");
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(&cut)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
+#[test]
+fn resume_refuses_other_frames_and_other_options_naming_them() {
+    let dir = scratch("resume-other");
+    let input = first_frames("walk", 4, &dir);
+    let out = dir.join("out");
+    // Interrupted after its second frame.
+    let interrupted = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let config = protseg::config::Config::default();
+        let _ = protseg::segment::segment(&input, &out, &config, false, &mut |done, _, _| {
+            assert!(done < 2, "interrupted");
+        });
+    }));
+    assert!(interrupted.is_err());
+    let resume = |extra: &[&str]| {
+        let mut args = vec!["segment", input.to_str().unwrap(), "--out"];
+        args.extend([out.to_str().unwrap(), "--resume", "--quiet"]);
+        args.extend(extra);
+        protseg(&args)
+    };
+    let o = resume(&["--neighbors", "11"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("neighbors"), "{}", stderr(&o));
+
+    // Another sequence under the same frame names: frame 0001 now holds wave's voxels.
+    let frame = input.join("0001.npy");
+    let kept = std::fs::read(&frame).unwrap();
+    std::fs::copy(fixture("wave").join("frames/0001.npy"), &frame).unwrap();
+    let o = resume(&[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("frame 0001"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("another input"), "{}", stderr(&o));
+    // The same size, other bytes.
+    let mut changed = kept.clone();
+    *changed.last_mut().unwrap() ^= 1;
+    std::fs::write(&frame, &changed).unwrap();
+    let o = resume(&[]);
+    assert!(stderr(&o).contains("other content"), "{}", stderr(&o));
+    // A frame fewer.
+    std::fs::write(&frame, &kept).unwrap();
+    std::fs::remove_file(input.join("0003.npy")).unwrap();
+    let o = resume(&[]);
+    assert!(
+        stderr(&o).contains("4 frames then, 3 now"),
+        "{}",
+        stderr(&o)
+    );
+    // The same frames again: the run resumes and finishes.
+    std::fs::copy(
+        fixture("walk").join("frames/0003.npy"),
+        input.join("0003.npy"),
+    )
+    .unwrap();
+    let o = resume(&[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("summary.json").exists());
+}
+
+#[test]
 fn a_config_file_sets_every_option_and_flags_win() {
     let dir = scratch("config");
     let input = first_frames("walk", 2, &dir);
