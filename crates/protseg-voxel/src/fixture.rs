@@ -199,7 +199,7 @@ pub fn write_fixture(
     for (relative, bytes) in encode_fixture(manifest, frames)? {
         let path = root.join(relative);
         if let Some(dir) = path.parent() {
-            std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+            std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
         }
         crate::write_atomic(&path, &bytes)?;
     }

@@ -43,10 +43,19 @@ pub type GridPoint = [i32; 3];
 /// Everything that can go wrong while reading or writing voxel data.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// The operating system refused a read or a write.
+    /// The operating system refused a read.
     #[error("{}: {source}", path.display())]
     Io {
         /// The file concerned.
+        path: PathBuf,
+        /// What the operating system said.
+        source: std::io::Error,
+    },
+    /// The operating system refused a write (a full disk, a folder that cannot be written):
+    /// a failure of the machine, not of the input.
+    #[error("{}: cannot write: {source}", path.display())]
+    Write {
+        /// The file or folder concerned.
         path: PathBuf,
         /// What the operating system said.
         source: std::io::Error,
@@ -85,6 +94,14 @@ impl Error {
     /// An I/O error on `path`.
     pub fn io(path: &Path, source: std::io::Error) -> Self {
         Error::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+
+    /// A failed write to `path`.
+    pub fn write(path: &Path, source: std::io::Error) -> Self {
+        Error::Write {
             path: path.to_path_buf(),
             source,
         }
@@ -196,7 +213,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
         .and_then(|()| std::fs::rename(&tmp, path))
         .map_err(|e| {
             let _ = std::fs::remove_file(&tmp);
-            Error::io(path, e)
+            Error::write(path, e)
         })
 }
 

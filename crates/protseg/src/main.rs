@@ -204,6 +204,27 @@ impl Failure {
     }
 }
 
+/// Writes `text` to standard output. A reader that closed the pipe (`| head`) ends the
+/// command quietly with status 0, as it asked for no more; any other failure (a full disk)
+/// is a one-line error with status 1.
+fn emit(text: &str) -> Result<(), Failure> {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+    {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(Failure {
+            status: 0,
+            message: String::new(),
+        }),
+        Err(e) => Err(Failure::other(format!(
+            "cannot write to standard output: {e}"
+        ))),
+    }
+}
+
 impl From<protseg::lle::Error> for Failure {
     fn from(e: protseg::lle::Error) -> Self {
         use protseg::lle::Error as E;
@@ -230,8 +251,13 @@ impl From<protseg::graph::Error> for Failure {
 
 impl From<protseg::voxel::Error> for Failure {
     fn from(e: protseg::voxel::Error) -> Self {
+        // Bad input is status 2; a write the machine refused is status 1.
+        let status = match e {
+            protseg::voxel::Error::Write { .. } => 1,
+            _ => 2,
+        };
         Failure {
-            status: 2,
+            status,
             message: e.to_string(),
         }
     }
@@ -293,7 +319,9 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("protseg: {}", f.message);
+            if !f.message.is_empty() {
+                eprintln!("protseg: {}", f.message);
+            }
             ExitCode::from(f.status)
         }
     }
@@ -456,7 +484,6 @@ mod commands {
                 v
             }
         };
-        println!("{line}");
-        Ok(())
+        super::emit(&format!("{line}\n"))
     }
 }

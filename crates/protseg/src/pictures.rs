@@ -339,7 +339,7 @@ pub fn render_run(
         ));
     }
     if let Some(png) = &options.png {
-        std::fs::create_dir_all(png).map_err(|e| Error::io(png, e))?;
+        std::fs::create_dir_all(png).map_err(|e| Error::write(png, e))?;
     }
     let mut animation = match &options.gif {
         Some(path) => Some(

@@ -117,8 +117,7 @@ pub fn segment(args: &SegmentArgs, given: &clap::ArgMatches) -> Result<(), Failu
     let (config, threads, quiet) = configure(args, given)?;
     if args.print_config {
         let text = config.to_toml().map_err(|e| Failure::other(e.0))?;
-        print!("{text}");
-        return Ok(());
+        return super::emit(&text);
     }
     let (Some(input), Some(out)) = (&args.input, &args.out) else {
         return Err(Failure::usage("segment needs an INPUT and --out DIR"));
@@ -238,7 +237,7 @@ fn emit<F: serde::Serialize, M: serde::Serialize>(
         .map_err(|e| Failure::other(format!("cannot write the scores: {e}")))?;
     text.push('\n');
     match out {
-        None => print!("{text}"),
+        None => super::emit(&text)?,
         Some(path) => write_atomic(path, text.as_bytes())?,
     }
     Ok(())
@@ -321,20 +320,30 @@ pub fn demo(out: &Path, quiet: bool) -> Result<(), Failure> {
     draw(&walk, &segmentation, &picture)?;
     let seconds: f64 = outcome.frames.iter().map(|f| f.seconds.segmenting()).sum();
     let show = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.3}"));
-    println!("input (fixture with ground truth): {}", input.display());
-    println!(
+    let mut lines = Vec::new();
+    lines.push(format!(
+        "input (fixture with ground truth): {}",
+        input.display()
+    ));
+    lines.push(format!(
         "segmentation:                      {}",
         segmentation.display()
-    );
-    println!("scores:                            {}", scores.display());
-    println!("picture:                           {}", picture.display());
-    println!(
+    ));
+    lines.push(format!(
+        "scores:                            {}",
+        scores.display()
+    ));
+    lines.push(format!(
+        "picture:                           {}",
+        picture.display()
+    ));
+    lines.push(format!(
         "{} frames, {} voxels per frame, {:.2} s per frame",
         outcome.frames.len(),
         outcome.frames.first().map_or(0, |f| f.voxels),
         seconds / outcome.frames.len().max(1) as f64
-    );
-    println!(
+    ));
+    lines.push(format!(
         "consistency mean {} (min {}), coarsening {}, limbs segmentation {}, purity {}, ARI {}",
         show(mean.consistency),
         show(mean.consistency_min),
@@ -342,14 +351,14 @@ pub fn demo(out: &Path, quiet: bool) -> Result<(), Failure> {
         show(mean.segmentation.get("limbs").copied()),
         show(mean.purity.get("limbs").copied()),
         show(mean.ari.get("limbs").copied()),
-    );
-    println!(
+    ));
+    lines.push(format!(
         "clusters {:.2} per frame for {} visible protrusions plus the torso; {} merge/split events",
         mean.clusters,
         show(mean.visible_protrusions),
         outcome.events.len()
-    );
-    Ok(())
+    ));
+    super::emit(&(lines.join("\n") + "\n"))
 }
 
 /// `protseg render`.

@@ -210,7 +210,7 @@ pub fn segment(
     }
     let mut progress = start(input, out, config, resume, &sequence)?;
     let resumed_from = progress.frames.len();
-    std::fs::create_dir_all(out.join("labels")).map_err(|e| protseg_voxel::Error::io(out, e))?;
+    std::fs::create_dir_all(out.join("labels")).map_err(|e| protseg_voxel::Error::write(out, e))?;
     let mut method = segmenter(config, progress.snapshot.clone());
     let read_options = ReadOptions {
         voxel_size: config.voxel_size,
@@ -342,7 +342,7 @@ fn frame_model(
 /// Writes a frame's ellipsoids as `DIR/<stem>.obj` and `DIR/<stem>.ply`, one object per
 /// cluster (`cluster_<id>`) in the cluster's palette colour.
 fn write_ellipsoids(dir: &Path, stem: &str, model: &Model) -> Result<(), Error> {
-    std::fs::create_dir_all(dir).map_err(|e| protseg_voxel::Error::io(dir, e))?;
+    std::fs::create_dir_all(dir).map_err(|e| protseg_voxel::Error::write(dir, e))?;
     let meshes: Vec<_> = model
         .parts
         .iter()
@@ -482,7 +482,7 @@ fn remove_leftovers(out: &Path) -> Result<(), Error> {
             let name = entry.file_name();
             if name.to_str().is_some_and(protseg_voxel::is_atomic_leftover) {
                 let path = entry.path();
-                std::fs::remove_file(&path).map_err(|e| protseg_voxel::Error::io(&path, e))?;
+                std::fs::remove_file(&path).map_err(|e| protseg_voxel::Error::write(&path, e))?;
             }
         }
     }
@@ -599,7 +599,7 @@ fn finish(out: &Path, progress: &Progress) -> Result<(), Error> {
     let progress_path = out.join(PROGRESS);
     if progress_path.exists() {
         std::fs::remove_file(&progress_path)
-            .map_err(|e| protseg_voxel::Error::io(&progress_path, e))?;
+            .map_err(|e| protseg_voxel::Error::write(&progress_path, e))?;
     }
     Ok(())
 }

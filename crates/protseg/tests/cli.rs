@@ -492,6 +492,76 @@ fn a_run_directory_of_another_format_is_refused_with_what_to_do() {
 }
 
 #[test]
+fn a_closed_pipe_a_full_disk_and_an_unwritable_folder() {
+    use std::io::Read;
+    let dir = scratch("outputs");
+    let input = fixture("wave").join("frames");
+    let run = dir.join("run");
+    let o = protseg(&[
+        "segment",
+        input.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let truth = fixture("wave");
+    // Five copies of the scores: more than a pipe's buffer (64 KiB), so the writer meets the
+    // closed pipe while it still has bytes to write.
+    let mut args = vec!["eval", "--truth", truth.to_str().unwrap()];
+    for _ in 0..5 {
+        args.extend(["--pred", run.to_str().unwrap()]);
+    }
+    let mut child = Command::new(env!("CARGO_BIN_EXE_protseg"))
+        .args(&args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 1];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap(); // then dropped: `| head -c 1`
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(first, *b"{");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(o.stderr.is_empty(), "{}", stderr(&o));
+
+    // A full disk: one line, status 1.
+    let full = std::fs::File::create("/dev/full").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_protseg"))
+        .args(&args)
+        .stdout(full)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
+    assert!(stderr(&o).contains("No space left"), "{}", stderr(&o));
+    let o = protseg(&["eval", "--truth", truth.to_str().unwrap(), "--pred"]);
+    assert_eq!(o.status.code(), Some(2), "a usage error stays status 2");
+
+    // A folder that cannot be written (under a file: root may write anywhere else): one line,
+    // status 1, and nothing of the input touched.
+    let file = dir.join("a-file");
+    std::fs::write(&file, "kept").unwrap();
+    for out in [file.join("run"), file.join("scores.json")] {
+        let o = if out.ends_with("run") {
+            protseg(&[
+                "segment",
+                input.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ])
+        } else {
+            let mut a = args[..5].to_vec();
+            a.extend(["--out", out.to_str().unwrap()]);
+            protseg(&a)
+        };
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
+        assert!(stderr(&o).contains("cannot write"), "{}", stderr(&o));
+    }
+    assert_eq!(std::fs::read(&file).unwrap(), b"kept");
+}
+
+#[test]
 fn bad_input_is_a_clear_error() {
     let dir = scratch("bad");
     // A truncated frame file: status 2, the file named, earlier labels kept for --resume.
