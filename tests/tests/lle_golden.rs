@@ -62,9 +62,11 @@ fn eigenvalues_and_subspaces_match_scikit_learn() {
         let theirs = DMatrix::from_row_slice(eshape[0], eshape[1], &golden_embedding);
         let angle = principal_angle(&ours_d, &theirs);
         println!("{solver:?} {case}: relative gap {gap:.3}, largest principal angle {angle:.2e}");
+        // Measured: at most 7.7e-8 (Lanczos) and 5.6e-8 (ARPACK) on these goldens; 1e-6 leaves
+        // a factor 13 for another machine's rounding, and the README quotes it.
         if gap > 0.05 {
             assert!(
-                angle < 1e-3,
+                angle < 1e-6,
                 "{case}: principal angle {angle:e} with relative gap {gap}"
             );
         }

@@ -152,6 +152,26 @@ pub fn components(nb: &Neighbours) -> (Vec<u32>, Vec<usize>) {
     (ids, sizes)
 }
 
+/// The order that sorts `points` by their coordinates (x, then y, then z; exact duplicates in
+/// input order), or `None` when they already are in it.
+///
+/// Every stage breaks ties (equal neighbour distances, which a voxel grid is full of) by point
+/// index, so the same voxels given in another order would get other labels. Segmenting them in
+/// this order, which only the coordinates decide, makes the labels follow the points.
+pub fn canonical_order(points: &[[f64; 3]]) -> Option<Vec<usize>> {
+    let before = |a: &[f64; 3], b: &[f64; 3]| {
+        a[0].total_cmp(&b[0])
+            .then(a[1].total_cmp(&b[1]))
+            .then(a[2].total_cmp(&b[2]))
+    };
+    if points.windows(2).all(|w| before(&w[0], &w[1]).is_le()) {
+        return None;
+    }
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&i, &j| before(&points[i], &points[j]));
+    Some(order)
+}
+
 /// The squared Euclidean distance between two points of the same dimension (3-D points or
 /// embedded rows); the one every crate uses.
 pub fn distance2(a: &[f64], b: &[f64]) -> f64 {

@@ -112,8 +112,44 @@ pub enum Baseline {
 }
 
 /// The segmenter of `config.method`, continuing from `snapshot`
-/// ([`Snapshot::default`] for a new sequence).
+/// ([`Snapshot::default`] for a new sequence). Its labels follow the points: the same voxels in
+/// another order get the same labels, permuted alike ([`InOrder`]).
 pub fn segmenter(config: &Config, snapshot: Snapshot) -> Box<dyn FrameSegmenter> {
+    Box::new(InOrder(method(config, snapshot)))
+}
+
+/// A segmenter that sees every frame in the order of its coordinates
+/// ([`protseg_graph::canonical_order`]) and gives the labels back in the caller's order.
+struct InOrder(Box<dyn FrameSegmenter>);
+
+impl FrameSegmenter for InOrder {
+    fn step(&mut self, frame: &Geometry) -> Result<Segmented, String> {
+        let Some(order) = protseg_graph::canonical_order(frame.points()) else {
+            return self.0.step(frame);
+        };
+        let sorted: Vec<[f64; 3]> = order.iter().map(|&i| frame.points()[i]).collect();
+        let mut out = self.0.step(&Geometry::new(&sorted))?;
+        out.labels = in_input_order(&order, &out.labels);
+        Ok(out)
+    }
+
+    fn snapshot(&self) -> Snapshot {
+        self.0.snapshot()
+    }
+}
+
+/// Labels of points taken in `order` (the `k`-th label is that of point `order[k]`), given
+/// back in the points' own order.
+pub fn in_input_order(order: &[usize], labels: &[i32]) -> Vec<i32> {
+    let mut out = vec![-1; order.len()];
+    for (&i, &l) in order.iter().zip(labels) {
+        out[i] = l;
+    }
+    out
+}
+
+/// The method of `config.method`, taking frames in the order given.
+fn method(config: &Config, snapshot: Snapshot) -> Box<dyn FrameSegmenter> {
     let tracker = Tracker::resume(config.tracker_options(), snapshot.tracker);
     let dims = config.selection().len();
     match config.method {

@@ -220,7 +220,13 @@ pub fn segment(
     for index in resumed_from..total {
         let stem = sequence.stems[index].clone();
         let clock = Instant::now();
-        let frame = sequence.read(index, &read_options)?;
+        let mut frame = sequence.read(index, &read_options)?;
+        // Segmented in the order of its coordinates, so that the labels follow the voxels
+        // whatever order the file lists them in; written back in the file's order.
+        let order = protseg_graph::canonical_order(&frame.points);
+        if let Some(order) = &order {
+            frame.points = order.iter().map(|&i| frame.points[i]).collect();
+        }
         let mut seconds = Seconds {
             read: clock.elapsed().as_secs_f64(),
             ..Seconds::default()
@@ -279,7 +285,11 @@ pub fn segment(
             }
         };
         let clock = Instant::now();
-        npy::write_labels(&out.join("labels").join(format!("{stem}.npy")), &labels)?;
+        let written = order
+            .as_ref()
+            .map(|order| crate::method::in_input_order(order, &labels));
+        let path = out.join("labels").join(format!("{stem}.npy"));
+        npy::write_labels(&path, written.as_deref().unwrap_or(&labels))?;
         if config.model {
             let model = frame_model(index, &stem, &geometry, &labels, summary.error.is_some());
             if model.error.is_none() {
