@@ -14,22 +14,37 @@ pub fn fixtures_dir() -> PathBuf {
     workspace_root().join("fixtures")
 }
 
-/// The real data directory `../shared/data`, or `None` (with a notice on stderr) when it is
-/// absent, as in a user's fresh clone; CI always has it.
-pub fn shared_data() -> Option<PathBuf> {
+/// The real data directory `../shared/data` for the test `test`, or `None` when it is absent, as
+/// in a user's fresh clone, with a notice on stderr (`cargo test -- --nocapture` shows it).
+///
+/// For CI's accounting: with `PROTSEG_REAL_DATA_LOG` set, a test that gets the data appends
+/// its name to that file, so that `.ci/run` can check that every real-data test ran; with
+/// `PROTSEG_REQUIRE_DATA` set, absent data fails the test instead of skipping it.
+pub fn shared_data(test: &str) -> Option<PathBuf> {
     let dir = workspace_root().join("..").join("shared").join("data");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
+    if !dir.is_dir() {
+        assert!(
+            std::env::var_os("PROTSEG_REQUIRE_DATA").is_none(),
+            "{test}: {} is absent and PROTSEG_REQUIRE_DATA is set",
+            dir.display()
+        );
         #[allow(clippy::print_stderr)]
         {
-            eprintln!(
-                "NOTICE: {} is absent: real-data test skipped",
-                dir.display()
-            );
+            eprintln!("NOTICE: {test} skipped: {} is absent", dir.display());
         }
-        None
+        return None;
     }
+    if let Some(log) = std::env::var_os("PROTSEG_REAL_DATA_LOG") {
+        use std::io::Write;
+        let line = format!("{test}\n");
+        let written = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&log)
+            .and_then(|mut f| f.write_all(line.as_bytes()));
+        assert!(written.is_ok(), "cannot log {test} to {log:?}: {written:?}");
+    }
+    Some(dir)
 }
 
 /// The 26-connected component id of every point of a set of grid cells, and the number of

@@ -8,7 +8,9 @@ use protseg_voxel::sequence::Sequence;
 
 #[test]
 fn crane_frame_voxelises_to_one_body_200_voxels_tall() {
-    let Some(data) = shared_data() else { return };
+    let Some(data) = shared_data("crane_frame_voxelises_to_one_body_200_voxels_tall") else {
+        return;
+    };
     let options = ReadOptions {
         voxel_size: Some(0.009),
         fill: Fill::Solid,
@@ -41,7 +43,9 @@ fn crane_frame_voxelises_to_one_body_200_voxels_tall() {
 
 #[test]
 fn horse_open_mesh_voxelises_by_majority_of_axes() {
-    let Some(data) = shared_data() else { return };
+    let Some(data) = shared_data("horse_open_mesh_voxelises_by_majority_of_axes") else {
+        return;
+    };
     let seq = Sequence::open(&data.join("horse-gallop")).unwrap();
     assert_eq!(seq.len(), 48, "the .txt beside the meshes is passed over");
     assert_eq!(seq.ignored.len(), 1);
@@ -68,7 +72,9 @@ fn horse_open_mesh_voxelises_by_majority_of_axes() {
 /// identities (consistency near 1 in the paper): nearly every vertex keeps its cluster.
 #[test]
 fn crane_keeps_its_vertices_in_their_clusters() {
-    let Some(data) = shared_data() else { return };
+    let Some(data) = shared_data("crane_keeps_its_vertices_in_their_clusters") else {
+        return;
+    };
     let input = data.join("crane").join("mesh_000[0-4].obj");
     let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("crane-first-frames");
     let _ = std::fs::remove_dir_all(&out);
@@ -97,7 +103,9 @@ fn crane_keeps_its_vertices_in_their_clusters() {
 /// The horse's skinning decomposition: one heaviest bone per vertex, all ten bones used.
 #[test]
 fn horse_bone_labels_cover_every_vertex_and_bone() {
-    let Some(data) = shared_data() else { return };
+    let Some(data) = shared_data("horse_bone_labels_cover_every_vertex_and_bone") else {
+        return;
+    };
     let path = data.join("horse-gallop").join("ssd-10-bones.txt");
     let bones = protseg_voxel::ssd::read_bone_labels(&path).unwrap();
     assert_eq!(bones.labels.len(), 8431);
@@ -107,4 +115,67 @@ fn horse_bone_labels_cover_every_vertex_and_bone() {
     }
     // Vertex 0's weights are 7: 0.847, 1: 0.092, 0: 0.052, 5: 0.008.
     assert_eq!(bones.labels[0], 7);
+}
+
+/// A whole real sequence segmented with the defaults at `voxel_size`, scored by vertex
+/// correspondence (and against the bones when given).
+fn defaults_on(
+    sequence: &std::path::Path,
+    voxel_size: f64,
+    bones: Option<&std::path::Path>,
+) -> protseg::report::MeshMeanScores {
+    let input = sequence.join("*.obj");
+    let name = sequence.file_name().unwrap().to_string_lossy().into_owned();
+    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}-floors"));
+    let _ = std::fs::remove_dir_all(&out);
+    let config = protseg::config::Config {
+        voxel_size: Some(voxel_size),
+        ..Default::default()
+    };
+    protseg::segment::segment(&input, &out, &config, false, &mut |_, _, _| {}).unwrap();
+    let (_, mean) = protseg::report::score_meshes(&out, &input, bones).unwrap();
+    mean
+}
+
+/// Quality floors on the real sequences, just under what the defaults measured (printed with
+/// `-- --nocapture`; the same runs as `protseg segment "../shared/data/crane/*.obj"
+/// --voxel-size 0.018` and `protseg eval`, and horse-gallop at 0.02 with `--bones`).
+#[test]
+fn crane_keeps_its_vertices_above_the_floor() {
+    let Some(data) = shared_data("crane_keeps_its_vertices_above_the_floor") else {
+        return;
+    };
+    let mean = defaults_on(&data.join("crane"), 0.018, None);
+    let (c, low) = (
+        mean.vertex_consistency.unwrap(),
+        mean.vertex_consistency_min.unwrap(),
+    );
+    println!("crane: vertex consistency {c:.4} (lowest frame {low:.4})");
+    // Measured 0.9655 (0.9185).
+    assert!(c >= 0.955, "crane vertex consistency {c}");
+    assert!(low >= 0.908, "crane's lowest frame {low}");
+}
+
+#[test]
+fn horse_keeps_its_vertices_and_bones_above_the_floor() {
+    let Some(data) = shared_data("horse_keeps_its_vertices_and_bones_above_the_floor") else {
+        return;
+    };
+    let horse = data.join("horse-gallop");
+    let mean = defaults_on(&horse, 0.02, Some(&horse.join("ssd-10-bones.txt")));
+    let (c, low) = (
+        mean.vertex_consistency.unwrap(),
+        mean.vertex_consistency_min.unwrap(),
+    );
+    let bones = mean.bones.unwrap();
+    let (b, b_low) = (bones.consistency.unwrap(), bones.consistency_min.unwrap());
+    println!("horse: vertex consistency {c:.4} ({low:.4}), against the bones {b:.4} ({b_low:.4})");
+    // Measured 0.9600 (0.9324) and 0.9526 (0.9082).
+    assert!(c >= 0.95, "horse vertex consistency {c}");
+    assert!(low >= 0.922, "horse's lowest frame {low}");
+    assert!(b >= 0.942, "horse consistency against the bones {b}");
+    assert!(
+        b_low >= 0.898,
+        "horse's lowest frame against the bones {b_low}"
+    );
 }
