@@ -164,6 +164,28 @@ pub fn smallest(
         })
         .collect();
     pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Accepted on the same test as the Lanczos path: finite, and each true residual
+    // |M v - λ v| within 1e-3 |λ| plus the rounding floor. ARPACK's own test is on the
+    // shift-inverted operator, which can pass with a vector M does not have, or with NaN.
+    let scale = m
+        .diagonal()
+        .iter()
+        .fold(0.0f64, |a, &b| a.max(b.abs()))
+        .max(f64::MIN_POSITIVE);
+    let floor = options.tol * scale;
+    let accepted = |(l, v, r): &(f64, Vec<f64>, f64)| {
+        l.is_finite()
+            && r.is_finite()
+            && v.iter().all(|x| x.is_finite())
+            && *r <= 1e-3 * l.abs() + floor
+    };
+    if !pairs.iter().all(accepted) {
+        return Err(Error::NotConverged {
+            iterations: solves,
+            pairs: pairs.iter().map(|p| (p.0, p.2)).collect(),
+            tolerance: floor,
+        });
+    }
     Ok(Eigenpairs {
         values: pairs.iter().map(|p| p.0).collect(),
         residuals: pairs.iter().map(|p| p.2).collect(),
