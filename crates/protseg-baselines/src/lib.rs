@@ -131,12 +131,21 @@ impl EmTracker {
             .collect())
     }
 
-    /// Fits the next frame from the previous fit; its labels (cluster ids of the first frame).
-    pub fn step(&mut self, points: &[[f64; 3]]) -> Result<Vec<i32>, Error> {
-        let fit = em::fit(points, self.mixture(), &EmOptions::default())?;
+    /// Fits the next frame from the previous fit; its labels (cluster ids of the first frame)
+    /// and, when EM reached its iteration limit before its log-likelihood settled, what it
+    /// reached (the labels are then those of the last iteration's mixture).
+    pub fn step(&mut self, points: &[[f64; 3]]) -> Result<(Vec<i32>, Option<String>), Error> {
+        let options = EmOptions::default();
+        let fit = em::fit(points, self.mixture(), &options)?;
+        let unsettled = (!fit.converged).then(|| {
+            format!(
+                "EM did not converge in {} iterations (mean log-likelihood {:.6}, tolerance {:e})",
+                fit.iterations, fit.lower_bound, options.tol
+            )
+        });
         let ids = std::mem::take(&mut self.ids);
         *self = EmTracker::from_mixture(ids, fit.mixture);
-        self.labels(points)
+        Ok((self.labels(points)?, unsettled))
     }
 }
 

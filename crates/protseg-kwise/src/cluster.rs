@@ -122,6 +122,9 @@ pub struct Partition {
     pub representatives: Vec<usize>,
     /// Points per cluster.
     pub sizes: Vec<usize>,
+    /// Why k-wise clustering gave way to seeded k-means in the embedding for this partition,
+    /// if it did (fewer points in the tuples' largest component than seeds, or no tuple).
+    pub fallback: Option<String>,
 }
 
 /// The index of the nearest of `centres` to `x` (lowest index on ties).
@@ -183,12 +186,15 @@ pub fn cluster(
     if cloud.len() < seeds.len() {
         return Err(Error::TooFewPoints(cloud.len()));
     }
+    let mut fallback = None;
     let labels = match options.clustering {
         Clustering::KMeans => lloyd(cloud.coords, cloud.dims, seeds.to_vec(), options.max_iter),
         Clustering::KLines => klines(cloud, seeds, options.max_iter),
-        Clustering::KWise => kwise(cloud, seeds, options)?,
+        Clustering::KWise => kwise(cloud, seeds, options, &mut fallback)?,
     };
-    Ok(summarise(cloud, seeds, labels))
+    let mut partition = summarise(cloud, seeds, labels);
+    partition.fallback = fallback;
+    Ok(partition)
 }
 
 fn summarise(cloud: &Cloud, seeds: &[Vec<f64>], labels: Vec<u32>) -> Partition {
@@ -235,6 +241,7 @@ fn summarise(cloud: &Cloud, seeds: &[Vec<f64>], labels: Vec<u32>) -> Partition {
         centroids,
         representatives,
         sizes,
+        fallback: None,
     }
 }
 
@@ -321,9 +328,15 @@ fn simplex_volume(cloud: &Cloud, tuple: &[usize]) -> f64 {
 ///
 /// Above [`ClusterOptions::max_points`] points this runs on a uniform sample, and every
 /// other point takes the cluster of its nearest sampled point.
-fn kwise(cloud: &Cloud, seeds: &[Vec<f64>], options: &ClusterOptions) -> Result<Vec<u32>, Error> {
-    let refined = |cloud: &Cloud| -> Result<Vec<u32>, Error> {
-        let labels = kwise_all(cloud, seeds, options)?;
+/// A fallback to seeded k-means is told in `fallback`.
+fn kwise(
+    cloud: &Cloud,
+    seeds: &[Vec<f64>],
+    options: &ClusterOptions,
+    fallback: &mut Option<String>,
+) -> Result<Vec<u32>, Error> {
+    let mut refined = |cloud: &Cloud| -> Result<Vec<u32>, Error> {
+        let labels = kwise_all(cloud, seeds, options, fallback)?;
         Ok(refine_branches(
             cloud,
             labels,
@@ -348,6 +361,7 @@ fn kwise_all(
     cloud: &Cloud,
     seeds: &[Vec<f64>],
     options: &ClusterOptions,
+    fallback: &mut Option<String>,
 ) -> Result<Vec<u32>, Error> {
     let n = cloud.len();
     let joined = cloud.within_joined(
@@ -360,12 +374,17 @@ fn kwise_all(
         .max_by_key(|&c| (sizes[c], usize::MAX - c))
         .unwrap_or(0);
     if sizes.len() == 1 {
-        return spectral(cloud, &near, seeds, options);
+        return spectral(cloud, &near, seeds, options, fallback);
     }
     let members: Vec<usize> = (0..n)
         .filter(|&i| component[i] as usize == largest)
         .collect();
     if members.len() < seeds.len() {
+        *fallback = Some(format!(
+            "the tuples' largest component holds {} points for {} seeds",
+            members.len(),
+            seeds.len()
+        ));
         return Ok(lloyd(
             cloud.coords,
             cloud.dims,
@@ -383,7 +402,7 @@ fn kwise_all(
         .iter()
         .map(|&i| near[i].iter().map(|&j| index[j as usize]).collect())
         .collect();
-    let inner_labels = spectral(&inner, &inner_near, seeds, options)?;
+    let inner_labels = spectral(&inner, &inner_near, seeds, options, fallback)?;
     let outside: Vec<usize> = (0..n).filter(|&i| index[i] == u32::MAX).collect();
     let outside_coords = cloud.gather(&outside);
     let nearest = Cloud::new(&outside_coords, cloud.dims)?.nearest_in(&inner)?;
@@ -484,6 +503,7 @@ fn spectral(
     near: &[Vec<u32>],
     seeds: &[Vec<f64>],
     options: &ClusterOptions,
+    fallback: &mut Option<String>,
 ) -> Result<Vec<u32>, Error> {
     let n = cloud.len();
     let d = cloud.dims;
@@ -521,6 +541,9 @@ fn spectral(
         .collect();
     let mut volumes: Vec<f64> = tuples.iter().flatten().map(|t| t.1).collect();
     if volumes.is_empty() {
+        *fallback = Some(format!(
+            "no {size}-tuple fits in the neighbourhoods of the {n} points"
+        ));
         return Ok(lloyd(cloud.coords, d, seeds.to_vec(), options.max_iter));
     }
     let mid = volumes.len() / 2;

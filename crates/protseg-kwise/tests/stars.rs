@@ -298,3 +298,36 @@ fn dense_stars_are_cut_on_their_sample_as_well_as_on_every_point() {
     assert!(exact[0] >= exact[1]);
     assert!(good[0] >= good[1]);
 }
+
+#[test]
+fn a_kwise_fallback_is_told_and_kmeans_is_not_one() {
+    // Two points per corner of a large triangle, 3 seeds, and a radius that joins nothing: the
+    // tuples' largest component holds fewer points than seeds, so k-wise cannot run.
+    let mut coords = Vec::new();
+    for corner in [[0.0, 0.0, 0.0], [1000.0, 0.0, 0.0], [0.0, 1000.0, 0.0]] {
+        for k in 0..2 {
+            coords.extend([corner[0] + k as f64, corner[1], corner[2]]);
+        }
+    }
+    let cloud = Cloud::new(&coords, 3).unwrap();
+    let seeds = vec![
+        vec![0.0, 0.0, 0.0],
+        vec![1000.0, 0.0, 0.0],
+        vec![0.0, 1000.0, 0.0],
+    ];
+    // A radius too short to reach any neighbour, never grown.
+    let tight = ClusterOptions {
+        radius_factor: 1e-6,
+        max_growth: 0,
+        ..ClusterOptions::default()
+    };
+    let kwise = cluster(&cloud, &seeds, &tight).unwrap();
+    println!("{:?}", kwise.fallback);
+    assert!(kwise.fallback.is_some());
+    assert_eq!(kwise.labels, vec![0, 0, 1, 1, 2, 2]);
+    let options = ClusterOptions {
+        clustering: Clustering::KMeans,
+        ..ClusterOptions::default()
+    };
+    assert_eq!(cluster(&cloud, &seeds, &options).unwrap().fallback, None);
+}

@@ -209,6 +209,7 @@ impl Tracker {
             sampled: 0,
             stride: 1,
             timings: Timings::default(),
+            warnings: Vec::new(),
         }
     }
 }

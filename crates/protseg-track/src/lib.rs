@@ -291,6 +291,31 @@ pub struct FrameResult {
     pub stride: usize,
     /// Time per stage.
     pub timings: Timings,
+    /// What fell back to something else on this frame.
+    pub warnings: Vec<Warning>,
+}
+
+/// A stage that could not do what it was asked on a frame and did something else: reported
+/// per frame in `summary.json` and summed up at the end of a run, never silent.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Warning {
+    /// The stage (`cluster`, `em`, ...).
+    pub stage: String,
+    /// What happened.
+    pub what: String,
+    /// What was done instead.
+    pub instead: String,
+}
+
+impl Warning {
+    /// k-wise clustering's fallback to seeded k-means, if `parts` tells of one.
+    fn of_clustering(parts: &protseg_kwise::Partition) -> Option<Warning> {
+        parts.fallback.as_ref().map(|what| Warning {
+            stage: "cluster".into(),
+            what: format!("k-wise clustering impossible: {what}"),
+            instead: "seeded k-means in the embedding".into(),
+        })
+    }
 }
 
 mod cluster;
@@ -482,6 +507,7 @@ impl Tracker {
             &cluster_options,
         )?;
         timings.cluster = clock.elapsed().as_secs_f64();
+        let mut warnings: Vec<Warning> = Warning::of_clustering(&parts).into_iter().collect();
 
         let clock = Instant::now();
         let mut group_of_part: Vec<usize> = (0..seeds.len()).collect();
@@ -493,6 +519,7 @@ impl Tracker {
                 seeds.extend(splits);
                 let again = Instant::now();
                 (parts, seeds) = cluster::from_seeds(&cloud, seeds, &cluster_options)?;
+                warnings.extend(Warning::of_clustering(&parts));
                 recluster = again.elapsed().as_secs_f64();
                 timings.cluster += recluster;
             }
@@ -535,6 +562,8 @@ impl Tracker {
         result.k = k;
         result.components = embedding.components;
         result.timings = timings;
+        warnings.dedup();
+        result.warnings = warnings;
         self.state.k = Some(k);
         Ok(result)
     }

@@ -24,7 +24,7 @@ use protseg_baselines::refit::{SWEEPS, start_sweeps};
 use protseg_baselines::transfer::on_surface;
 use protseg_baselines::{EmTracker, IsomapTracker, TransferTracker};
 use protseg_graph::Geometry;
-use protseg_track::{Event, FrameResult, Naming, State, Timings, Tracker};
+use protseg_track::{Event, FrameResult, Naming, State, Timings, Tracker, Warning};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -70,6 +70,8 @@ pub struct Segmented {
     pub sampled: usize,
     /// Seconds per stage (`read` and `write` are the driver's).
     pub seconds: Seconds,
+    /// What fell back to something else on this frame.
+    pub warnings: Vec<Warning>,
 }
 
 /// A method that segments a sequence frame by frame with stable cluster ids.
@@ -224,6 +226,7 @@ fn ours(r: FrameResult, labels: Vec<i32>, events: Vec<Event>) -> Segmented {
             stages: r.timings,
             ..Seconds::default()
         },
+        warnings: r.warnings,
     }
 }
 
@@ -298,7 +301,15 @@ impl FrameSegmenter for Competing {
         let clock = Instant::now();
         let mut out = Segmented::default();
         out.labels = match self.baseline.as_mut() {
-            Some(Baseline::Em(em)) => em.step(points).map_err(|e| e.to_string())?,
+            Some(Baseline::Em(em)) => {
+                let (labels, unsettled) = em.step(points).map_err(|e| e.to_string())?;
+                out.warnings.extend(unsettled.map(|what| Warning {
+                    stage: "em".into(),
+                    what,
+                    instead: "the last iteration's mixture labels the frame".into(),
+                }));
+                labels
+            }
             Some(Baseline::Isomap(iso)) => iso.step(points).map_err(|e| e.to_string())?,
             Some(Baseline::Transfer(t)) => {
                 let labels = carry(t, frame)?;
@@ -312,6 +323,7 @@ impl FrameSegmenter for Competing {
                 let r = self.first.step_in(frame).map_err(|e| e.to_string())?;
                 out.k = r.k;
                 out.sampled = r.sampled;
+                out.warnings.clone_from(&r.warnings);
                 let (baseline, labels) = self.start(frame, &r).map_err(|e| e.to_string())?;
                 self.baseline = Some(baseline);
                 labels

@@ -149,11 +149,25 @@ pub fn segment(args: &SegmentArgs, given: &clap::ArgMatches) -> Result<(), Failu
                 f.error.as_deref().unwrap_or("")
             );
         }
+        let warned: Vec<&FrameSummary> = outcome
+            .frames
+            .iter()
+            .filter(|f| !f.warnings.is_empty())
+            .collect();
+        for f in &warned {
+            for w in &f.warnings {
+                eprintln!(
+                    "protseg segment: frame {} ({}): {}; instead: {}",
+                    f.frame, w.stage, w.what, w.instead
+                );
+            }
+        }
         eprintln!(
-            "protseg segment: {} frames ({} resumed, {} failed), {} merge/split events -> {}",
+            "protseg segment: {} frames ({} resumed, {} failed, {} with warnings), {} merge/split events -> {}",
             outcome.frames.len(),
             outcome.resumed_from,
             failed.len(),
+            warned.len(),
             outcome.events.len(),
             out.display()
         );

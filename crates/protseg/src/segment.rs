@@ -15,7 +15,7 @@ use crate::config::Config;
 use crate::method::{Seconds, Snapshot, segmenter};
 use protseg_graph::Geometry;
 use protseg_model::Model;
-use protseg_track::{Contacts, Event};
+use protseg_track::{Contacts, Event, Warning};
 use protseg_voxel::frame::ReadOptions;
 use protseg_voxel::mesh::Fill;
 use protseg_voxel::sequence::Sequence;
@@ -69,6 +69,10 @@ pub struct FrameSummary {
     /// Why the frame failed (its labels are then all `-1` and the next frame is seeded from
     /// the last good one).
     pub error: Option<String>,
+    /// What fell back to something else on this frame (stage, what happened, what was done
+    /// instead).
+    #[serde(default)]
+    pub warnings: Vec<Warning>,
 }
 
 /// One row of `trajectories.csv`.
@@ -243,6 +247,7 @@ pub fn segment(
             components: 0,
             seconds,
             error: None,
+            warnings: Vec::new(),
         };
         let geometry = Geometry::new(&frame.points);
         let labels = method.step(&geometry).map(|r| {
@@ -254,6 +259,7 @@ pub fn segment(
             summary.k = r.k;
             summary.sampled = r.sampled;
             summary.components = r.components;
+            summary.warnings = r.warnings;
             progress
                 .events
                 .extend(r.events.into_iter().map(|event| FrameEvent {
@@ -597,6 +603,7 @@ fn finish(out: &Path, progress: &Progress) -> Result<(), Error> {
         },
         "frames": progress.frames,
         "failed_frames": failed,
+        "warnings": progress.frames.iter().map(|f| f.warnings.len()).sum::<usize>(),
         "events": progress.events.len(),
         "contacts": contacts.len(),
         "seconds": progress.frames.iter().map(|f| {

@@ -76,6 +76,10 @@ fn segment_then_eval_as_written_in_the_contracts() {
     assert_eq!(summary["frames"].as_array().unwrap().len(), stems.len());
     assert!(summary["version"].is_string());
     assert!(summary["parameters"]["k"].is_u64());
+    // The input's files, and no fallback on a clean fixture (but the key is there to say so).
+    assert_eq!(summary["files"].as_array().unwrap().len(), stems.len());
+    assert_eq!(summary["warnings"], 0);
+    assert_eq!(summary["frames"][0]["warnings"], serde_json::json!([]));
     assert!(!out.join("progress.json").exists());
 
     let o = protseg(&[
