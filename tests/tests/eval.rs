@@ -24,8 +24,10 @@ fn indices_match_scikit_learn() {
         let groups = labels(&case["groups"]);
         // Both are sums of a few thousand terms of order one: agreement to 1e-12 leaves room
         // for the different summation orders and nothing else.
-        let ari = adjusted_rand_index(&pred, &groups).unwrap();
-        let nmi = normalised_mutual_information(&pred, &groups).unwrap();
+        let ari = adjusted_rand_index(&pred, &groups).unwrap().unwrap();
+        let nmi = normalised_mutual_information(&pred, &groups)
+            .unwrap()
+            .unwrap();
         let want_ari = case["ari"].as_f64().unwrap();
         let want_nmi = case["nmi"].as_f64().unwrap();
         assert!(

@@ -39,7 +39,8 @@ fn run(name: &str, options: Options, frames: usize) -> Run {
             &r.labels,
             &frame.truth,
             m.visible_protrusions.get(t).copied(),
-        );
+        )
+        .unwrap();
         events.extend(r.events.into_iter().map(|e| (t, e)));
         labels.push(r.labels);
     }
@@ -233,7 +234,8 @@ fn a_large_frame_segments_on_its_sub_sample() {
             &r.labels,
             &frame.truth,
             m.visible_protrusions.get(t).copied(),
-        );
+        )
+        .unwrap();
         assert!(r.events.is_empty(), "frame {t}: {:?}", r.events);
     }
     let mean = eval.mean();

@@ -725,7 +725,8 @@ fn clustering() -> Result<()> {
                 ..ClusterOptions::default()
             },
         )?;
-        let ari = |a: &[i32], b: &[i32]| adjusted_rand_index(a, b).unwrap_or(f64::NAN);
+        let ari =
+            |a: &[i32], b: &[i32]| adjusted_rand_index(a, b).ok().flatten().unwrap_or(f64::NAN);
         println!(
             "| {} | {} | {:.3} s | {:.3} s | {:.3} s | {t_means:.3} s | {t_lines:.3} s | \
              {}, {:.3} s | {:.3} | {:.3} | {:.3} |",

@@ -19,9 +19,10 @@
 //! let limbs = Apriori::new("limbs", &links, &[("torso", "torso"), ("arm", "arm")]);
 //! let mut eval = Evaluator::new(vec![limbs]);
 //! let truth = [0, 0, 0, 1, 1];
-//! let first = eval.frame("0", &[4, 4, 4, 7, 7], &truth, Some(1));
+//! let first = eval.frame("0", &[4, 4, 4, 7, 7], &truth, Some(1)).unwrap();
 //! assert_eq!(first.coarsening, Some(1.0));
-//! let second = eval.frame("1", &[4, 4, 4, 4, 7], &truth, Some(1));
+//! let second = eval.frame("1", &[4, 4, 4, 4, 7], &truth, Some(1)).unwrap();
+//! assert!(eval.frame("2", &[4, 4], &truth, Some(1)).is_err()); // labels that cannot pair
 //! assert_eq!(second.consistency, Some(0.75)); // the arm lost half its voxels to the torso
 //! assert_eq!(eval.mean().consistency_min, Some(0.75));
 //! ```
@@ -29,8 +30,8 @@
 mod scores;
 
 pub use scores::{
-    adjusted_rand_index, consistency, max_fraction_score, normalised_mutual_information, purity,
-    vertex_consistency,
+    LengthMismatch, adjusted_rand_index, consistency, max_fraction_score,
+    normalised_mutual_information, purity, vertex_consistency,
 };
 
 use serde::Serialize;
@@ -177,17 +178,18 @@ impl Evaluator {
     }
 
     /// Scores the next frame: `pred` the produced labels, `truth` the link id of each voxel
-    /// (same order and length: the caller checks), `visible` the visible protrusions.
+    /// (same order and length, or an error), `visible` the visible protrusions.
     pub fn frame(
         &mut self,
         stem: &str,
         pred: &[i32],
         truth: &[i32],
         visible: Option<u32>,
-    ) -> FrameScores {
+    ) -> Result<FrameScores, LengthMismatch> {
+        let coarsening = max_fraction_score(pred, truth)?;
         let consistency = match &self.first {
-            None => max_fraction_score(pred, truth).map(|_| 1.0),
-            Some((p0, t0)) => consistency(pred, truth, p0, t0),
+            None => coarsening.map(|_| 1.0),
+            Some((p0, t0)) => consistency(pred, truth, p0, t0)?,
         };
         if self.first.is_none() {
             self.first = Some((pred.to_vec(), truth.to_vec()));
@@ -204,7 +206,7 @@ impl Evaluator {
         };
         let mut scores = FrameScores {
             frame: stem.to_owned(),
-            coarsening: max_fraction_score(pred, truth),
+            coarsening,
             consistency,
             clusters,
             unassigned,
@@ -218,12 +220,12 @@ impl Evaluator {
             let groups = a.groups(truth);
             let name = a.name.clone();
             let entries = [
-                (&mut scores.segmentation, max_fraction_score(pred, &groups)),
-                (&mut scores.purity, purity(pred, &groups)),
-                (&mut scores.ari, adjusted_rand_index(pred, &groups)),
+                (&mut scores.segmentation, max_fraction_score(pred, &groups)?),
+                (&mut scores.purity, purity(pred, &groups)?),
+                (&mut scores.ari, adjusted_rand_index(pred, &groups)?),
                 (
                     &mut scores.nmi,
-                    normalised_mutual_information(pred, &groups),
+                    normalised_mutual_information(pred, &groups)?,
                 ),
             ];
             for (map, value) in entries {
@@ -233,7 +235,7 @@ impl Evaluator {
             }
         }
         self.frames.push(scores.clone());
-        scores
+        Ok(scores)
     }
 
     /// The frames scored so far.

@@ -54,7 +54,9 @@ pub fn score(pred: &Path, truth: &Path) -> Result<(Vec<FrameScores>, MeanScores)
                 truth_path.display()
             )));
         }
-        evaluator.frame(stem, &labels, &truth, m.visible_protrusions.get(t).copied());
+        evaluator
+            .frame(stem, &labels, &truth, m.visible_protrusions.get(t).copied())
+            .map_err(|e| Error::Mismatch(format!("{}: {e}", path.display())))?;
     }
     Ok((evaluator.frames().to_vec(), evaluator.mean()))
 }
@@ -154,7 +156,8 @@ pub fn score_meshes(
                 reference.len()
             )));
         }
-        let vertex_consistency = vertex_consistency(reference, &vertex_labels);
+        let vertex_consistency = vertex_consistency(reference, &vertex_labels)
+            .map_err(|e| Error::Mismatch(format!("{}: {e}", path.display())))?;
         let mut scores = None;
         if let (Some(e), Some(b)) = (evaluator.as_mut(), &bone_labels) {
             if b.labels.len() != mesh.mesh.vertices.len() {
@@ -170,7 +173,8 @@ pub fn score_meshes(
             let truth: Vec<i32> = (0..frame.points.len())
                 .map(|i| b.labels[nearest.of(i)[0] as usize])
                 .collect();
-            e.frame(stem, &labels, &truth, None);
+            e.frame(stem, &labels, &truth, None)
+                .map_err(|e| Error::Mismatch(format!("{}: {e}", path.display())))?;
             scores = e.frames().last().cloned();
         }
         frames.push(MeshFrameScores {
