@@ -1,7 +1,10 @@
 //! Whole-pipeline tests of protseg, on the committed fixtures and on the real data in
-//! `../shared/data`. The tests live in `tests/`; this library only locates the data.
+//! `../shared/data`. The tests live in `tests/`; this library locates the data and holds the
+//! stable fuzzer ([`fuzz`]) that the tests and `cargo xtask fuzz` share.
 
 use std::path::PathBuf;
+
+pub mod fuzz;
 
 /// The workspace root.
 pub fn workspace_root() -> PathBuf {

@@ -4,7 +4,9 @@
 mod bench;
 mod experiments;
 mod fixtures;
+mod fuzz;
 mod samples;
+mod soak;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -37,6 +39,16 @@ enum Task {
         /// Sections to run (io, neighbours, lle, clustering, pipeline); default: all.
         sections: Vec<String>,
     },
+    /// Fuzz every reader for a while on the stable toolchain; inputs that panic are kept in
+    /// fuzz/seeds.
+    Fuzz {
+        /// Minutes to run.
+        #[arg(long, default_value_t = 10.0)]
+        minutes: f64,
+    },
+    /// A long generated walk through `protseg segment`: memory and time per frame sampled,
+    /// docs/soak.md written; fails when memory grows or frames slow down.
+    Soak(soak::Args),
     /// (Used by `bench`.) Embed one walk frame and print the peak memory.
     #[command(hide = true)]
     BenchEmbedPeak {
@@ -62,6 +74,8 @@ fn main() -> ExitCode {
         Task::Bench { sections } => bench::run(&sections),
         Task::Experiments(args) => experiments::run_all(&args).map(|()| ExitCode::SUCCESS),
         Task::BenchEmbedPeak { height } => bench::embed_peak(height),
+        Task::Soak(args) => soak::run(&args),
+        Task::Fuzz { minutes } => fuzz::run(minutes),
     };
     match result {
         Ok(code) => code,

@@ -59,7 +59,8 @@ fn grid_for(points: &[[f64; 3]], lo: [f64; 3], hi: [f64; 3], edge: f64) -> (f64,
     // Keep the dense cell array within a few cells per point.
     let mut edge = edge.max(1e-300);
     loop {
-        let dims = [0, 1, 2].map(|k| (((hi[k] - lo[k]) / edge) as usize + 1).max(1));
+        // Capped before the cast, so that a tiny edge over a wide span cannot overflow.
+        let dims = [0, 1, 2].map(|k| ((hi[k] - lo[k]) / edge).min(1e15) as usize + 1);
         let cells = dims.iter().fold(1usize, |a, &d| a.saturating_mul(d));
         if cells <= 8 * points.len() + 64 {
             return (edge, dims);
@@ -343,6 +344,21 @@ fn insert(idx: &mut [u32], dist: &mut [f64], found: &mut usize, k: usize, d: f64
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tiny_and_huge_coordinates_find_the_same_neighbours() {
+        // A 4x4x4 block scaled by 2^-500 (about 3e-151) once overflowed the bucket grid's
+        // size. Powers of two keep every distance, and so every tie, exact.
+        let block: Vec<[f64; 3]> = (0..64)
+            .map(|i| [(i % 4) as f64, (i / 4 % 4) as f64, (i / 16) as f64])
+            .collect();
+        let unit = knn(&block, 6).unwrap();
+        for scale in [2f64.powi(-500), 2f64.powi(500)] {
+            let scaled: Vec<[f64; 3]> = block.iter().map(|p| p.map(|x| x * scale)).collect();
+            let found = knn(&scaled, 6).unwrap();
+            assert!((0..64).all(|i| found.of(i) == unit.of(i)), "scale {scale}");
+        }
+    }
 
     fn brute(points: &[[f64; 3]], k: usize) -> Vec<Vec<u32>> {
         (0..points.len())

@@ -1,0 +1,58 @@
+//! `cargo xtask fuzz --minutes N`: the stable fuzzer of `protseg_tests::fuzz` on every reader
+//! for N minutes, rounds of fresh random seeds; an input that makes a reader panic is kept in
+//! `fuzz/seeds/<reader>/`, so that `cargo test` replays it from then on.
+
+use anyhow::Result;
+use protseg_tests::fuzz::{TARGETS, corpus, keep, run as fuzz};
+use std::process::ExitCode;
+use std::time::{Duration, Instant, SystemTime};
+
+/// Mutations per reader and round.
+const ROUND: usize = 200_000;
+
+pub fn run(minutes: f64) -> Result<ExitCode> {
+    anyhow::ensure!(
+        minutes.is_finite() && minutes > 0.0,
+        "--minutes must be positive"
+    );
+    let deadline = Instant::now() + Duration::from_secs_f64(minutes * 60.0);
+    let mut seed = SystemTime::now()
+        .duration_since(SystemTime::UNIX_EPOCH)
+        .map_or(1, |d| d.as_nanos() as u64);
+    std::panic::set_hook(Box::new(|_| {}));
+    let (mut rounds, mut kept) = (0usize, Vec::new());
+    while Instant::now() < deadline {
+        for (name, target) in TARGETS {
+            let inputs: Vec<Vec<u8>> = corpus(name)?.into_iter().map(|c| c.1).collect();
+            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            if let Some(bad) = fuzz(target, &inputs, ROUND, seed) {
+                let path = keep(name, &bad)?;
+                eprintln!(
+                    "fuzz: {name} panics on {} bytes, kept as {}",
+                    bad.len(),
+                    path.display()
+                );
+                kept.push(path);
+            }
+        }
+        rounds += 1;
+    }
+    let _ = std::panic::take_hook();
+    println!(
+        "fuzz: {rounds} rounds of {ROUND} mutations on each of {} readers in {minutes} min: {}",
+        TARGETS.len(),
+        if kept.is_empty() {
+            "no panic".to_string()
+        } else {
+            format!(
+                "{} inputs that panic, kept in fuzz/seeds (commit them)",
+                kept.len()
+            )
+        }
+    );
+    Ok(if kept.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
