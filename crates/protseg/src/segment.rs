@@ -147,7 +147,8 @@ fn input_files(sequence: &Sequence) -> Result<Vec<InputFile>, Error> {
         .collect()
 }
 
-/// What `progress.json` holds: enough to continue an interrupted run.
+/// What `progress.json` holds: enough to continue an interrupted run. Its size does not grow
+/// with the frames done: their lines of the final files are in [`JOURNAL`], one line each.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Progress {
@@ -161,13 +162,21 @@ struct Progress {
     files: Vec<InputFile>,
     /// What the next frame starts from.
     snapshot: Snapshot,
-    /// The lines of the summary, trajectories, events and models so far.
-    frames: Vec<FrameSummary>,
-    trajectories: Vec<TrajectoryRow>,
-    events: Vec<FrameEvent>,
-    models: Vec<FrameModel>,
+    /// Frames done: the first `done` lines of [`JOURNAL`] are theirs.
+    done: usize,
     /// The contacts between parts so far (`contacts.json`).
     contacts: Contacts,
+}
+
+/// One frame's lines of the final files (its summary, trajectories, events and model), one
+/// line of [`JOURNAL`], appended once the frame is done.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FrameLines {
+    summary: FrameSummary,
+    trajectories: Vec<TrajectoryRow>,
+    events: Vec<FrameEvent>,
+    model: Option<FrameModel>,
 }
 
 /// The outcome of a run.
@@ -182,6 +191,8 @@ pub struct Outcome {
 }
 
 const PROGRESS: &str = "progress.json";
+/// The frames done by an unfinished run, a JSON line each ([`FrameLines`]).
+const JOURNAL: &str = "progress-frames.jsonl";
 const SUMMARY: &str = "summary.json";
 /// The contacts between parts, in a run's directory.
 pub const CONTACTS: &str = "contacts.json";
@@ -213,7 +224,7 @@ pub fn segment(
         )));
     }
     let mut progress = start(input, out, config, resume, &sequence)?;
-    let resumed_from = progress.frames.len();
+    let resumed_from = progress.done;
     std::fs::create_dir_all(out.join("labels")).map_err(|e| protseg_voxel::Error::write(out, e))?;
     let mut method = segmenter(config, progress.snapshot.clone());
     let read_options = ReadOptions {
@@ -250,6 +261,7 @@ pub fn segment(
             warnings: Vec::new(),
         };
         let geometry = Geometry::new(&frame.points);
+        let (mut events, mut trajectories, mut model) = (Vec::new(), Vec::new(), None);
         let labels = method.step(&geometry).map(|r| {
             seconds = Seconds {
                 read: seconds.read,
@@ -260,12 +272,10 @@ pub fn segment(
             summary.sampled = r.sampled;
             summary.components = r.components;
             summary.warnings = r.warnings;
-            progress
-                .events
-                .extend(r.events.into_iter().map(|event| FrameEvent {
-                    frame: index,
-                    event,
-                }));
+            events.extend(r.events.into_iter().map(|event| FrameEvent {
+                frame: index,
+                event,
+            }));
             r.labels
         });
         let labels = match labels {
@@ -273,14 +283,14 @@ pub fn segment(
                 let clusters = protseg_graph::label_means(&frame.points, &labels);
                 summary.clusters = clusters.len();
                 summary.unassigned = labels.iter().filter(|&&l| l < 0).count();
-                progress.trajectories.extend(clusters.into_iter().map(
-                    |(cluster, centroid, voxels)| TrajectoryRow {
+                trajectories.extend(clusters.into_iter().map(|(cluster, centroid, voxels)| {
+                    TrajectoryRow {
                         frame: index,
                         cluster,
                         centroid,
                         voxels,
-                    },
-                ));
+                    }
+                }));
                 // A frame too small for its touching voxels has no contact to report.
                 let _ = progress.contacts.observe(index, &geometry, &labels);
                 labels
@@ -297,35 +307,89 @@ pub fn segment(
         let path = out.join("labels").join(format!("{stem}.npy"));
         npy::write_labels(&path, written.as_deref().unwrap_or(&labels))?;
         if config.model {
-            let model = frame_model(index, &stem, &geometry, &labels, summary.error.is_some());
-            if model.error.is_none() {
-                write_ellipsoids(&out.join("ellipsoids"), &stem, &model.model)?;
+            let m = frame_model(index, &stem, &geometry, &labels, summary.error.is_some());
+            if m.error.is_none() {
+                write_ellipsoids(&out.join("ellipsoids"), &stem, &m.model)?;
             }
-            progress.models.push(model);
+            model = Some(m);
         }
         seconds.write = clock.elapsed().as_secs_f64();
         summary.seconds = seconds;
         on_frame(index + 1, total, &summary);
-        progress.frames.push(summary);
+        // The frame's lines first, then the record that counts them: a run killed between the
+        // two has one line too many, which the resume drops.
+        let lines = FrameLines {
+            summary,
+            trajectories,
+            events,
+            model,
+        };
+        append_line(&out.join(JOURNAL), &lines)?;
+        progress.done = index + 1;
         progress.snapshot = method.snapshot();
         let path = out.join(PROGRESS);
         write_atomic(&path, &json_bytes(&progress, &path)?)?;
     }
-    finish(out, &progress)?;
-    if let Some(first) = progress
-        .frames
+    let (lines, _) = read_journal(&out.join(JOURNAL), progress.done)?;
+    finish(out, &progress, &lines)?;
+    let frames: Vec<FrameSummary> = lines.iter().map(|l| l.summary.clone()).collect();
+    if let Some(first) = frames
         .iter()
         .all(|f| f.error.is_some())
-        .then(|| progress.frames[0].error.clone())
+        .then(|| frames[0].error.clone())
         .flatten()
     {
         return Err(Error::AllFailed(first));
     }
     Ok(Outcome {
-        frames: progress.frames,
-        events: progress.events,
+        events: lines.into_iter().flat_map(|l| l.events).collect(),
+        frames,
         resumed_from,
     })
+}
+
+/// Appends a frame's lines to the journal at `path`.
+fn append_line(path: &Path, lines: &FrameLines) -> Result<(), Error> {
+    use std::io::Write;
+    let mut text = serde_json::to_vec(lines)
+        .map_err(|e| protseg_voxel::Error::content(path, e.to_string()))?;
+    text.push(b'\n');
+    std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(path)
+        .and_then(|mut f| f.write_all(&text))
+        .map_err(|e| protseg_voxel::Error::write(path, e))?;
+    Ok(())
+}
+
+/// The first `done` lines of the journal at `path`, and the bytes they take (a line after
+/// them, whole or cut short, is a frame the run was killed in).
+fn read_journal(path: &Path, done: usize) -> Result<(Vec<FrameLines>, u64), Error> {
+    if done == 0 {
+        return Ok((Vec::new(), 0));
+    }
+    let bytes = protseg_voxel::read_file(path)?;
+    let mut lines = Vec::with_capacity(done);
+    let mut end = 0;
+    for line in bytes.split_inclusive(|&b| b == b'\n') {
+        if lines.len() == done || !line.ends_with(b"\n") {
+            break;
+        }
+        let parsed = serde_json::from_slice(line).map_err(|e| {
+            protseg_voxel::Error::content(path, format!("line {}: {e}", lines.len() + 1))
+        })?;
+        lines.push(parsed);
+        end += line.len();
+    }
+    if lines.len() < done {
+        return Err(Error::Usage(format!(
+            "{}: {} frames, but {PROGRESS} records {done}: the run directory is damaged; segment again into a new --out",
+            path.display(),
+            lines.len()
+        )));
+    }
+    Ok((lines, end as u64))
 }
 
 /// The stick model of a frame (empty, with the reason, when there is none).
@@ -392,10 +456,7 @@ fn start(
         input: std::fs::canonicalize(input).unwrap_or_else(|_| input.to_path_buf()),
         files: input_files(sequence)?,
         snapshot: Snapshot::default(),
-        frames: Vec::new(),
-        trajectories: Vec::new(),
-        events: Vec::new(),
-        models: Vec::new(),
+        done: 0,
         contacts: Contacts::default(),
     };
     let previous = out.join(SUMMARY).exists() || progress_path.exists();
@@ -439,6 +500,16 @@ fn start(
         )));
     }
     remove_leftovers(out)?;
+    // Drop the line of a frame the run was killed in after writing it.
+    let journal = out.join(JOURNAL);
+    let (_, end) = read_journal(&journal, saved.done)?;
+    if journal.exists() {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open(&journal)
+            .and_then(|f| f.set_len(end))
+            .map_err(|e| protseg_voxel::Error::write(&journal, e))?;
+    }
     Ok(saved)
 }
 
@@ -567,16 +638,18 @@ pub fn recorded(dir: &Path) -> Result<Recorded, protseg_voxel::Error> {
     })
 }
 
-/// Writes the final files and removes the progress record.
-fn finish(out: &Path, progress: &Progress) -> Result<(), Error> {
+/// Writes the final files from the frames' `lines` and removes the progress record.
+fn finish(out: &Path, progress: &Progress, lines: &[FrameLines]) -> Result<(), Error> {
+    let frames: Vec<&FrameSummary> = lines.iter().map(|l| &l.summary).collect();
+    let events: Vec<&FrameEvent> = lines.iter().flat_map(|l| &l.events).collect();
     let mut csv = String::from("frame,cluster,x,y,z,voxels\n");
-    for r in &progress.trajectories {
+    for r in lines.iter().flat_map(|l| &l.trajectories) {
         let [x, y, z] = r.centroid;
         csv += &format!("{},{},{x},{y},{z},{}\n", r.frame, r.cluster, r.voxels);
     }
     write_atomic(&out.join("trajectories.csv"), csv.as_bytes())?;
     let path = out.join("events.json");
-    write_atomic(&path, &json_bytes(&progress.events, &path)?)?;
+    write_atomic(&path, &json_bytes(&events, &path)?)?;
     let contacts = progress.contacts.all();
     let path = out.join(CONTACTS);
     write_atomic(&path, &json_bytes(&contacts, &path)?)?;
@@ -585,11 +658,11 @@ fn finish(out: &Path, progress: &Progress) -> Result<(), Error> {
         let model = serde_json::json!({
             "tool": "protseg",
             "version": crate::VERSION,
-            "frames": progress.models,
+            "frames": lines.iter().filter_map(|l| l.model.as_ref()).collect::<Vec<_>>(),
         });
         write_atomic(&path, &json_bytes(&model, &path)?)?;
     }
-    let failed = progress.frames.iter().filter(|f| f.error.is_some()).count();
+    let failed = frames.iter().filter(|f| f.error.is_some()).count();
     let summary = serde_json::json!({
         "tool": "protseg",
         "version": crate::VERSION,
@@ -601,22 +674,25 @@ fn finish(out: &Path, progress: &Progress) -> Result<(), Error> {
             "eigenvectors": progress.config.selection(),
             "k": progress.snapshot.tracker.k,
         },
-        "frames": progress.frames,
+        "frames": frames,
         "failed_frames": failed,
-        "warnings": progress.frames.iter().map(|f| f.warnings.len()).sum::<usize>(),
-        "events": progress.events.len(),
+        "warnings": frames.iter().map(|f| f.warnings.len()).sum::<usize>(),
+        "events": events.len(),
         "contacts": contacts.len(),
-        "seconds": progress.frames.iter().map(|f| {
+        "seconds": frames.iter().map(|f| {
             let s = f.seconds;
             s.read + s.segmenting() + s.write
         }).sum::<f64>(),
     });
     let path = out.join(SUMMARY);
     write_atomic(&path, &json_bytes(&summary, &path)?)?;
-    let progress_path = out.join(PROGRESS);
-    if progress_path.exists() {
-        std::fs::remove_file(&progress_path)
-            .map_err(|e| protseg_voxel::Error::write(&progress_path, e))?;
+    // summary.json now says the run is finished; the record goes first, so that a run killed
+    // here reads as finished, never as damaged.
+    for name in [PROGRESS, JOURNAL] {
+        let path = out.join(name);
+        if path.exists() {
+            std::fs::remove_file(&path).map_err(|e| protseg_voxel::Error::write(&path, e))?;
+        }
     }
     Ok(())
 }

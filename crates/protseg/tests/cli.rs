@@ -81,6 +81,7 @@ fn segment_then_eval_as_written_in_the_contracts() {
     assert_eq!(summary["warnings"], 0);
     assert_eq!(summary["frames"][0]["warnings"], serde_json::json!([]));
     assert!(!out.join("progress.json").exists());
+    assert!(!out.join("progress-frames.jsonl").exists());
 
     let o = protseg(&[
         "eval",
@@ -188,6 +189,17 @@ fn an_interrupted_run_resumes_to_the_same_outputs() {
     assert!(interrupted.is_err());
     assert!(cut.join("progress.json").exists());
     assert!(!cut.join("summary.json").exists());
+    // As if killed after a frame's journal line but before progress.json counted it, and then
+    // again in the middle of the next line: both lines are dropped on resume.
+    let journal = cut.join("progress-frames.jsonl");
+    let text = std::fs::read_to_string(&journal).unwrap();
+    assert_eq!(text.lines().count(), 3, "one line per frame done");
+    let last = text.lines().last().unwrap().to_string();
+    std::fs::write(
+        &journal,
+        format!("{text}{last}\n{}", &last[..last.len() / 2]),
+    )
+    .unwrap();
     let o = protseg(&[
         "segment",
         input.to_str().unwrap(),
