@@ -26,7 +26,7 @@ pub struct Args {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Only the tracking acceptance at full resolution (walk, wave and jumping-jack at 200
-    /// voxels of height, crane at pitch 0.009), about 6 minutes.
+    /// voxels of height, crane at pitch 0.009): 121 s in the last run (docs/full-resolution.md).
     #[arg(long)]
     full_resolution: bool,
 }

@@ -1,6 +1,7 @@
 //! `cargo xtask fuzz --minutes N`: the stable fuzzer of `protseg_tests::fuzz` on every reader
 //! for N minutes, rounds of fresh random seeds; an input that makes a reader panic is kept in
-//! `fuzz/seeds/<reader>/`, so that `cargo test` replays it from then on.
+//! `fuzz/seeds/<reader>/`, so that `cargo test` replays it from then on. The outcome goes to
+//! `docs/fuzz.md`.
 
 use anyhow::Result;
 use protseg_tests::fuzz::{TARGETS, corpus, keep, run as fuzz};
@@ -38,9 +39,12 @@ pub fn run(minutes: f64) -> Result<ExitCode> {
         rounds += 1;
     }
     let _ = std::panic::take_hook();
-    println!(
-        "fuzz: {rounds} rounds of {ROUND} mutations on each of {} readers in {minutes} min: {}",
+    let line = format!(
+        "{rounds} rounds of {ROUND} mutations on each of the {} readers ({}) in {minutes} \
+         min, {} inputs in all: {}",
         TARGETS.len(),
+        TARGETS.map(|t| t.0).join(", "),
+        rounds * ROUND * TARGETS.len(),
         if kept.is_empty() {
             "no panic".to_string()
         } else {
@@ -50,6 +54,16 @@ pub fn run(minutes: f64) -> Result<ExitCode> {
             )
         }
     );
+    println!("fuzz: {line}");
+    let report = format!(
+        "# Fuzzing the readers\n\nWritten by `cargo xtask fuzz --minutes {minutes}` (do not \
+         edit by hand): every reader of `protseg-voxel` fed random mutations of its corpus \
+         (`fuzz/seeds/<reader>/`, seeded from the clock) on the stable toolchain, panics \
+         caught. `cargo test` replays the corpus and 2 million mutations per reader from a \
+         fixed seed (`tests/tests/fuzz.rs`).\n\n- {line}.\n"
+    );
+    let path = crate::workspace_root().join("docs").join("fuzz.md");
+    std::fs::write(&path, report)?;
     Ok(if kept.is_empty() {
         ExitCode::SUCCESS
     } else {

@@ -24,8 +24,10 @@ pub struct Args {
 /// Memory growth allowed: the median resident memory of the last 100 frames over that of
 /// frames 101-200, less one.
 const GROWTH: f64 = 0.05;
-/// The last hundred frames may take at most this many times the second hundred's time.
-const SLOWDOWN: f64 = 1.25;
+/// The time per frame may rise by at most this fraction of its mean from frame 101 to the last,
+/// on a least-squares line through every frame's seconds (a window's mean moves by 20% from one
+/// run to the next on this machine; the line over 900 frames does not).
+const SLOWDOWN: f64 = 0.25;
 
 /// The resident memory of this process, in MiB (Linux `VmRSS`).
 fn resident_mb() -> Option<f64> {
@@ -114,9 +116,16 @@ fn report(args: &Args, voxels: usize, seconds: f64, samples: &[(f64, f64)]) -> R
         median(&samples[samples.len() - 100..]),
     );
     let growth = (late - early) / early;
-    let second = mean(&samples[100..200]);
-    let last = mean(&samples[samples.len() - 100..]);
-    let slowdown = last / second;
+    // The least-squares line of seconds against frame, from frame 101 on: its rise over those
+    // frames, as a fraction of their mean.
+    let tail = &samples[100..];
+    let n = tail.len() as f64;
+    let (mx, my) = ((n - 1.0) / 2.0, mean(tail));
+    let (sxy, sxx) = tail.iter().enumerate().fold((0.0, 0.0), |(a, b), (i, s)| {
+        let dx = i as f64 - mx;
+        (a + dx * (s.0 - my), b + dx * dx)
+    });
+    let slowdown = sxy / sxx * (n - 1.0) / my;
     let held = growth <= GROWTH && slowdown <= SLOWDOWN;
     let mut md = String::new();
     writeln!(md, "# Soak: a long sequence through `protseg segment`\n")?;
@@ -124,8 +133,8 @@ fn report(args: &Args, voxels: usize, seconds: f64, samples: &[(f64, f64)]) -> R
         md,
         "Written by `cargo xtask soak --frames {} --height {}` (do not edit by hand): a generated \
          walk of {} frames at {} voxels of height ({voxels} voxels in its first frame), \
-         segmented with the defaults by the driver of `protseg segment` (labels written and \
-         `progress.json` replaced after every frame), built as `cargo xtask` builds it \
+         segmented with the defaults by the driver of `protseg segment` (labels, a journal line and \
+         `progress.json` written after every frame), built as `cargo xtask` builds it \
          (optimised), on this machine. The resident memory (`VmRSS`) and the seconds of each \
          frame are sampled after it.\n",
         args.frames, args.height, args.frames, args.height
@@ -163,8 +172,11 @@ fn report(args: &Args, voxels: usize, seconds: f64, samples: &[(f64, f64)]) -> R
     )?;
     writeln!(
         md,
-        "- Time: the last 100 frames take {slowdown:.2} times as long as frames 101-200 \
-         (allowed {SLOWDOWN})."
+        "- Time: the least-squares line through the seconds of frames 101-{} rises by {:+.1}% \
+         of their mean ({my:.4} s) from the first to the last (allowed {:.0}%).",
+        samples.len(),
+        100.0 * slowdown,
+        100.0 * SLOWDOWN
     )?;
     writeln!(md, "- {}", if held { "Both hold." } else { "NOT HELD." })?;
     Ok(Report { text: md, held })

@@ -17,7 +17,8 @@
 //! run directory's format ([`crate::segment::FORMAT`]).
 //!
 //! To add a method: a variant of [`Method`] (its name, and the clustering of the frame it
-//! starts from), a type implementing [`FrameSegmenter`] here, and its arm in [`segmenter`].
+//! starts from), a type implementing [`FrameSegmenter`] here, and its arm in
+//! `in_given_order`, which [`segmenter`] wraps.
 
 use crate::config::{Config, Method};
 use protseg_baselines::refit::{SWEEPS, start_sweeps};
@@ -117,7 +118,7 @@ pub enum Baseline {
 /// ([`Snapshot::default`] for a new sequence). Its labels follow the points: the same voxels in
 /// another order get the same labels, permuted alike ([`InOrder`]).
 pub fn segmenter(config: &Config, snapshot: Snapshot) -> Box<dyn FrameSegmenter> {
-    Box::new(InOrder(method(config, snapshot)))
+    Box::new(InOrder(in_given_order(config, snapshot)))
 }
 
 /// A segmenter that sees every frame in the order of its coordinates
@@ -150,8 +151,8 @@ pub fn in_input_order(order: &[usize], labels: &[i32]) -> Vec<i32> {
     out
 }
 
-/// The method of `config.method`, taking frames in the order given.
-fn method(config: &Config, snapshot: Snapshot) -> Box<dyn FrameSegmenter> {
+/// The method of `config.method`, taking each frame's points in the order given.
+fn in_given_order(config: &Config, snapshot: Snapshot) -> Box<dyn FrameSegmenter> {
     let tracker = Tracker::resume(config.tracker_options(), snapshot.tracker);
     let dims = config.selection().len();
     match config.method {

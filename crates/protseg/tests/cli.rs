@@ -659,6 +659,19 @@ fn demo_runs_with_no_input() {
     assert!(o.status.success(), "{}", stderr(&o));
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("consistency mean"), "{text}");
+    // The README shows what the demo prints: its scores and counts must be today's (the
+    // seconds per frame vary from machine to machine and are not compared).
+    let readme =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../README.md"))
+            .unwrap();
+    for line in text.lines().filter(|l| !l.contains(" s per frame")) {
+        if line.starts_with("consistency") || line.starts_with("clusters") {
+            assert!(
+                readme.contains(line),
+                "README lacks the demo's line: {line}"
+            );
+        }
+    }
     for f in [
         "demo.png",
         "scores.json",
