@@ -25,7 +25,8 @@
 //! let labels: Vec<i32> = (0..120).map(|i| if i < 60 { 3 } else { 7 }).collect();
 //! let mut em = EmTracker::start(&first, &labels).unwrap();
 //! let second: Vec<[f64; 3]> = blob(0.0, 0.5).chain(blob(10.0, 0.5)).collect();
-//! let next = em.step(&second).unwrap();
+//! let (next, unsettled) = em.step(&second).unwrap();
+//! assert!(unsettled.is_none()); // EM converged
 //! assert_eq!(next[0], 3);
 //! assert_eq!(next[119], 7);
 //! ```
