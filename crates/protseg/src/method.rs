@@ -116,7 +116,7 @@ pub enum Baseline {
 
 /// The segmenter of `config.method`, continuing from `snapshot`
 /// ([`Snapshot::default`] for a new sequence). Its labels follow the points: the same voxels in
-/// another order get the same labels, permuted alike ([`InOrder`]).
+/// another order get the same labels, permuted alike ([`protseg_graph::canonical_order`]).
 pub fn segmenter(config: &Config, snapshot: Snapshot) -> Box<dyn FrameSegmenter> {
     Box::new(InOrder(in_given_order(config, snapshot)))
 }
