@@ -10,7 +10,7 @@
 
 use crate::Error;
 use crate::SymMatrix;
-use crate::eigen::{EigenOptions, Eigenpairs, Factor};
+use crate::eigen::{EigenOptions, Eigenpairs, Factor, accepted, residual_floor};
 use arpack_ng_sys::{dsaupd_c, dseupd_c};
 
 /// ARPACK's integer (`a_int`: a C `int` in the LP64 build Debian ships).
@@ -167,19 +167,11 @@ pub fn smallest(
     // Accepted on the same test as the Lanczos path: finite, and each true residual
     // |M v - λ v| within 1e-3 |λ| plus the rounding floor. ARPACK's own test is on the
     // shift-inverted operator, which can pass with a vector M does not have, or with NaN.
-    let scale = m
-        .diagonal()
+    let floor = residual_floor(m, options);
+    if !pairs
         .iter()
-        .fold(0.0f64, |a, &b| a.max(b.abs()))
-        .max(f64::MIN_POSITIVE);
-    let floor = options.tol * scale;
-    let accepted = |(l, v, r): &(f64, Vec<f64>, f64)| {
-        l.is_finite()
-            && r.is_finite()
-            && v.iter().all(|x| x.is_finite())
-            && *r <= 1e-3 * l.abs() + floor
-    };
-    if !pairs.iter().all(accepted) {
+        .all(|(l, v, r)| accepted(*l, *r, floor) && v.iter().all(|x| x.is_finite()))
+    {
         return Err(Error::NotConverged {
             iterations: solves,
             pairs: pairs.iter().map(|p| (p.0, p.2)).collect(),

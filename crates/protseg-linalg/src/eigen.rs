@@ -263,6 +263,23 @@ impl Factor {
     }
 }
 
+/// The residual below which rounding alone can put an eigenpair of `m`: [`EigenOptions::tol`]
+/// times the largest diagonal entry.
+pub(crate) fn residual_floor(m: &SymMatrix, options: &EigenOptions) -> f64 {
+    let scale = m
+        .diagonal()
+        .iter()
+        .fold(0.0f64, |a, &b| a.max(b.abs()))
+        .max(f64::MIN_POSITIVE);
+    options.tol * scale
+}
+
+/// Whether an eigenpair with eigenvalue `lambda` and true residual `|M v - λ v|` = `residual`
+/// is accepted: both finite, the residual within 1e-3 |λ| plus `floor` (NaN never passes).
+pub(crate) fn accepted(lambda: f64, residual: f64, floor: f64) -> bool {
+    lambda.is_finite() && residual <= 1e-3 * lambda.abs() + floor
+}
+
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
@@ -333,12 +350,7 @@ pub fn smallest(
             deflate.len()
         )));
     }
-    let scale = m
-        .diagonal()
-        .iter()
-        .fold(0.0f64, |a, &b| a.max(b.abs()))
-        .max(f64::MIN_POSITIVE);
-    let floor = options.tol * scale;
+    let floor = residual_floor(m, options);
     let mut q0 = random_vector(n, 1);
     if let Some(guess) = start {
         for (i, v) in guess.iter().enumerate() {
@@ -391,7 +403,7 @@ pub fn smallest(
             let ok = values
                 .iter()
                 .zip(&residuals)
-                .all(|(&l, &r)| r <= 1e-3 * l.abs() + floor);
+                .all(|(&l, &r)| accepted(l, r, floor));
             if ok {
                 return Ok(Eigenpairs {
                     values,
