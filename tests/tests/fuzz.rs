@@ -12,8 +12,16 @@ const MUTATIONS: usize = 2_000_000;
 
 #[test]
 fn no_reader_panics_on_its_corpus_or_mutations_of_it() {
-    // The readers' panics are caught; keep their messages out of the test's output.
-    std::panic::set_hook(Box::new(|_| {}));
+    // The readers' panics are caught: keep their messages out of this test's output, and
+    // only this test's (the hook is the process's, and the other test runs beside it).
+    let previous = std::sync::Arc::new(std::panic::take_hook());
+    let others = previous.clone();
+    let fuzzing = std::thread::current().id();
+    std::panic::set_hook(Box::new(move |info| {
+        if std::thread::current().id() != fuzzing {
+            others(info);
+        }
+    }));
     let mut failed = Vec::new();
     for (name, target) in TARGETS {
         let inputs: Vec<Vec<u8>> = corpus(name).unwrap().into_iter().map(|c| c.1).collect();
@@ -23,6 +31,7 @@ fn no_reader_panics_on_its_corpus_or_mutations_of_it() {
         }
     }
     let _ = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| previous(info)));
     for (name, bad) in &failed {
         println!(
             "{name}: panics on {} bytes: {:?}",
@@ -78,6 +87,11 @@ fn the_pipeline_answers_every_small_point_set() {
         ("tiny coordinates", tiny),
         ("all the same point", vec![[1.0, 1.0, 1.0]; 50]),
         ("a NaN", vec![[f64::NAN, 0.0, 0.0]; 30]),
+        ("a span that overflows", {
+            let mut far = uniform(40, 10.0);
+            far.extend([[1.7e308, 0.0, 0.0], [-1.7e308, 0.0, 0.0]]);
+            far
+        }),
     ];
     for (what, points) in cases {
         let mut method = segmenter(&Config::default(), Snapshot::default());

@@ -24,7 +24,17 @@ pub fn run(minutes: f64) -> Result<ExitCode> {
     let (mut rounds, mut kept) = (0usize, Vec::new());
     while Instant::now() < deadline {
         for (name, target) in TARGETS {
-            let inputs: Vec<Vec<u8>> = corpus(name)?.into_iter().map(|c| c.1).collect();
+            // Mutations of the seeds only: a kept failure would end every round at once
+            // (`cargo test` replays those).
+            let inputs: Vec<Vec<u8>> = corpus(name)?
+                .into_iter()
+                .filter(|(path, _)| {
+                    !path
+                        .file_name()
+                        .is_some_and(|n| n.to_string_lossy().starts_with("failed-"))
+                })
+                .map(|c| c.1)
+                .collect();
             seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
             if let Some(bad) = fuzz(target, &inputs, ROUND, seed) {
                 let path = keep(name, &bad)?;
@@ -33,7 +43,9 @@ pub fn run(minutes: f64) -> Result<ExitCode> {
                     bad.len(),
                     path.display()
                 );
-                kept.push(path);
+                if !kept.contains(&path) {
+                    kept.push(path);
+                }
             }
         }
         rounds += 1;

@@ -61,7 +61,7 @@ impl std::fmt::Display for LengthMismatch {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{} labels for {} ground-truth values: they must pair voxel by voxel",
+            "{} labels against {} values (ground truth, groups or frame 0's labels): they must pair one by one",
             self.labels, self.other
         )
     }
@@ -387,6 +387,6 @@ mod tests {
         assert_eq!(normalised_mutual_information(&short, &TRUTH), Err(mismatch));
         assert_eq!(consistency(&short, &TRUTH, &TRUTH, &TRUTH), Err(mismatch));
         assert_eq!(vertex_consistency(&short, &TRUTH), Err(mismatch));
-        assert!(mismatch.to_string().contains("2 labels for 8"));
+        assert!(mismatch.to_string().contains("2 labels against 8"));
     }
 }

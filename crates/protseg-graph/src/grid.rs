@@ -113,6 +113,9 @@ fn knn_impl(
         return Err(Error::NonFinite(i % points.len().max(1)));
     }
     let (lo, hi) = bounds(points);
+    if (0..3).any(|a| !(hi[a] - lo[a]).is_finite()) {
+        return Err(Error::Span);
+    }
     let extent = (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max);
     if extent == 0.0 && exclude_self {
         // All points coincide: every distance is zero, neighbours by index.
@@ -139,6 +142,10 @@ impl<'a> NearestIndex<'a> {
         }
         if let Some(i) = points.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
             return Err(Error::NonFinite(i));
+        }
+        let (lo, hi) = bounds(points);
+        if (0..3).any(|a| !(hi[a] - lo[a]).is_finite()) {
+            return Err(Error::Span);
         }
         Ok(NearestIndex::build(points, k.max(1)))
     }
@@ -358,6 +365,11 @@ mod tests {
             let found = knn(&scaled, 6).unwrap();
             assert!((0..64).all(|i| found.of(i) == unit.of(i)), "scale {scale}");
         }
+        // A span that overflows (the grid once looped for ever on it): an error.
+        let mut apart = block.clone();
+        apart.extend([[1.7e308, 0.0, 0.0], [-1.7e308, 0.0, 0.0]]);
+        assert!(matches!(knn(&apart, 6), Err(Error::Span)));
+        assert!(matches!(NearestIndex::new(&apart, 1), Err(Error::Span)));
     }
 
     fn brute(points: &[[f64; 3]], k: usize) -> Vec<Vec<u32>> {

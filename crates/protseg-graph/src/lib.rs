@@ -56,6 +56,10 @@ pub enum Error {
     /// A coordinate is NaN or infinite.
     #[error("point {0} has a non-finite coordinate")]
     NonFinite(usize),
+    /// Finite coordinates whose differences overflow (near ±1.8e308): no distance between
+    /// them can be computed.
+    #[error("the points span more than a 64-bit float can hold (coordinates near ±1.8e308)")]
+    Span,
 }
 
 /// The `k` nearest neighbours of every point.

@@ -226,6 +226,15 @@ pub fn segment(
     let mut progress = start(input, out, config, resume, &sequence)?;
     let resumed_from = progress.done;
     std::fs::create_dir_all(out.join("labels")).map_err(|e| protseg_voxel::Error::write(out, e))?;
+    if progress.done == 0 {
+        // A new run: the record before any journal line, so that no journal line can exist
+        // without a record that counts it; a journal or temporary files left by a run killed
+        // before its first record are its own, and go.
+        remove_leftovers(out)?;
+        remove_if_there(&out.join(JOURNAL))?;
+        let path = out.join(PROGRESS);
+        write_atomic(&path, &json_bytes(&progress, &path)?)?;
+    }
     let mut method = segmenter(config, progress.snapshot.clone());
     let read_options = ReadOptions {
         voxel_size: config.voxel_size,
@@ -348,6 +357,16 @@ pub fn segment(
     })
 }
 
+/// Removes the file at `path` if there is one.
+fn remove_if_there(path: &Path) -> Result<(), Error> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            Err(protseg_voxel::Error::write(path, e).into())
+        }
+        _ => Ok(()),
+    }
+}
+
 /// Appends a frame's lines to the journal at `path`.
 fn append_line(path: &Path, lines: &FrameLines) -> Result<(), Error> {
     use std::io::Write;
@@ -369,6 +388,15 @@ fn read_journal(path: &Path, done: usize) -> Result<(Vec<FrameLines>, u64), Erro
     if done == 0 {
         return Ok((Vec::new(), 0));
     }
+    let damaged = |found: usize| {
+        Error::Usage(format!(
+            "{}: {found} frames, but {PROGRESS} records {done}: the run directory is damaged; segment again into a new --out",
+            path.display()
+        ))
+    };
+    if !path.exists() {
+        return Err(damaged(0));
+    }
     let bytes = protseg_voxel::read_file(path)?;
     let mut lines = Vec::with_capacity(done);
     let mut end = 0;
@@ -383,11 +411,7 @@ fn read_journal(path: &Path, done: usize) -> Result<(Vec<FrameLines>, u64), Erro
         end += line.len();
     }
     if lines.len() < done {
-        return Err(Error::Usage(format!(
-            "{}: {} frames, but {PROGRESS} records {done}: the run directory is damaged; segment again into a new --out",
-            path.display(),
-            lines.len()
-        )));
+        return Err(damaged(lines.len()));
     }
     Ok((lines, end as u64))
 }
@@ -460,6 +484,10 @@ fn start(
         contacts: Contacts::default(),
     };
     let previous = out.join(SUMMARY).exists() || progress_path.exists();
+    if out.join(SUMMARY).exists() {
+        // A finished run killed between removing its record and its journal.
+        remove_if_there(&out.join(JOURNAL))?;
+    }
     if !resume {
         if previous {
             return Err(Error::Usage(format!(
@@ -500,6 +528,9 @@ fn start(
         )));
     }
     remove_leftovers(out)?;
+    // The same frames, perhaps moved: `protseg render` reads them from where they are now.
+    let mut saved = saved;
+    saved.input = fresh.input;
     // Drop the line of a frame the run was killed in after writing it.
     let journal = out.join(JOURNAL);
     let (_, end) = read_journal(&journal, saved.done)?;

@@ -302,6 +302,45 @@ fn a_run_killed_at_random_moments_resumes_to_the_same_bytes() {
 }
 
 #[test]
+fn a_run_killed_before_its_first_record_starts_clean() {
+    // Killed after its first journal line and a temporary file, before any progress.json
+    // (the record now comes first, but an older run, or a hand, may leave this): both a new
+    // run and a resume over it start from frame 0 and write what an uninterrupted run does.
+    let dir = scratch("killed-first");
+    let input = first_frames("clap", 3, &dir);
+    let run = |out: &Path, extra: &[&str]| {
+        let mut args = vec!["segment", input.to_str().unwrap(), "--out"];
+        args.extend([out.to_str().unwrap(), "--quiet", "--model"]);
+        args.extend(extra);
+        let o = protseg(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    let whole = dir.join("whole");
+    run(&whole, &[]);
+    for extra in [&[][..], &["--resume"][..]] {
+        let cut = dir.join(format!("cut{}", extra.len()));
+        std::fs::create_dir_all(cut.join("labels")).unwrap();
+        std::fs::write(
+            cut.join("progress-frames.jsonl"),
+            "{\"summary\": 1}\n{\"sum",
+        )
+        .unwrap();
+        std::fs::write(cut.join("labels/.0000.npy.4242.tmp"), b"half").unwrap();
+        run(&cut, extra);
+        let (a, b) = (files_of(&cut), files_of(&whole));
+        let names = |f: &[(String, Vec<u8>)]| f.iter().map(|x| x.0.clone()).collect::<Vec<_>>();
+        assert_eq!(names(&a), names(&b));
+        assert!(
+            a.iter().zip(&b).all(|(x, y)| x.1 == y.1),
+            "{extra:?}: other bytes"
+        );
+        assert!(!cut.join("progress-frames.jsonl").exists());
+        let summary = json(&cut.join("summary.json"));
+        assert_eq!(summary["frames"].as_array().unwrap().len(), 3);
+    }
+}
+
+#[test]
 fn resume_refuses_other_frames_and_other_options_naming_them() {
     let dir = scratch("resume-other");
     let input = first_frames("walk", 4, &dir);
