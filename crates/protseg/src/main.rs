@@ -5,6 +5,15 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// `eprintln!` that survives a closed or failing standard error: a message is a courtesy, and
+/// losing it must not turn a command's outcome into a panic (status 101).
+macro_rules! note {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 /// Model-free, temporally coherent segmentation of moving 3-D articulated bodies into their
 /// parts (Cuzzolin, Mateus and Horaud).
 #[derive(Debug, Parser)]
@@ -320,7 +329,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
             if !f.message.is_empty() {
-                eprintln!("protseg: {}", f.message);
+                note!("protseg: {}", f.message);
             }
             ExitCode::from(f.status)
         }
@@ -396,7 +405,7 @@ mod commands {
                     } else {
                         " (no candidate is free of anomalous neighbourhoods: the smallest is used)"
                     };
-                    eprintln!("protseg embed: k = {} chosen from the data{note}", choice.k);
+                    note!("protseg embed: k = {} chosen from the data{note}", choice.k);
                 }
                 choice.k
             }
@@ -433,7 +442,7 @@ mod commands {
             &npy::encode_f64(&[d], &values),
         )?;
         if !args.quiet && left_out > 0 {
-            eprintln!(
+            note!(
                 "protseg embed: {left_out} of {} points lie outside the largest of {} connected components: their rows are NaN",
                 frame.points.len(),
                 e.components

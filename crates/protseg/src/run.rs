@@ -55,7 +55,7 @@ fn configure(
                 config.method
             )));
         }
-        eprintln!(
+        note!(
             "protseg segment: warning: --clustering {text} is deprecated; it is --method {method}"
         );
         config.method = method;
@@ -143,7 +143,7 @@ pub fn segment(args: &SegmentArgs, given: &clap::ArgMatches) -> Result<(), Failu
             .filter(|f| f.error.is_some())
             .collect();
         for f in &failed {
-            eprintln!(
+            note!(
                 "protseg segment: frame {} skipped: {}",
                 f.frame,
                 f.error.as_deref().unwrap_or("")
@@ -156,13 +156,16 @@ pub fn segment(args: &SegmentArgs, given: &clap::ArgMatches) -> Result<(), Failu
             .collect();
         for f in &warned {
             for w in &f.warnings {
-                eprintln!(
+                note!(
                     "protseg segment: frame {} ({}): {}; instead: {}",
-                    f.frame, w.stage, w.what, w.instead
+                    f.frame,
+                    w.stage,
+                    w.what,
+                    w.instead
                 );
             }
         }
-        eprintln!(
+        note!(
             "protseg segment: {} frames ({} resumed, {} failed, {} with warnings), {} merge/split events -> {}",
             outcome.frames.len(),
             outcome.resumed_from,
@@ -302,9 +305,10 @@ pub fn demo(out: &Path, quiet: bool) -> Result<(), Failure> {
     spec.height = 80;
     spec.frames = Some(24);
     if !quiet {
-        eprintln!(
+        note!(
             "protseg demo: a synthetic walk, {} frames at {} voxels of height",
-            24, spec.height
+            24,
+            spec.height
         );
     }
     let walk = generate(&spec).map_err(|e| Failure::other(e.to_string()))?;
@@ -422,15 +426,15 @@ pub fn render(args: &RenderArgs) -> Result<(), Failure> {
     bar.finish_and_clear();
     if !args.quiet {
         let axis = ["x", "y", "z"][done.up];
-        eprintln!(
+        note!(
             "protseg render: {} frames drawn with {axis} up",
             done.frames
         );
         if let Some(png) = &args.out {
-            eprintln!("  PNG: {}", png.display());
+            note!("  PNG: {}", png.display());
         }
         if let Some(gif) = &args.gif {
-            eprintln!("  GIF: {}", gif.display());
+            note!("  GIF: {}", gif.display());
         }
     }
     Ok(())

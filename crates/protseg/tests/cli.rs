@@ -579,6 +579,18 @@ fn a_closed_pipe_a_full_disk_and_an_unwritable_folder() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(o.stderr.is_empty(), "{}", stderr(&o));
 
+    // A closed standard error (`2>&1 | head` once the reader is gone): the outcome's status,
+    // not a panic. Here a usage error, status 2, told to nobody.
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader); // closed before the command starts: its first message meets EPIPE
+    let status = Command::new(env!("CARGO_BIN_EXE_protseg"))
+        .args(["eval", "--truth", truth.to_str().unwrap(), "--pred"])
+        .arg(dir.join("no-such-run"))
+        .stderr(writer)
+        .status()
+        .unwrap();
+    assert_eq!(status.code(), Some(2));
+
     // A full disk: one line, status 1.
     let full = std::fs::File::create("/dev/full").unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_protseg"))
