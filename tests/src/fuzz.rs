@@ -167,9 +167,7 @@ pub fn run(target: Target, corpus: &[Vec<u8>], mutations: usize, seed: u64) -> O
 
 /// Keeps `input` in `target`'s corpus as `failed-<FNV-1a of the bytes>.bin`; its path.
 pub fn keep(target: &str, input: &[u8]) -> std::io::Result<PathBuf> {
-    let hash = input.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
-    });
+    let hash = protseg_voxel::fnv1a(protseg_voxel::FNV1A_START, input);
     let path = corpus_dir(target).join(format!("failed-{hash:016x}.bin"));
     if !Path::new(&path).exists() {
         std::fs::write(&path, input)?;

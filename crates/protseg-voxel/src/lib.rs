@@ -228,13 +228,24 @@ pub fn is_atomic_leftover(name: &str) -> bool {
     })
 }
 
-/// A file's size and a 64-bit FNV-1a hash of its bytes, to tell whether a file is the one a
-/// run read before. FNV-1a is fixed by its definition (unlike the standard library's hasher,
-/// which may change between releases), and detecting another file needs no cryptography.
+/// The 64-bit FNV-1a hash of bytes that follow those already hashed into `hash` (start from
+/// [`FNV1A_START`]). FNV-1a is fixed by its definition, unlike the standard library's hasher,
+/// which may change between releases; telling one file from another needs no cryptography.
+pub fn fnv1a(hash: u64, bytes: &[u8]) -> u64 {
+    bytes.iter().fold(hash, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// The FNV-1a hash of no bytes: where [`fnv1a`] starts.
+pub const FNV1A_START: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// A file's size and the FNV-1a hash of its bytes ([`fnv1a`]), to tell whether a file is the
+/// one a run read before.
 pub fn fingerprint(path: &Path) -> Result<(u64, u64), Error> {
     use std::io::Read;
     let mut file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut hash = FNV1A_START;
     let mut size = 0u64;
     let mut buffer = vec![0u8; 1 << 16];
     loop {
@@ -243,9 +254,7 @@ pub fn fingerprint(path: &Path) -> Result<(u64, u64), Error> {
             return Ok((size, hash));
         }
         size += n as u64;
-        for &b in &buffer[..n] {
-            hash = (hash ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
-        }
+        hash = fnv1a(hash, &buffer[..n]);
     }
 }
 
