@@ -891,26 +891,12 @@ fn render_draws_every_frame_and_an_animation_without_overwriting() {
 
 #[test]
 fn eval_against_meshes_with_vertex_correspondence_and_bones() {
-    let test = "eval_against_meshes_with_vertex_correspondence_and_bones";
-    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/horse-gallop");
-    if !data.is_dir() {
-        // The accounting of `protseg_tests::shared_data`, which this crate cannot depend on.
-        assert!(
-            std::env::var_os("PROTSEG_REQUIRE_DATA").is_none(),
-            "{test}: no data"
-        );
-        eprintln!("NOTICE: {test} skipped: {} is absent", data.display());
+    let Some(data) =
+        protseg_tests::shared_data("eval_against_meshes_with_vertex_correspondence_and_bones")
+    else {
         return;
-    }
-    if let Some(log) = std::env::var_os("PROTSEG_REAL_DATA_LOG") {
-        use std::io::Write;
-        let mut f = std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(log)
-            .unwrap();
-        writeln!(f, "{test}").unwrap();
-    }
+    };
+    let data = data.join("horse-gallop");
     let dir = scratch("eval-meshes");
     let input = data.join("000[1-3].obj");
     let out = dir.join("out");
