@@ -32,11 +32,15 @@ pub use protseg_render as render;
 pub use protseg_track as track;
 pub use protseg_voxel as voxel;
 
+pub mod cli;
 pub mod config;
+pub mod export;
 pub mod method;
 pub mod pictures;
 pub mod report;
 pub mod segment;
+pub mod target;
+pub mod viewer;
 
 /// The version of the tool, written into every summary.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

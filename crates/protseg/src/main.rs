@@ -1,8 +1,7 @@
 //! The `protseg` command line.
 #![allow(clippy::print_stderr)]
 
-use clap::{Parser, Subcommand};
-use std::path::PathBuf;
+use protseg::cli::{Cli, Command};
 use std::process::ExitCode;
 
 /// `eprintln!` that survives a closed or failing standard error: a message is a courtesy, and
@@ -12,183 +11,6 @@ macro_rules! note {
         use std::io::Write as _;
         let _ = writeln!(std::io::stderr(), $($arg)*);
     }};
-}
-
-/// Model-free, temporally coherent segmentation of moving 3-D articulated bodies into their
-/// parts (Cuzzolin, Mateus and Horaud).
-#[derive(Debug, Parser)]
-#[command(name = "protseg", version, about, long_about = None)]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Debug, Subcommand)]
-enum Command {
-    /// Segment a sequence of frames into body parts with stable identities: DIR/labels/<stem>.npy,
-    /// DIR/trajectories.csv, DIR/events.json, DIR/contacts.json, DIR/summary.json.
-    Segment(SegmentArgs),
-    /// The LLE embedding of one frame: DIR/embedding.npy ((N, D) float64, input order, unit
-    /// covariance; NaN rows for points left out of the largest connected component) and
-    /// DIR/eigenvalues.npy (the D selected eigenvalues of M).
-    Embed {
-        /// A frame file.
-        frame: PathBuf,
-        /// Where embedding.npy and eigenvalues.npy go.
-        #[arg(long)]
-        out: PathBuf,
-        /// Neighbours per point: a number, or "auto" for the largest of 10, 12, ..., 22 that
-        /// gives no anomalous neighbourhoods (the paper's section 4.4.1).
-        #[arg(long, default_value = "auto")]
-        neighbors: String,
-        /// Dimension of the embedding (eigenvectors 1..D) unless --eigenvectors is given.
-        #[arg(long, default_value_t = 3)]
-        dims: usize,
-        /// Indices of the eigenvectors kept, 1 = the first after the constant one, e.g. 2,3,4.
-        #[arg(long, value_delimiter = ',')]
-        eigenvectors: Option<Vec<usize>>,
-        /// Regularisation of the reconstruction weights (scikit-learn's convention).
-        #[arg(long, default_value_t = 1e-3)]
-        reg: f64,
-        /// Voxel size for mesh input (input units).
-        #[arg(long)]
-        voxel_size: Option<f64>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// No progress or notes on stderr.
-        #[arg(long)]
-        quiet: bool,
-    },
-    /// Score a segmentation against ground truth (docs/method.md 6): JSON with the scores of every
-    /// frame and their means, on stdout or in --out.
-    Eval {
-        /// The output directory of `protseg segment` (its labels/ are read); repeat to compare
-        /// several segmentations of the same sequence.
-        #[arg(long, required = true)]
-        pred: Vec<PathBuf>,
-        /// The ground truth: a fixture directory (manifest.json, truth/), or the mesh sequence
-        /// the run voxelised when its vertices correspond from frame to frame (each vertex
-        /// labelled by its nearest voxel; scored by vertex consistency).
-        #[arg(long)]
-        truth: PathBuf,
-        /// With mesh ground truth: a skinning decomposition's bone weights (SSD text file);
-        /// each voxel's truth is the heaviest bone of its nearest vertex, and the scores of a
-        /// fixture are computed against it.
-        #[arg(long)]
-        bones: Option<PathBuf>,
-        /// Write the JSON here instead of stdout.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Draw the scores over time to this PNG, one line per --pred.
-        #[arg(long)]
-        plot: Option<PathBuf>,
-    },
-    /// Describe a frame file as one line of JSON: format, points, bounding box (and vertices,
-    /// faces for a mesh; grid size for a grid).
-    ///
-    /// A mesh is described by its vertices unless --voxel-size is given, in which case it is
-    /// voxelised and the points are its voxel centres.
-    Info {
-        /// A frame file (.npy, .xyz, .txt, .csv, .ply, .binvox, .obj, .off).
-        file: PathBuf,
-        /// Voxelise a mesh at this size (input units) and describe its voxels.
-        #[arg(long)]
-        voxel_size: Option<f64>,
-        /// With --voxel-size: keep a surface shell instead of the solid.
-        #[arg(long)]
-        surface: bool,
-    },
-    /// Draw a finished segmentation: one PNG per frame (--out) and/or a GIF (--gif), voxels
-    /// coloured by cluster id (the same colour for the same id in every frame), optionally
-    /// with centroid trajectories and the stick model drawn over them.
-    Render(RenderArgs),
-    /// Generate a synthetic walk, segment it, score it and draw it.
-    Demo {
-        /// Where the outputs go (must not hold a previous demo).
-        #[arg(long, default_value = "protseg-demo")]
-        out: PathBuf,
-        /// No progress on stderr.
-        #[arg(long)]
-        quiet: bool,
-    },
-}
-
-/// The options of `protseg segment`. Those of the segmentation ([`protseg::config::Config`])
-/// and --threads and --quiet can also be given in --config FILE.toml under the same names
-/// (a flag on the command line wins over the file).
-#[derive(Debug, clap::Args)]
-struct SegmentArgs {
-    /// A directory of frame files, a glob, or a manifest.json.
-    #[arg(required_unless_present = "print_config")]
-    input: Option<PathBuf>,
-    /// Where the labels, trajectories, events and summary go.
-    #[arg(long, required_unless_present = "print_config")]
-    out: Option<PathBuf>,
-    #[command(flatten)]
-    config: protseg::config::Config,
-    /// Deprecated: the clustering is named by --method (kmeans is lle-kmeans, kwise is
-    /// lle-kwise, klines is lle-klines).
-    #[arg(long, hide = true)]
-    clustering: Option<String>,
-    /// Worker threads [default: all cores]
-    #[arg(long)]
-    threads: Option<usize>,
-    /// No progress on stderr.
-    #[arg(long)]
-    quiet: bool,
-    /// A TOML file with any of these options (kebab-case names, e.g. `neighbors = 16`).
-    #[arg(long = "config")]
-    config_file: Option<PathBuf>,
-    /// Print the effective configuration (defaults, then --config, then the flags) as TOML
-    /// that --config reads back, and exit.
-    #[arg(long)]
-    print_config: bool,
-    /// Continue the interrupted run in --out from its last finished frame.
-    #[arg(long)]
-    resume: bool,
-}
-
-/// The options of `protseg render`.
-#[derive(Debug, clap::Args)]
-struct RenderArgs {
-    /// The output directory of `protseg segment`.
-    dir: PathBuf,
-    /// A directory for one <stem>.png per frame.
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// An animated GIF of the whole sequence.
-    #[arg(long)]
-    gif: Option<PathBuf>,
-    /// The frames, if not where the run read them (summary.json's "input").
-    #[arg(long)]
-    input: Option<PathBuf>,
-    /// The camera: front, side, top, or AZIMUTH,ELEVATION in degrees (azimuth 0 looks at the
-    /// body's front, 90 at its left side).
-    #[arg(long, default_value = "front")]
-    view: String,
-    /// The axis that points up: x, y, z, or auto (a fixture manifest's "up"; y for meshes;
-    /// otherwise the longest axis of the first frame).
-    #[arg(long, default_value = "auto")]
-    up: String,
-    /// Picture width, pixels.
-    #[arg(long, default_value_t = 480)]
-    width: u32,
-    /// Picture height, pixels.
-    #[arg(long, default_value_t = 480)]
-    height: u32,
-    /// Draw each cluster's centroid trajectory (trajectories.csv) up to the frame.
-    #[arg(long)]
-    trajectories: bool,
-    /// Draw the stick model: sticks and joints (model.json, from `segment --model`).
-    #[arg(long)]
-    model: bool,
-    /// Frames per second of the GIF.
-    #[arg(long, default_value_t = 10.0)]
-    fps: f64,
-    /// No progress on stderr.
-    #[arg(long)]
-    quiet: bool,
 }
 
 /// A failure and the exit status it maps to: 2 for bad input, 1 for anything else.
@@ -273,8 +95,8 @@ impl From<protseg::voxel::Error> for Failure {
 }
 
 fn main() -> ExitCode {
-    use clap::{CommandFactory, FromArgMatches};
-    let matches = Cli::command().get_matches();
+    use clap::FromArgMatches;
+    let matches = protseg::cli::command().get_matches();
     let cli = match Cli::from_arg_matches(&matches) {
         Ok(cli) => cli,
         Err(e) => e.exit(),
@@ -289,41 +111,13 @@ fn main() -> ExitCode {
             Some(given) => commands::segment(&args, given),
             None => Err(Failure::other("the segment command lost its arguments")),
         },
-        Command::Embed {
-            frame,
-            out,
-            neighbors,
-            dims,
-            eigenvectors,
-            reg,
-            voxel_size,
-            threads,
-            quiet,
-        } => commands::embed(&commands::EmbedArgs {
-            frame,
-            out,
-            neighbors,
-            eigenvectors: eigenvectors.unwrap_or_else(|| (1..=dims).collect()),
-            reg,
-            voxel_size,
-            threads,
-            quiet,
-        }),
-        Command::Eval {
-            pred,
-            truth,
-            bones,
-            out,
-            plot,
-        } => commands::eval(
-            &pred,
-            &truth,
-            bones.as_deref(),
-            out.as_deref(),
-            plot.as_deref(),
-        ),
+        Command::Embed(args) => commands::embed(&args),
+        Command::Eval(args) => commands::eval(&args),
         Command::Render(args) => commands::render(&args),
-        Command::Demo { out, quiet } => commands::demo(&out, quiet),
+        Command::Export(args) => commands::export(&args),
+        Command::View(args) => commands::view(&args),
+        Command::Demo { out, force, quiet } => commands::demo(&out, force, quiet),
+        Command::Completions { shell } => commands::completions(shell),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -352,21 +146,10 @@ mod run;
 
 mod commands {
     use super::Failure;
-    pub use super::run::{demo, eval, render, segment};
+    pub use super::run::{completions, demo, eval, export, render, segment, view};
+    use protseg::cli::EmbedArgs;
+    use protseg::config::{Config, Neighbors};
     use protseg::voxel::{npy, write_atomic};
-    use std::path::PathBuf;
-
-    /// The options of `protseg embed`.
-    pub struct EmbedArgs {
-        pub frame: PathBuf,
-        pub out: PathBuf,
-        pub neighbors: String,
-        pub eigenvectors: Vec<usize>,
-        pub reg: f64,
-        pub voxel_size: Option<f64>,
-        pub threads: Option<usize>,
-        pub quiet: bool,
-    }
 
     /// Sets the number of worker threads for the whole process.
     pub fn set_threads(threads: Option<usize>) -> Result<(), Failure> {
@@ -385,14 +168,28 @@ mod commands {
     /// `protseg embed`.
     #[allow(clippy::print_stderr)]
     pub fn embed(args: &EmbedArgs) -> Result<(), Failure> {
+        // The segmentation's checks of the same options, before any work.
+        let config = Config {
+            neighbors: args.neighbors,
+            dims: args.dims,
+            eigenvectors: args.eigenvectors.clone(),
+            reg: args.reg,
+            voxel_size: args.voxel_size,
+            ..Config::default()
+        };
+        config.validate().map_err(|e| Failure::usage(e.0))?;
+        for name in ["embedding.npy", "eigenvalues.npy"] {
+            protseg::target::file(&args.out.join(name), args.force, "--out")?;
+        }
         set_threads(args.threads)?;
         let options = ReadOptions {
             voxel_size: args.voxel_size,
             fill: Fill::Solid,
         };
         let frame = protseg::voxel::frame::read_frame(&args.frame, &options)?;
-        let k = match args.neighbors.as_str() {
-            "auto" => {
+        protseg::segment::check_voxel_size(&args.frame, args.voxel_size, frame.format.is_mesh())?;
+        let k = match args.neighbors {
+            Neighbors::Auto => {
                 let choice = protseg::graph::choose_k(
                     &frame.points,
                     &protseg::graph::DEFAULT_K_CANDIDATES,
@@ -409,15 +206,11 @@ mod commands {
                 }
                 choice.k
             }
-            text => text.parse::<usize>().map_err(|_| {
-                Failure::usage(format!(
-                    "--neighbors '{text}' is neither a number nor 'auto'"
-                ))
-            })?,
+            Neighbors::Fixed(k) => k,
         };
         let params = protseg::lle::Params {
             k,
-            eigenvectors: args.eigenvectors.clone(),
+            eigenvectors: config.selection(),
             reg: args.reg,
             ..protseg::lle::Params::default()
         };

@@ -7,13 +7,11 @@
 //! picture as it moved in space. Centroid trajectories (from `trajectories.csv`) and the stick
 //! model (from `model.json`) are drawn over the voxels, not hidden by them.
 
+use crate::export::RunFrames;
 use crate::segment::{FrameModel, MODEL};
 use protseg_render::{Animation, Camera, Image, View, Viewport, render};
 use protseg_voxel::fixture::Manifest;
-use protseg_voxel::frame::ReadOptions;
-use protseg_voxel::mesh::Fill;
-use protseg_voxel::sequence::Sequence;
-use protseg_voxel::{Error, npy, palette, read_file, write_atomic};
+use protseg_voxel::{Error, palette, read_file, write_atomic};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -40,6 +38,8 @@ pub struct Options {
     pub gif: Option<PathBuf>,
     /// Frames per second of the GIF.
     pub fps: f64,
+    /// Write into a non-empty PNG folder and over an existing GIF ([`crate::target`]).
+    pub force: bool,
 }
 
 impl Default for Options {
@@ -55,6 +55,7 @@ impl Default for Options {
             png: None,
             gif: None,
             fps: 10.0,
+            force: false,
         }
     }
 }
@@ -114,9 +115,9 @@ pub fn up_axis(input: &Path, points: &[[f64; 3]], is_mesh: bool) -> usize {
 }
 
 /// Per cluster id, its centroid at each frame index.
-type Trajectories = BTreeMap<u32, Vec<(usize, [f64; 3])>>;
+pub(crate) type Trajectories = BTreeMap<u32, Vec<(usize, [f64; 3])>>;
 
-fn read_trajectories(path: &Path) -> Result<Trajectories, Error> {
+pub(crate) fn read_trajectories(path: &Path) -> Result<Trajectories, Error> {
     let text =
         String::from_utf8(read_file(path)?).map_err(|_| Error::content(path, "not UTF-8 text"))?;
     let mut out = Trajectories::new();
@@ -142,7 +143,7 @@ fn read_trajectories(path: &Path) -> Result<Trajectories, Error> {
     Ok(out)
 }
 
-fn read_models(path: &Path) -> Result<Vec<FrameModel>, Error> {
+pub(crate) fn read_models(path: &Path) -> Result<Vec<FrameModel>, Error> {
     if !path.is_file() {
         return Err(Error::content(
             path,
@@ -162,11 +163,7 @@ fn darker(c: [u8; 3], factor: f64) -> [u8; 3] {
 /// A run ready to draw: its frames, one camera and one viewport for all of them, and the
 /// overlays asked for.
 pub struct Scene {
-    dir: PathBuf,
-    sequence: Sequence,
-    read_options: ReadOptions,
-    /// Per frame of the run, its stem and its index in the sequence.
-    frames: Vec<(String, usize)>,
+    run: RunFrames,
     camera: Camera,
     viewport: Viewport,
     up: usize,
@@ -177,28 +174,7 @@ pub struct Scene {
 impl Scene {
     /// Prepares the run in `dir` (reads every frame once to fit the viewport).
     pub fn open(dir: &Path, options: &Options) -> Result<Scene, Error> {
-        let run = crate::segment::recorded(dir)?;
-        let input = options.input.clone().unwrap_or(run.input);
-        let sequence = Sequence::open(&input)?;
-        let index_of: BTreeMap<&str, usize> = sequence
-            .stems
-            .iter()
-            .enumerate()
-            .map(|(i, s)| (s.as_str(), i))
-            .collect();
-        let frames: Vec<(String, usize)> = run
-            .stems
-            .iter()
-            .map(|s| {
-                let i = index_of.get(s.as_str()).copied().ok_or_else(|| {
-                    Error::content(&input, format!("frame {s} of the run is not in this input"))
-                })?;
-                Ok((s.clone(), i))
-            })
-            .collect::<Result<_, Error>>()?;
-        if frames.is_empty() {
-            return Err(Error::content(dir, "the run has no frames"));
-        }
+        let run = RunFrames::open(dir, options.input.as_deref())?;
         let trajectories = if options.trajectories {
             read_trajectories(&dir.join("trajectories.csv"))?
         } else {
@@ -209,22 +185,18 @@ impl Scene {
         } else {
             Vec::new()
         };
-        let read_options = ReadOptions {
-            voxel_size: run.voxel_size,
-            fill: Fill::Solid,
-        };
-        let first = sequence.read(frames[0].1, &read_options)?;
+        let first = run.frame(0)?;
         let up = options
             .up
-            .unwrap_or_else(|| up_axis(&input, &first.points, first.format.is_mesh()));
+            .unwrap_or_else(|| up_axis(&run.input, &first.points, first.format.is_mesh()));
         let point_size = protseg_model::pitch(&first.points)
             .unwrap_or(1.0)
             .max(1e-12);
         let camera = Camera::new(options.view, up);
         let mut lo = [f64::INFINITY; 2];
         let mut hi = [f64::NEG_INFINITY; 2];
-        for (_, i) in &frames {
-            for p in sequence.read(*i, &read_options)?.points {
+        for t in 0..run.len() {
+            for p in run.frame(t)?.points {
                 let (x, y, _) = camera.project(p);
                 lo = [lo[0].min(x), lo[1].min(y)];
                 hi = [hi[0].max(x), hi[1].max(y)];
@@ -232,10 +204,7 @@ impl Scene {
         }
         let viewport = Viewport::bounding(lo, hi, options.width, options.height, point_size);
         Ok(Scene {
-            dir: dir.to_path_buf(),
-            sequence,
-            read_options,
-            frames,
+            run,
             camera,
             viewport,
             up,
@@ -246,17 +215,17 @@ impl Scene {
 
     /// Frames in the run.
     pub fn len(&self) -> usize {
-        self.frames.len()
+        self.run.len()
     }
 
     /// Whether the run has no frames (never: [`Scene::open`] refuses such a run).
     pub fn is_empty(&self) -> bool {
-        self.frames.is_empty()
+        self.run.is_empty()
     }
 
     /// The stem of frame `t`.
     pub fn stem(&self, t: usize) -> &str {
-        &self.frames[t].0
+        self.run.stem(t)
     }
 
     /// The up axis in use.
@@ -266,20 +235,7 @@ impl Scene {
 
     /// Draws frame `t` of the run (`t < len()`).
     pub fn draw(&self, t: usize) -> Result<Image, Error> {
-        let (stem, i) = &self.frames[t];
-        let frame = self.sequence.read(*i, &self.read_options)?;
-        let labels_path = self.dir.join("labels").join(format!("{stem}.npy"));
-        let labels = npy::read_labels(&labels_path)?;
-        if labels.len() != frame.points.len() {
-            return Err(Error::content(
-                &labels_path,
-                format!(
-                    "{} labels for the {} voxels of frame {stem}: is this the run's input?",
-                    labels.len(),
-                    frame.points.len()
-                ),
-            ));
-        }
+        let (frame, labels) = self.run.labelled(t)?;
         let colours: Vec<_> = labels.iter().map(|&l| palette::colour(l)).collect();
         let mut image = render(&frame.points, &colours, &self.camera, &self.viewport);
         let pixel = |p: [f64; 3]| self.viewport.pixel(&self.camera, p);
@@ -313,8 +269,8 @@ impl Scene {
 
 /// Draws the run in `dir` as `options` asks; `on_frame(done, total)` after each frame.
 ///
-/// Refuses to overwrite: a PNG or GIF that already exists is an error before anything is
-/// drawn.
+/// Refuses, before anything is drawn, a PNG folder that is not empty and a GIF that exists,
+/// unless `options.force`.
 pub fn render_run(
     dir: &Path,
     options: &Options,
@@ -327,16 +283,11 @@ pub fn render_run(
         ));
     }
     let scene = Scene::open(dir, options)?;
-    let mut targets: Vec<PathBuf> = Vec::new();
     if let Some(png) = &options.png {
-        targets.extend((0..scene.len()).map(|t| png.join(format!("{}.png", scene.stem(t)))));
+        crate::target::folder(png, options.force, "--out")?;
     }
-    targets.extend(options.gif.iter().cloned());
-    if let Some(existing) = targets.iter().find(|p| p.exists()) {
-        return Err(Error::content(
-            existing,
-            "exists already: choose another output (nothing is overwritten)",
-        ));
+    if let Some(gif) = &options.gif {
+        crate::target::file(gif, options.force, "--gif")?;
     }
     if let Some(png) = &options.png {
         std::fs::create_dir_all(png).map_err(|e| Error::write(png, e))?;

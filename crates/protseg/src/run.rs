@@ -1,7 +1,8 @@
 //! `protseg segment`, `protseg eval`, `protseg render` and `protseg demo`.
 #![allow(clippy::print_stderr, clippy::print_stdout)]
 
-use super::{Failure, RenderArgs, SegmentArgs};
+use super::Failure;
+use protseg::cli::{EvalArgs, ExportArgs, RenderArgs, SegmentArgs, Shell, ViewArgs};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use protseg::config::{Config, Method};
 use protseg::eval::FrameScores;
@@ -122,8 +123,20 @@ pub fn segment(args: &SegmentArgs, given: &clap::ArgMatches) -> Result<(), Failu
     let (Some(input), Some(out)) = (&args.input, &args.out) else {
         return Err(Failure::usage("segment needs an INPUT and --out DIR"));
     };
+    if !args.resume {
+        protseg::target::folder(out, args.force, "--out")?;
+    }
+    if let Some(ply) = &args.ply {
+        protseg::target::folder(ply, args.force, "--ply")?;
+    }
     super::commands::set_threads(threads)?;
-    let bar = progress_bar(0, quiet, "segment");
+    if !quiet {
+        warn_left_out(input)?;
+    }
+    if args.force && !args.resume {
+        protseg::segment::clear(out)?;
+    }
+    let bar = progress_bar(0, quiet || args.verbose, "segment");
     let outcome = protseg::segment::segment(
         input,
         out,
@@ -133,9 +146,19 @@ pub fn segment(args: &SegmentArgs, given: &clap::ArgMatches) -> Result<(), Failu
             bar.set_length(total as u64);
             bar.set_position(done as u64);
             bar.set_message(frame_message(summary));
+            if args.verbose {
+                note!(
+                    "protseg segment: {done}/{total} {} ({:.2} s)",
+                    frame_message(summary),
+                    summary.seconds.read + summary.seconds.segmenting() + summary.seconds.write
+                );
+            }
         },
     )?;
     bar.finish_and_clear();
+    if let Some(ply) = &args.ply {
+        protseg::export::ply(out, None, ply, true, &mut |_, _| {})?;
+    }
     if !quiet {
         let failed: Vec<&FrameSummary> = outcome
             .frames
@@ -174,7 +197,46 @@ pub fn segment(args: &SegmentArgs, given: &clap::ArgMatches) -> Result<(), Failu
             outcome.events.len(),
             out.display()
         );
+        if let Some(ply) = &args.ply {
+            note!("  PLY: {}", ply.display());
+        }
     }
+    Ok(())
+}
+
+/// Says which files of a folder scan were left out, and why.
+fn warn_left_out(input: &Path) -> Result<(), Failure> {
+    let sequence = protseg::voxel::sequence::Sequence::open(input)?;
+    if sequence.ignored.is_empty() {
+        return Ok(());
+    }
+    let used = sequence
+        .paths
+        .first()
+        .and_then(|p| protseg::voxel::frame::frame_extension(p))
+        .unwrap_or_default();
+    let shown = 10;
+    let mut lines = Vec::new();
+    for path in sequence.ignored.iter().take(shown) {
+        let name = path.file_name().map_or_else(
+            || path.display().to_string(),
+            |n| n.to_string_lossy().into(),
+        );
+        lines.push(match protseg::voxel::frame::frame_extension(path) {
+            Some(ext) => format!("  {name}: a .{ext} frame, and the folder's frames are .{used}"),
+            None => format!("  {name}: not a frame format"),
+        });
+    }
+    if sequence.ignored.len() > shown {
+        lines.push(format!("  and {} more", sequence.ignored.len() - shown));
+    }
+    note!(
+        "protseg segment: warning: {} of the files in {} are left out ({} frames of .{used} are segmented; a sequence is of one format):\n{}",
+        sequence.ignored.len(),
+        input.display(),
+        sequence.paths.len(),
+        lines.join("\n")
+    );
     Ok(())
 }
 
@@ -197,13 +259,15 @@ fn run_name(pred: &Path) -> String {
 
 /// `protseg eval`: one segmentation gives the contract's object; several give
 /// `{"runs": [{"pred": DIR, "frames": ..., "mean": ...}, ...]}`.
-pub fn eval(
-    preds: &[PathBuf],
-    truth: &Path,
-    bones: Option<&Path>,
-    out: Option<&Path>,
-    plot: Option<&Path>,
-) -> Result<(), Failure> {
+pub fn eval(args: &EvalArgs) -> Result<(), Failure> {
+    let (preds, truth, bones) = (&args.pred, &args.truth, args.bones.as_deref());
+    let (out, plot) = (args.out.as_deref(), args.plot.as_deref());
+    if let Some(out) = out {
+        protseg::target::file(out, args.force, "--out")?;
+    }
+    if let Some(plot) = plot {
+        protseg::target::file(plot, args.force, "--plot")?;
+    }
     if !truth.join("manifest.json").exists() {
         return eval_meshes(preds, truth, bones, out, plot);
     }
@@ -293,14 +357,9 @@ fn eval_meshes(
 }
 
 /// `protseg demo`: a synthetic walk, segmented, scored and drawn.
-pub fn demo(out: &Path, quiet: bool) -> Result<(), Failure> {
+pub fn demo(out: &Path, force: bool, quiet: bool) -> Result<(), Failure> {
     use protseg::body::{Spec, generate};
-    if out.join("scores.json").exists() || out.join("segmentation").exists() {
-        return Err(Failure::usage(format!(
-            "{} holds a previous demo: remove it or pass another --out",
-            out.display()
-        )));
-    }
+    protseg::target::folder(out, force, "--out")?;
     let mut spec = Spec::new("walk");
     spec.height = 80;
     spec.frames = Some(24);
@@ -315,6 +374,9 @@ pub fn demo(out: &Path, quiet: bool) -> Result<(), Failure> {
     let input = out.join("walk");
     protseg::voxel::fixture::write_fixture(&input, &walk.manifest, &walk.frames)?;
     let segmentation = out.join("segmentation");
+    if force {
+        protseg::segment::clear(&segmentation)?;
+    }
     let config = Config::default();
     let bar = progress_bar(walk.frames.len(), quiet, "segment");
     let outcome = protseg::segment::segment(
@@ -336,6 +398,12 @@ pub fn demo(out: &Path, quiet: bool) -> Result<(), Failure> {
     write_atomic(&scores, format!("{text}\n").as_bytes())?;
     let picture = out.join("demo.png");
     draw(&walk, &segmentation, &picture)?;
+    let viewer = out.join("viewer.html");
+    let options = protseg::viewer::Options {
+        force,
+        ..protseg::viewer::Options::default()
+    };
+    protseg::viewer::write_page(&segmentation, &viewer, &options, &mut |_, _| {})?;
     let seconds: f64 = outcome.frames.iter().map(|f| f.seconds.segmenting()).sum();
     let show = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.3}"));
     let mut lines = Vec::new();
@@ -354,6 +422,10 @@ pub fn demo(out: &Path, quiet: bool) -> Result<(), Failure> {
     lines.push(format!(
         "picture:                           {}",
         picture.display()
+    ));
+    lines.push(format!(
+        "viewer (open in a browser):        {}",
+        viewer.display()
     ));
     lines.push(format!(
         "{} frames, {} voxels per frame, {:.2} s per frame",
@@ -390,17 +462,7 @@ pub fn render(args: &RenderArgs) -> Result<(), Failure> {
     if args.width == 0 || args.height == 0 {
         return Err(Failure::usage("--width and --height must be at least 1"));
     }
-    let up = match args.up.as_str() {
-        "auto" => None,
-        "x" => Some(0),
-        "y" => Some(1),
-        "z" => Some(2),
-        other => {
-            return Err(Failure::usage(format!(
-                "--up '{other}': expected x, y, z or auto"
-            )));
-        }
-    };
+    let up = protseg::cli::up_axis(&args.up).map_err(Failure::usage)?;
     let options = protseg::pictures::Options {
         input: args.input.clone(),
         view: args.view.parse().map_err(Failure::usage)?,
@@ -412,6 +474,7 @@ pub fn render(args: &RenderArgs) -> Result<(), Failure> {
         png: args.out.clone(),
         gif: args.gif.clone(),
         fps: args.fps,
+        force: args.force,
     };
     if options.png.is_none() && options.gif.is_none() {
         return Err(Failure::usage(
@@ -438,6 +501,79 @@ pub fn render(args: &RenderArgs) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// `protseg export`.
+pub fn export(args: &ExportArgs) -> Result<(), Failure> {
+    let bar = progress_bar(0, args.quiet, "export");
+    let written = protseg::export::ply(
+        &args.dir,
+        args.input.as_deref(),
+        &args.ply,
+        args.force,
+        &mut |done, total| {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        },
+    )?;
+    bar.finish_and_clear();
+    if !args.quiet {
+        note!(
+            "protseg export: {} labelled PLY files -> {}",
+            written.len(),
+            args.ply.display()
+        );
+    }
+    Ok(())
+}
+
+/// `protseg view`.
+pub fn view(args: &ViewArgs) -> Result<(), Failure> {
+    let options = protseg::viewer::Options {
+        input: args.input.clone(),
+        max_points: args.max_points,
+        up: protseg::cli::up_axis(&args.up).map_err(Failure::usage)?,
+        force: args.force,
+    };
+    if options.max_points == 0 {
+        return Err(Failure::usage("--max-points must be at least 1"));
+    }
+    let bar = progress_bar(0, args.quiet, "view");
+    let page = protseg::viewer::write_page(&args.dir, &args.out, &options, &mut |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })?;
+    bar.finish_and_clear();
+    if !args.quiet {
+        let thinned = if page.thinned > 0 {
+            format!(
+                " ({} frames thinned to at most {} points: --max-points)",
+                page.thinned, options.max_points
+            )
+        } else {
+            String::new()
+        };
+        note!(
+            "protseg view: {} frames, {} points{thinned}, {:.1} MB -> {}",
+            page.frames,
+            page.points,
+            page.bytes as f64 / 1e6,
+            args.out.display()
+        );
+    }
+    Ok(())
+}
+
+/// `protseg completions`: the script on standard output.
+pub fn completions(shell: Shell) -> Result<(), Failure> {
+    let shell = match shell {
+        Shell::Bash => clap_complete::Shell::Bash,
+        Shell::Zsh => clap_complete::Shell::Zsh,
+        Shell::Fish => clap_complete::Shell::Fish,
+    };
+    let mut script = Vec::new();
+    clap_complete::generate(shell, &mut protseg::cli::command(), "protseg", &mut script);
+    super::emit(&String::from_utf8_lossy(&script))
 }
 
 /// The first, middle and last frames of the demo, front and side, coloured by cluster id.

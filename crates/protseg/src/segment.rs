@@ -223,6 +223,14 @@ pub fn segment(
             input.display()
         )));
     }
+    let read_options = ReadOptions {
+        voxel_size: config.voxel_size,
+        fill: Fill::Solid,
+    };
+    if config.voxel_size.is_some() {
+        let first = sequence.read(0, &read_options)?;
+        check_voxel_size(&sequence.paths[0], config.voxel_size, first.format.is_mesh())?;
+    }
     let mut progress = start(input, out, config, resume, &sequence)?;
     let resumed_from = progress.done;
     std::fs::create_dir_all(out.join("labels")).map_err(|e| protseg_voxel::Error::write(out, e))?;
@@ -236,10 +244,6 @@ pub fn segment(
         write_atomic(&path, &json_bytes(&progress, &path)?)?;
     }
     let mut method = segmenter(config, progress.snapshot.clone());
-    let read_options = ReadOptions {
-        voxel_size: config.voxel_size,
-        fill: Fill::Solid,
-    };
     let total = sequence.len();
     for index in resumed_from..total {
         let stem = sequence.stems[index].clone();
@@ -355,6 +359,54 @@ pub fn segment(
         frames,
         resumed_from,
     })
+}
+
+/// Refuses `--voxel-size` for a frame of points: only meshes are voxelised.
+pub fn check_voxel_size(path: &Path, voxel_size: Option<f64>, is_mesh: bool) -> Result<(), Error> {
+    match voxel_size {
+        Some(size) if !is_mesh => Err(Error::Usage(format!(
+            "{}: holds points, which are used as they are; --voxel-size {size} is for meshes (.obj, .off, a .ply with faces), which are voxelised at that size: drop --voxel-size",
+            path.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// Removes what a previous run left in `out` (its labels, tables, record and stick models),
+/// and nothing else: for a run started over with `--force`.
+pub fn clear(out: &Path) -> Result<(), Error> {
+    for name in [
+        PROGRESS,
+        JOURNAL,
+        SUMMARY,
+        CONTACTS,
+        MODEL,
+        "trajectories.csv",
+        "events.json",
+    ] {
+        remove_if_there(&out.join(name))?;
+    }
+    for (folder, extensions) in [("labels", &["npy"][..]), ("ellipsoids", &["obj", "ply"][..])] {
+        remove_files_where(&out.join(folder), &|path| {
+            path.extension()
+                .is_some_and(|e| extensions.iter().any(|x| e == *x))
+        })?;
+    }
+    remove_leftovers(out)
+}
+
+/// Removes the files directly in `dir` (if it exists) whose path `remove` accepts.
+fn remove_files_where(dir: &Path, remove: &dyn Fn(&Path) -> bool) -> Result<(), Error> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(());
+    };
+    for entry in entries.flatten() {
+        let path = entry.path();
+        if path.is_file() && remove(&path) {
+            std::fs::remove_file(&path).map_err(|e| protseg_voxel::Error::write(&path, e))?;
+        }
+    }
+    Ok(())
 }
 
 /// Removes the file at `path` if there is one.
@@ -593,16 +645,11 @@ fn remove_leftovers(out: &Path) -> Result<(), Error> {
         out.join("labels"),
         out.join("ellipsoids"),
     ] {
-        let Ok(entries) = std::fs::read_dir(&dir) else {
-            continue;
-        };
-        for entry in entries.flatten() {
-            let name = entry.file_name();
-            if name.to_str().is_some_and(protseg_voxel::is_atomic_leftover) {
-                let path = entry.path();
-                std::fs::remove_file(&path).map_err(|e| protseg_voxel::Error::write(&path, e))?;
-            }
-        }
+        remove_files_where(&dir, &|path| {
+            path.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(protseg_voxel::is_atomic_leftover)
+        })?;
     }
     Ok(())
 }
