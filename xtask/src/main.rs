@@ -49,12 +49,54 @@ enum Task {
     /// A long generated walk through `protseg segment`: memory and time per frame sampled,
     /// docs/soak.md written; fails when memory grows or frames slow down.
     Soak(soak::Args),
+    /// The man pages of the `protseg` command (protseg.1 and protseg-COMMAND.1) and its shell
+    /// completions (bash, zsh, fish), from the same definitions the binary parses with.
+    Man {
+        /// Where they go.
+        #[arg(long, default_value = "target/man")]
+        out: PathBuf,
+    },
     /// (Used by `bench`.) Embed one walk frame and print the peak memory.
     #[command(hide = true)]
     BenchEmbedPeak {
         /// Voxels of body height.
         height: u32,
     },
+}
+
+/// `cargo xtask man`: one page for the command and one for each of its commands.
+fn man(out: &std::path::Path) -> anyhow::Result<()> {
+    use anyhow::Context as _;
+    std::fs::create_dir_all(out).with_context(|| format!("{}", out.display()))?;
+    let command = protseg::cli::command();
+    let mut pages = vec![("protseg".to_string(), command.clone())];
+    for sub in command.get_subcommands() {
+        let name = format!("protseg-{}", sub.get_name());
+        let page = sub
+            .clone()
+            .display_name(&name)
+            .bin_name(format!("protseg {}", sub.get_name()));
+        pages.push((name, page));
+    }
+    for (name, page) in pages {
+        let mut bytes = Vec::new();
+        clap_mangen::Man::new(page)
+            .title(name.to_uppercase())
+            .render(&mut bytes)?;
+        let path = out.join(format!("{name}.1"));
+        std::fs::write(&path, bytes).with_context(|| format!("{}", path.display()))?;
+    }
+    for (shell, file) in [
+        (clap_complete::Shell::Bash, "protseg.bash"),
+        (clap_complete::Shell::Zsh, "_protseg"),
+        (clap_complete::Shell::Fish, "protseg.fish"),
+    ] {
+        let mut bytes = Vec::new();
+        clap_complete::generate(shell, &mut protseg::cli::command(), "protseg", &mut bytes);
+        std::fs::write(out.join(file), bytes)?;
+    }
+    println!("man pages and completions -> {}", out.display());
+    Ok(())
 }
 
 /// The workspace root (the parent of this crate's directory).
@@ -76,6 +118,7 @@ fn main() -> ExitCode {
         Task::BenchEmbedPeak { height } => bench::embed_peak(height),
         Task::Soak(args) => soak::run(&args),
         Task::Fuzz { minutes } => fuzz::run(minutes),
+        Task::Man { out } => man(&out).map(|()| ExitCode::SUCCESS),
     };
     match result {
         Ok(code) => code,

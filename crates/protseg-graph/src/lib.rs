@@ -40,7 +40,10 @@ pub use union_find::UnionFind;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Error {
     /// Fewer points than `k + 1`: some point would have fewer than `k` neighbours.
-    #[error("{points} points are too few for {k} neighbours each (at least {} are needed)", k + 1)]
+    #[error(
+        "the frame has {points} points, too few for {k} neighbours each (at least {} points are needed): lower the neighbours (--neighbors), or give a larger frame",
+        k + 1
+    )]
     TooFewPoints {
         /// Number of points.
         points: usize,

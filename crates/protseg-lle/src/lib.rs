@@ -223,8 +223,9 @@ pub fn embed_warm(
     let n = sizes[largest];
     if n < params.k + 1 + max_index {
         return Err(Error::TooFewPoints(format!(
-            "the largest connected component has {n} points, too few for k = {} and eigenvector {max_index}",
-            params.k
+            "the largest connected part of the frame has {n} points, too few for {} neighbours and eigenvector {max_index} (at least {} points are needed): lower the neighbours (--neighbors) or the eigenvectors (--dims, --eigenvectors)",
+            params.k,
+            params.k + 1 + max_index
         )));
     }
     let (nb, kept_points): (Neighbours, Vec<[f64; 3]>) = if sizes.len() == 1 {

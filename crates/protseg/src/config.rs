@@ -258,7 +258,9 @@ impl MaxPoints {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, clap::Args)]
 #[serde(rename_all = "kebab-case", default, deny_unknown_fields)]
 pub struct Config {
-    /// The method: lle-transfer (the parts of lle-kmeans named by dense label transfer from
+    /// The method: ours (lle-*) or a competing one (em, isomap, transfer).
+    ///
+    /// lle-transfer (the default: the parts of lle-kmeans named by dense label transfer from
     /// frame to frame), lle-kmeans (LLE, tips, seeded k-means, merge and split), lle-kwise
     /// (the same with the paper's k-wise clustering), lle-klines, or the competing em
     /// (time-consistent Gaussian mixture in 3-D) and isomap (time-consistent ISOMAP with
@@ -266,8 +268,10 @@ pub struct Config {
     /// transfer by per-part ICP, no embedding after the first frame).
     #[arg(long, value_enum, default_value_t = Config::default().method)]
     pub method: Method,
-    /// Neighbours per point: a number, or "auto" for the largest of 10, 12, ..., 22 that gives
-    /// no anomalous neighbourhoods on the first frame (the paper's section 4.4.1).
+    /// Neighbours per point: a number, or "auto" to choose it from the data.
+    ///
+    /// "auto" takes the largest of 10, 12, ..., 22 that gives no anomalous neighbourhoods on
+    /// the first frame (the paper's section 4.4.1).
     #[arg(long, default_value_t = Config::default().neighbors)]
     pub neighbors: Neighbors,
     /// Dimension of the embedding (eigenvectors 1..D) unless --eigenvectors is given.
@@ -280,7 +284,7 @@ pub struct Config {
     /// Regularisation of the reconstruction weights (scikit-learn's convention).
     #[arg(long, default_value_t = Config::default().reg)]
     pub reg: f64,
-    /// Voxel size for mesh input (input units).
+    /// Voxel size for mesh input (input units); refused for point frames.
     #[arg(long)]
     #[serde(skip_serializing_if = "Option::is_none")]
     pub voxel_size: Option<f64>,
@@ -293,19 +297,23 @@ pub struct Config {
     /// Consecutive frames a merge or split must be seen in.
     #[arg(long, default_value_t = Config::default().persistence)]
     pub persistence: usize,
-    /// Frames with more voxels are segmented on a grid sub-sample of at most this many (one
-    /// voxel per cell of a coarser grid; every voxel takes its cell's label), or "all" for
-    /// every voxel.
+    /// Voxels segmented per frame at most, or "all".
+    ///
+    /// A frame with more voxels is segmented on a grid sub-sample of at most this many (one
+    /// voxel per cell of a coarser grid) and every voxel takes its cell's label.
     #[arg(long, default_value_t = Config::default().max_points)]
     pub max_points: MaxPoints,
+    /// Drop tips that lie on the way to a higher tip (0 keeps every tip).
+    ///
     /// A tip is dropped when another tip more than this share of the body's geodesic extent
     /// higher can be reached from it without descending as much: it lies on the way to that
     /// tip (a shoulder while the hands are joined); 0 keeps every tip (0.1 makes the merge and
     /// split of a clap on time).
     #[arg(long, default_value_t = Config::default().extremity_reach)]
     pub extremity_reach: f64,
-    /// Also recover the stick model of every frame: DIR/model.json (per cluster id the moment
-    /// ellipsoid and its main-axis stick; joints between clusters that touch) and the
+    /// Also recover the stick model of every frame.
+    ///
+    /// Writes DIR/model.json (per cluster id the moment ellipsoid and its main-axis stick; joints between clusters that touch) and the
     /// ellipsoids as meshes, `DIR/ellipsoids/<stem>.obj` and `.ply`.
     #[arg(long)]
     pub model: bool,

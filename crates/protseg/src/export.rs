@@ -25,6 +25,12 @@ impl RunFrames {
     /// them.
     pub fn open(dir: &Path, input: Option<&Path>) -> Result<RunFrames, Error> {
         let run = crate::segment::recorded(dir)?;
+        if input.is_none() && run.input == Path::new(crate::segment::IN_MEMORY) {
+            return Err(Error::content(
+                dir,
+                "the run was made from points in memory: give its frames as files with --input",
+            ));
+        }
         let input = input.map_or(run.input, Path::to_path_buf);
         let sequence = Sequence::open(&input)?;
         let index_of: BTreeMap<&str, usize> = sequence

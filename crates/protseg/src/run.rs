@@ -2,8 +2,8 @@
 #![allow(clippy::print_stderr, clippy::print_stdout)]
 
 use super::Failure;
-use protseg::cli::{EvalArgs, ExportArgs, RenderArgs, SegmentArgs, Shell, ViewArgs};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use protseg::cli::{EvalArgs, ExportArgs, RenderArgs, SegmentArgs, Shell, ViewArgs};
 use protseg::config::{Config, Method};
 use protseg::eval::FrameScores;
 use protseg::segment::FrameSummary;

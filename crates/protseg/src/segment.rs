@@ -16,7 +16,7 @@ use crate::method::{Seconds, Snapshot, segmenter};
 use protseg_graph::Geometry;
 use protseg_model::Model;
 use protseg_track::{Contacts, Event, Warning};
-use protseg_voxel::frame::ReadOptions;
+use protseg_voxel::frame::{Frame, ReadOptions};
 use protseg_voxel::mesh::Fill;
 use protseg_voxel::sequence::Sequence;
 use protseg_voxel::{npy, palette, write, write_atomic};
@@ -130,21 +130,115 @@ pub struct InputFile {
     pub fnv1a: String,
 }
 
-/// The frame files of `sequence`, each with its size and hash.
-fn input_files(sequence: &Sequence) -> Result<Vec<InputFile>, Error> {
-    sequence
-        .paths
-        .iter()
-        .zip(&sequence.stems)
-        .map(|(path, stem)| {
-            let (bytes, hash) = protseg_voxel::fingerprint(path)?;
-            Ok(InputFile {
-                frame: stem.clone(),
-                bytes,
-                fnv1a: format!("{hash:016x}"),
+/// Where a run's frames come from: files ([`Sequence`]) or points in memory ([`Points`]).
+trait Source {
+    /// Frames.
+    fn len(&self) -> usize;
+    /// The name of frame `index`, which names its outputs.
+    fn stem(&self, index: usize) -> &str;
+    /// Frame `index`.
+    fn read(&self, index: usize, options: &ReadOptions) -> Result<Frame, protseg_voxel::Error>;
+    /// Every frame's size and hash, which `resume` checks.
+    fn files(&self) -> Result<Vec<InputFile>, Error>;
+    /// What the error messages call frame `index`.
+    fn name(&self, index: usize) -> PathBuf;
+}
+
+impl Source for Sequence {
+    fn len(&self) -> usize {
+        self.paths.len()
+    }
+
+    fn stem(&self, index: usize) -> &str {
+        &self.stems[index]
+    }
+
+    fn read(&self, index: usize, options: &ReadOptions) -> Result<Frame, protseg_voxel::Error> {
+        Sequence::read(self, index, options)
+    }
+
+    fn files(&self) -> Result<Vec<InputFile>, Error> {
+        self.paths
+            .iter()
+            .zip(&self.stems)
+            .map(|(path, stem)| {
+                let (bytes, hash) = protseg_voxel::fingerprint(path)?;
+                Ok(InputFile {
+                    frame: stem.clone(),
+                    bytes,
+                    fnv1a: format!("{hash:016x}"),
+                })
             })
+            .collect()
+    }
+
+    fn name(&self, index: usize) -> PathBuf {
+        self.paths[index].clone()
+    }
+}
+
+/// Frames given as points in memory (the Python package's arrays): frame `i` is named
+/// `{i:04}`; its "file" is its coordinates as little-endian `f64`s.
+pub struct Points<'a> {
+    frames: &'a [&'a [[f64; 3]]],
+    stems: Vec<String>,
+}
+
+impl<'a> Points<'a> {
+    /// The frames, in order.
+    pub fn new(frames: &'a [&'a [[f64; 3]]]) -> Self {
+        let width = frames.len().saturating_sub(1).to_string().len().max(4);
+        Points {
+            frames,
+            stems: (0..frames.len()).map(|i| format!("{i:0width$}")).collect(),
+        }
+    }
+}
+
+impl Source for Points<'_> {
+    fn len(&self) -> usize {
+        self.frames.len()
+    }
+
+    fn stem(&self, index: usize) -> &str {
+        &self.stems[index]
+    }
+
+    fn read(&self, index: usize, _: &ReadOptions) -> Result<Frame, protseg_voxel::Error> {
+        let points = self.frames[index].to_vec();
+        Ok(Frame {
+            integer: points.iter().flatten().all(|c| c.fract() == 0.0),
+            points,
+            format: protseg_voxel::frame::Format::NpyPoints,
+            grid: None,
+            mesh: None,
         })
-        .collect()
+    }
+
+    fn files(&self) -> Result<Vec<InputFile>, Error> {
+        Ok(self
+            .frames
+            .iter()
+            .zip(&self.stems)
+            .map(|(points, stem)| {
+                let hash = points
+                    .iter()
+                    .flatten()
+                    .fold(protseg_voxel::FNV1A_START, |h, c| {
+                        protseg_voxel::fnv1a(h, &c.to_le_bytes())
+                    });
+                InputFile {
+                    frame: stem.clone(),
+                    bytes: (points.len() * 24) as u64,
+                    fnv1a: format!("{hash:016x}"),
+                }
+            })
+            .collect())
+    }
+
+    fn name(&self, index: usize) -> PathBuf {
+        PathBuf::from(format!("frame {index}"))
+    }
 }
 
 /// What `progress.json` holds: enough to continue an interrupted run. Its size does not grow
@@ -223,15 +317,61 @@ pub fn segment(
             input.display()
         )));
     }
+    // Absolute, so that `protseg render` finds the frames from anywhere.
+    let input = std::fs::canonicalize(input).unwrap_or_else(|_| input.to_path_buf());
+    run(&sequence, input, out, config, resume, on_frame)
+}
+
+/// Segments frames given as points (`frames[i]` is frame `i`, named `{i:04}`) into `out`, as
+/// [`segment`] does files; the run's recorded input is `"(points in memory)"`, so `render`,
+/// `view` and `export` of it need the frames given again as files.
+pub fn segment_points(
+    frames: &[&[[f64; 3]]],
+    out: &Path,
+    config: &Config,
+    on_frame: &mut dyn FnMut(usize, usize, &FrameSummary),
+) -> Result<Outcome, Error> {
+    config.validate()?;
+    if frames.is_empty() {
+        return Err(Error::Usage("no frames given".into()));
+    }
+    if config.voxel_size.is_some() {
+        return Err(Error::Usage(
+            "voxel-size is for meshes, and points are used as they are: drop it".into(),
+        ));
+    }
+    let source = Points::new(frames);
+    run(
+        &source,
+        PathBuf::from(IN_MEMORY),
+        out,
+        config,
+        false,
+        on_frame,
+    )
+}
+
+/// The recorded input of a run on points in memory.
+pub const IN_MEMORY: &str = "(points in memory)";
+
+/// The run itself, on any [`Source`].
+fn run(
+    source: &dyn Source,
+    input: PathBuf,
+    out: &Path,
+    config: &Config,
+    resume: bool,
+    on_frame: &mut dyn FnMut(usize, usize, &FrameSummary),
+) -> Result<Outcome, Error> {
     let read_options = ReadOptions {
         voxel_size: config.voxel_size,
         fill: Fill::Solid,
     };
     if config.voxel_size.is_some() {
-        let first = sequence.read(0, &read_options)?;
-        check_voxel_size(&sequence.paths[0], config.voxel_size, first.format.is_mesh())?;
+        let first = source.read(0, &read_options)?;
+        check_voxel_size(&source.name(0), config.voxel_size, first.format.is_mesh())?;
     }
-    let mut progress = start(input, out, config, resume, &sequence)?;
+    let mut progress = start(input, out, config, resume, source)?;
     let resumed_from = progress.done;
     std::fs::create_dir_all(out.join("labels")).map_err(|e| protseg_voxel::Error::write(out, e))?;
     if progress.done == 0 {
@@ -244,11 +384,11 @@ pub fn segment(
         write_atomic(&path, &json_bytes(&progress, &path)?)?;
     }
     let mut method = segmenter(config, progress.snapshot.clone());
-    let total = sequence.len();
+    let total = source.len();
     for index in resumed_from..total {
-        let stem = sequence.stems[index].clone();
+        let stem = source.stem(index).to_string();
         let clock = Instant::now();
-        let mut frame = sequence.read(index, &read_options)?;
+        let mut frame = source.read(index, &read_options)?;
         // Segmented in the order of its coordinates, so that the labels follow the voxels
         // whatever order the file lists them in; written back in the file's order.
         let order = protseg_graph::canonical_order(&frame.points);
@@ -386,7 +526,10 @@ pub fn clear(out: &Path) -> Result<(), Error> {
     ] {
         remove_if_there(&out.join(name))?;
     }
-    for (folder, extensions) in [("labels", &["npy"][..]), ("ellipsoids", &["obj", "ply"][..])] {
+    for (folder, extensions) in [
+        ("labels", &["npy"][..]),
+        ("ellipsoids", &["obj", "ply"][..]),
+    ] {
         remove_files_where(&out.join(folder), &|path| {
             path.extension()
                 .is_some_and(|e| extensions.iter().any(|x| e == *x))
@@ -518,19 +661,18 @@ fn write_ellipsoids(dir: &Path, stem: &str, model: &Model) -> Result<(), Error> 
 /// The progress to continue from: empty for a new run (refusing a directory that holds
 /// another run), or the recorded one with `resume`.
 fn start(
-    input: &Path,
+    input: PathBuf,
     out: &Path,
     config: &Config,
     resume: bool,
-    sequence: &Sequence,
+    source: &dyn Source,
 ) -> Result<Progress, Error> {
     let progress_path = out.join(PROGRESS);
     let fresh = Progress {
         format: FORMAT,
         config: config.clone(),
-        // Absolute, so that `protseg render` finds the frames from anywhere.
-        input: std::fs::canonicalize(input).unwrap_or_else(|_| input.to_path_buf()),
-        files: input_files(sequence)?,
+        input,
+        files: source.files()?,
         snapshot: Snapshot::default(),
         done: 0,
         contacts: Contacts::default(),

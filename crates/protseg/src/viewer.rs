@@ -109,7 +109,9 @@ pub fn write_page(
         let mut xyz = Vec::with_capacity(points.len() * 6);
         for p in points {
             for a in 0..3 {
-                let q = ((p[a] - lo[a]) / span[a] * 65535.0).round().clamp(0.0, 65535.0) as u16;
+                let q = ((p[a] - lo[a]) / span[a] * 65535.0)
+                    .round()
+                    .clamp(0.0, 65535.0) as u16;
                 xyz.extend_from_slice(&q.to_le_bytes());
             }
         }
@@ -167,9 +169,11 @@ pub fn write_page(
     let text = data.to_string().replace('<', "\\u003c");
     // The data first: the title marker comes before it in the page, so that a name holding
     // either marker changes nothing else.
-    let page = PAGE
-        .replacen("/*PROTSEG_DATA*/", &text, 1)
-        .replacen("/*PROTSEG_TITLE*/", &html_escape(&name), 1);
+    let page = PAGE.replacen("/*PROTSEG_DATA*/", &text, 1).replacen(
+        "/*PROTSEG_TITLE*/",
+        &html_escape(&name),
+        1,
+    );
     write_atomic(out, page.as_bytes())?;
     Ok(Written {
         frames: frames.len(),
