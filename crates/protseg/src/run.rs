@@ -124,7 +124,12 @@ pub fn segment(args: &SegmentArgs, given: &clap::ArgMatches) -> Result<(), Failu
         return Err(Failure::usage("segment needs an INPUT and --out DIR"));
     };
     if !args.resume {
-        protseg::target::folder(out, args.force, "--out")?;
+        protseg::target::folder_besides(
+            out,
+            args.force,
+            "--out",
+            &protseg::segment::is_run_entry,
+        )?;
     }
     if let Some(ply) = &args.ply {
         protseg::target::folder(ply, args.force, "--ply")?;

@@ -512,18 +512,29 @@ pub fn check_voxel_size(path: &Path, voxel_size: Option<f64>, is_mesh: bool) -> 
     }
 }
 
+/// Whether `name` is one of the entries a run writes in its folder (a previous run's, which
+/// [`segment`] refuses unless resumed, and [`clear`] removes).
+pub fn is_run_entry(name: &str) -> bool {
+    RUN_FILES.contains(&name)
+        || ["labels", "ellipsoids"].contains(&name)
+        || protseg_voxel::is_atomic_leftover(name)
+}
+
+/// The files a run writes directly in its folder.
+const RUN_FILES: [&str; 7] = [
+    PROGRESS,
+    JOURNAL,
+    SUMMARY,
+    CONTACTS,
+    MODEL,
+    "trajectories.csv",
+    "events.json",
+];
+
 /// Removes what a previous run left in `out` (its labels, tables, record and stick models),
 /// and nothing else: for a run started over with `--force`.
 pub fn clear(out: &Path) -> Result<(), Error> {
-    for name in [
-        PROGRESS,
-        JOURNAL,
-        SUMMARY,
-        CONTACTS,
-        MODEL,
-        "trajectories.csv",
-        "events.json",
-    ] {
+    for name in RUN_FILES {
         remove_if_there(&out.join(name))?;
     }
     for (folder, extensions) in [
@@ -685,7 +696,7 @@ fn start(
     if !resume {
         if previous {
             return Err(Error::Usage(format!(
-                "{} holds a previous run: pass --resume to continue it, or choose another --out",
+                "{} holds a previous run: pass --resume to continue it, --force to replace it, or choose another --out",
                 out.display()
             )));
         }

@@ -7,6 +7,17 @@ use std::path::Path;
 
 /// Checks that the folder `dir` (named on the command line by `flag`) may be written into.
 pub fn folder(dir: &Path, force: bool, flag: &str) -> Result<(), Error> {
+    folder_besides(dir, force, flag, &|_| false)
+}
+
+/// [`folder`], where the entries whose names `ours` accepts do not count: a command's own
+/// files, which it deals with itself (a previous run, say).
+pub fn folder_besides(
+    dir: &Path,
+    force: bool,
+    flag: &str,
+    ours: &dyn Fn(&str) -> bool,
+) -> Result<(), Error> {
     if dir.exists() && !dir.is_dir() {
         return Err(Error::content(
             dir,
@@ -14,7 +25,10 @@ pub fn folder(dir: &Path, force: bool, flag: &str) -> Result<(), Error> {
         ));
     }
     let entries = match std::fs::read_dir(dir) {
-        Ok(entries) => entries.count(),
+        Ok(entries) => entries
+            .flatten()
+            .filter(|e| !e.file_name().to_str().is_some_and(ours))
+            .count(),
         Err(_) => 0,
     };
     if entries > 0 && !force {
@@ -61,6 +75,7 @@ mod tests {
         let e = folder(&dir, false, "--ply").unwrap_err().to_string();
         assert!(e.contains("not empty") && e.contains("--force"), "{e}");
         assert!(folder(&dir, true, "--ply").is_ok());
+        assert!(folder_besides(&dir, false, "-o", &|name| name == "a.txt").is_ok());
         assert!(file(&f, false, "-o").is_err_and(|e| e.to_string().contains("--force")));
         assert!(file(&f, true, "-o").is_ok());
         assert!(file(&dir, true, "-o").is_err_and(|e| e.to_string().contains("is a folder")));

@@ -845,11 +845,20 @@ fn render_draws_every_frame_and_an_animation_without_overwriting() {
     assert!(bytes.starts_with(b"GIF89a"));
     assert_eq!(u16::from_le_bytes([bytes[6], bytes[7]]), 200);
 
-    // Nothing is overwritten.
+    // Nothing is overwritten unless asked.
     let o = protseg(&args);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("exists"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("not empty") && stderr(&o).contains("--force"),
+        "{}",
+        stderr(&o)
+    );
     assert_eq!(std::fs::read(&gif).unwrap(), bytes);
+    let mut forced = args.clone();
+    forced.push("--force");
+    let o = protseg(&forced);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&gif).unwrap(), bytes, "the same drawing again");
 
     // A run without --model has no stick model to draw; bad views and axes are refused.
     let plain = dir.join("plain");
