@@ -124,12 +124,7 @@ pub fn segment(args: &SegmentArgs, given: &clap::ArgMatches) -> Result<(), Failu
         return Err(Failure::usage("segment needs an INPUT and --out DIR"));
     };
     if !args.resume {
-        protseg::target::folder_besides(
-            out,
-            args.force,
-            "--out",
-            &protseg::segment::is_run_entry,
-        )?;
+        protseg::target::folder_besides(out, args.force, "--out", &protseg::segment::is_run_entry)?;
     }
     if let Some(ply) = &args.ply {
         protseg::target::folder(ply, args.force, "--ply")?;

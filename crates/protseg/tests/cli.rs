@@ -854,11 +854,15 @@ fn render_draws_every_frame_and_an_animation_without_overwriting() {
         stderr(&o)
     );
     assert_eq!(std::fs::read(&gif).unwrap(), bytes);
-    let mut forced = args.clone();
+    let mut forced = args.to_vec();
     forced.push("--force");
     let o = protseg(&forced);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert_eq!(std::fs::read(&gif).unwrap(), bytes, "the same drawing again");
+    assert_eq!(
+        std::fs::read(&gif).unwrap(),
+        bytes,
+        "the same drawing again"
+    );
 
     // A run without --model has no stick model to draw; bad views and axes are refused.
     let plain = dir.join("plain");
