@@ -1,0 +1,56 @@
+"""The README's Python and viewer sections, run as written (from the repository's root, with
+`protseg` the command under test)."""
+
+import os
+import re
+import subprocess
+
+from conftest import ROOT, protseg_command
+from test_viewer import browser, drawn_pixels  # noqa: F401 (a fixture)
+
+
+def section(title):
+    text = (ROOT / "README.md").read_text()
+    start = text.index(f"## {title}\n")
+    end = text.find("\n## ", start + 1)
+    return text[start : end if end > 0 else len(text)]
+
+
+def blocks(text, language):
+    return re.findall(rf"```{language}\n(.*?)```", text, re.S)
+
+
+def test_the_python_section_runs(tmp_path):
+    (code,) = blocks(section("Python"), "python")
+    assert len(code.strip().splitlines()) <= 12, "a ten-line example"
+    done = subprocess.run(
+        ["python", "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=600,
+        env={**os.environ, "PYTHONPATH": ""},
+    )
+    assert done.returncode == 0, done.stderr
+    first, second = done.stdout.splitlines()
+    frames, dtype, consistency = first.split()
+    assert (int(frames), dtype) == (20, "int32")
+    assert float(consistency) > 0.98
+    assert second.startswith("(2597, 3)")
+    # The install lines name the package's folder.
+    (install,) = blocks(section("Python"), "sh")
+    assert "pip install crates/protseg-py" in install
+
+
+def test_the_viewer_section_runs(tmp_path, browser):  # noqa: F811
+    (commands,) = blocks(section("Looking at a run"), "sh")
+    os.symlink(ROOT / "fixtures", tmp_path / "fixtures")
+    command = " ".join(protseg_command())
+    for line in commands.strip().splitlines():
+        line = line.split("#")[0].strip()
+        assert line.startswith("protseg ")
+        done = subprocess.run(
+            command + line[len("protseg"):], shell=True, cwd=tmp_path, capture_output=True, text=True
+        )
+        assert done.returncode == 0, (line, done.stderr)
+    assert len(list((tmp_path / "walk-ply").glob("*.ply"))) == 20
+    browser.get((tmp_path / "walk.html").as_uri())
+    assert browser.execute_script("return window.protsegViewer.frames") == 20
+    assert drawn_pixels(browser) > 2000
+    assert [e for e in browser.get_log("browser") if e["level"] == "SEVERE"] == []
