@@ -4,6 +4,7 @@
 import os
 import re
 import subprocess
+import sys
 
 from conftest import ROOT, protseg_command
 from test_viewer import browser, drawn_pixels  # noqa: F401 (a fixture)
@@ -22,9 +23,9 @@ def blocks(text, language):
 
 def test_the_python_section_runs(tmp_path):
     (code,) = blocks(section("Python"), "python")
-    assert len(code.strip().splitlines()) <= 12, "a ten-line example"
+    assert len(code.strip().splitlines()) <= 10, "a ten-line example"
     done = subprocess.run(
-        ["python", "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=600,
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=600,
         env={**os.environ, "PYTHONPATH": ""},
     )
     assert done.returncode == 0, done.stderr
