@@ -168,7 +168,7 @@ fn segment(
     } else {
         let arrays: Vec<PyReadonlyArray2<'_, f64>> = frames
             .try_iter()?
-            .map(|a| a.and_then(|a| Ok(a.extract::<PyReadonlyArray2<'_, f64>>()?)))
+            .map(|a| a.and_then(|a| a.extract::<PyReadonlyArray2<'_, f64>>()))
             .collect::<PyResult<_>>()?;
         let points: Vec<&[[f64; 3]]> = arrays.iter().map(rows).collect::<PyResult<_>>()?;
         without_gil(py, threads, || {
@@ -283,7 +283,7 @@ fn scores(pred: &Bound<'_, PyAny>, truth: &Bound<'_, PyAny>) -> PyResult<String>
 /// A list of int32 label arrays, read in place.
 fn label_arrays<'py>(list: &Bound<'py, PyAny>) -> PyResult<Vec<PyReadonlyArray1<'py, i32>>> {
     list.try_iter()?
-        .map(|a| a.and_then(|a| Ok(a.extract::<PyReadonlyArray1<'py, i32>>()?)))
+        .map(|a| a.and_then(|a| a.extract::<PyReadonlyArray1<'py, i32>>()))
         .collect()
 }
 

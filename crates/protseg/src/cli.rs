@@ -25,8 +25,8 @@ pub struct Cli {
 pub enum Command {
     /// Segment a sequence of frames into body parts with stable identities.
     ///
-    /// Writes DIR/labels/<stem>.npy (one int32 label per voxel, in the file's order; -1 for
-    /// none), DIR/trajectories.csv, DIR/events.json, DIR/contacts.json and DIR/summary.json.
+    /// Writes `DIR/labels/<stem>.npy` (one int32 label per voxel, in the file's order; -1 for
+    /// none), `DIR/trajectories.csv`, `events.json`, `contacts.json` and `summary.json`.
     #[command(allow_negative_numbers = true)]
     Segment(SegmentArgs),
     /// The LLE embedding of one frame.
@@ -66,7 +66,7 @@ pub enum Command {
     Render(RenderArgs),
     /// Write a finished segmentation as labelled, coloured PLY files, one per frame.
     ///
-    /// Each DIR/<stem>.ply holds the frame's voxels with `x y z` (float), `label` (int, -1
+    /// Each `DIR/<stem>.ply` holds the frame's voxels with `x y z` (float), `label` (int, -1
     /// for none) and `red green blue` (uchar): the colour of an id is the same in every frame
     /// and in `protseg render` and `protseg view`. MeshLab, Blender, Open3D, trimesh and
     /// plyfile read them.
@@ -226,7 +226,7 @@ pub struct EvalArgs {
 pub struct RenderArgs {
     /// The output folder of `protseg segment`.
     pub dir: PathBuf,
-    /// A folder for one <stem>.png per frame.
+    /// A folder for one `<stem>.png` per frame.
     #[arg(short, long)]
     pub out: Option<PathBuf>,
     /// An animated GIF of the whole sequence.
@@ -275,7 +275,7 @@ pub struct RenderArgs {
 pub struct ExportArgs {
     /// The output folder of `protseg segment`.
     pub dir: PathBuf,
-    /// A folder for one <stem>.ply per frame.
+    /// A folder for one `<stem>.ply` per frame.
     #[arg(long, value_name = "DIR")]
     pub ply: PathBuf,
     /// The frames, if not where the run read them (summary.json's "input").

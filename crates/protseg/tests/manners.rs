@@ -148,7 +148,7 @@ fn every_option_is_checked_before_any_frame_runs() {
 #[test]
 fn every_writer_refuses_a_non_empty_target_unless_forced() {
     let dir = scratch("overwrite");
-    let (frames, run) = walk_run(2, &dir);
+    let frames = walk_frames(2, &dir);
     let truth = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/walk");
     // A folder with the user's own file is not a run folder.
     let mine = dir.join("mine");
