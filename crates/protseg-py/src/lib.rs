@@ -147,7 +147,8 @@ fn segment(
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<usize> {
     let config = config_of(kwargs)?;
-    protseg::target::folder(&out, force, "out").map_err(voxel_error)?;
+    protseg::target::folder(&out, force, "out")
+        .map_err(|e| PyValueError::new_err(e.to_string().replace("--force", "force=True")))?;
     if force {
         protseg::segment::clear(&out).map_err(segment_error)?;
     }

@@ -40,7 +40,7 @@ def test_the_run_folder_is_kept_when_asked_and_guarded_like_the_commands(tmp_pat
     out = tmp_path / "run"
     result = protseg.segment(frames, out=out)
     assert result.out == out and (out / "summary.json").exists()
-    with pytest.raises(ValueError, match="not empty.*--force"):
+    with pytest.raises(ValueError, match="not empty.*force=True"):
         protseg.segment(frames, out=out)
     again = protseg.segment(frames, out=out, force=True, neighbors=12)
     assert again.summary["parameters"]["config"]["neighbors"] == 12

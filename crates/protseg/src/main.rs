@@ -268,6 +268,8 @@ mod commands {
                 })
             }
             Contents::Frame(frame) => {
+                let is_mesh = frame.format.is_mesh();
+                protseg::segment::check_voxel_size(file, voxel_size, is_mesh)?;
                 let (lo, hi) = frame.bounds();
                 let mut v = json!({
                     "format": frame.format.name(),

@@ -130,8 +130,10 @@ pub fn segment(args: &SegmentArgs, given: &clap::ArgMatches) -> Result<(), Failu
         protseg::target::folder(ply, args.force, "--ply")?;
     }
     super::commands::set_threads(threads)?;
+    // The input is opened before a previous run is cleared, so that a wrong path loses nothing.
+    let sequence = protseg::voxel::sequence::Sequence::open(input)?;
     if !quiet {
-        warn_left_out(input)?;
+        warn_left_out(input, &sequence);
     }
     if args.force && !args.resume {
         protseg::segment::clear(out)?;
@@ -205,10 +207,9 @@ pub fn segment(args: &SegmentArgs, given: &clap::ArgMatches) -> Result<(), Failu
 }
 
 /// Says which files of a folder scan were left out, and why.
-fn warn_left_out(input: &Path) -> Result<(), Failure> {
-    let sequence = protseg::voxel::sequence::Sequence::open(input)?;
+fn warn_left_out(input: &Path, sequence: &protseg::voxel::sequence::Sequence) {
     if sequence.ignored.is_empty() {
-        return Ok(());
+        return;
     }
     let used = sequence
         .paths
@@ -237,7 +238,6 @@ fn warn_left_out(input: &Path) -> Result<(), Failure> {
         sequence.paths.len(),
         lines.join("\n")
     );
-    Ok(())
 }
 
 /// A segmentation's name in plots: its method (from its summary), or its directory's name

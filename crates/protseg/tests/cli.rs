@@ -2,23 +2,14 @@
 //! configuration files and bad input.
 #![allow(clippy::unwrap_used)]
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn protseg(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_protseg"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use common::{protseg, stderr};
+use std::path::{Path, PathBuf};
+use std::process::Command;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("cli")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch("cli", name)
 }
 
 fn fixture(name: &str) -> PathBuf {
@@ -29,10 +20,6 @@ fn fixture(name: &str) -> PathBuf {
 
 fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// The first `n` frames of a fixture, as a directory of its own.

@@ -3,27 +3,22 @@
 //! and exit codes, completions; and the two new writers, `export --ply` and `view`.
 #![allow(clippy::unwrap_used)]
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn protseg(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_protseg"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use common::{protseg, stderr};
+use std::path::{Path, PathBuf};
+use std::process::Output;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("manners")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch("manners", name)
 }
 
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+/// Runs the command, which must refuse with status 2 and a message holding `message`.
+fn refused(args: &[&str], message: &str) -> Output {
+    let o = protseg(args);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    assert!(stderr(&o).contains(message), "{args:?}: {}", stderr(&o));
+    o
 }
 
 fn stdout(o: &Output) -> String {
@@ -88,19 +83,10 @@ fn short_flags_negative_numbers_and_verbose_lines() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     // A negative number reaches the check that refuses it, not clap's "unexpected argument".
-    let o = protseg(&[
-        "segment",
-        s(&frames),
-        "-o",
-        s(&dir.join("r2")),
-        "--reg",
-        "-1",
-    ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("--reg -1 must be positive"),
-        "{}",
-        stderr(&o)
+    let r2 = dir.join("r2");
+    refused(
+        &["segment", s(&frames), "-o", s(&r2), "--reg", "-1"],
+        "--reg -1 must be positive",
     );
 }
 
@@ -189,7 +175,7 @@ fn every_writer_refuses_a_non_empty_target_unless_forced() {
     for flag in ["--out", "--plot"] {
         let target = dir.join(format!("target{flag}"));
         std::fs::write(&target, "mine").unwrap();
-        let o = protseg(&[
+        let mut args = vec![
             "eval",
             "--pred",
             s(&run),
@@ -197,24 +183,11 @@ fn every_writer_refuses_a_non_empty_target_unless_forced() {
             s(&truth),
             flag,
             s(&target),
-        ]);
-        assert_eq!(o.status.code(), Some(2), "{flag}");
-        assert!(
-            stderr(&o).contains("exists") && stderr(&o).contains("--force"),
-            "{}",
-            stderr(&o)
-        );
+        ];
+        refused(&args, "the file exists: choose another");
         assert_eq!(std::fs::read_to_string(&target).unwrap(), "mine");
-        let o = protseg(&[
-            "eval",
-            "--pred",
-            s(&run),
-            "--truth",
-            s(&truth),
-            flag,
-            s(&target),
-            "--force",
-        ]);
+        args.push("--force");
+        let o = protseg(&args);
         assert!(o.status.success(), "{flag}: {}", stderr(&o));
         assert_ne!(std::fs::read(&target).unwrap(), b"mine");
     }
@@ -275,27 +248,33 @@ fn a_folder_scan_says_what_it_left_out_and_points_refuse_a_voxel_size() {
         "{e}"
     );
     assert!(e.contains("README: not a frame format"), "{e}");
-    let o = protseg(&[
-        "segment",
-        s(&frames),
-        "-o",
-        s(&dir.join("r2")),
-        "--voxel-size",
-        "0.5",
-    ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("drop --voxel-size"), "{}", stderr(&o));
+    refused(
+        &[
+            "segment",
+            s(&frames),
+            "-o",
+            s(&dir.join("r2")),
+            "--voxel-size",
+            "0.5",
+        ],
+        "drop --voxel-size",
+    );
     assert!(!dir.join("r2").exists());
-    let o = protseg(&[
-        "embed",
-        s(&frames.join("0000.npy")),
-        "-o",
-        s(&dir.join("e")),
-        "--voxel-size",
-        "0.5",
-    ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("drop --voxel-size"), "{}", stderr(&o));
+    refused(
+        &[
+            "embed",
+            s(&frames.join("0000.npy")),
+            "-o",
+            s(&dir.join("e")),
+            "--voxel-size",
+            "0.5",
+        ],
+        "drop --voxel-size",
+    );
+    refused(
+        &["info", s(&frames.join("0000.npy")), "--voxel-size", "0.5"],
+        "drop --voxel-size",
+    );
 }
 
 #[test]

@@ -118,7 +118,9 @@ def segment(
             or a list of (N_i, 3) arrays, one per frame. Arrays that are C-contiguous float64
             are read in place; others are converted once.
         out: a folder to keep the run in (the command's files: labels, trajectories.csv,
-            events.json, summary.json); by default a temporary one, removed afterwards.
+            events.json, summary.json); by default a temporary one, removed afterwards. A run
+            of arrays records no frame files: ``protseg view`` and ``protseg export`` of it
+            need the frames as files (``--input``).
         force: write into a non-empty ``out`` (a previous run there is replaced).
         progress: called as ``progress(done, total)`` after each frame.
         threads: worker threads (default: all cores).
