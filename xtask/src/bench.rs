@@ -25,10 +25,11 @@ fn median_seconds(runs: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64>
 }
 
 pub fn run(sections: &[String]) -> Result<ExitCode> {
-    const SECTIONS: [&str; 7] = [
+    const SECTIONS: [&str; 8] = [
         "io",
         "neighbours",
         "lle",
+        "factor",
         "clustering",
         "transfer",
         "pipeline",
@@ -78,6 +79,9 @@ pub fn run(sections: &[String]) -> Result<ExitCode> {
     let mut sklearn = Vec::new();
     if wanted("lle") {
         sklearn = lle()?;
+    }
+    if wanted("factor") {
+        factor()?;
     }
     if wanted("clustering") {
         clustering()?;
@@ -374,6 +378,75 @@ fn lle() -> Result<Vec<(usize, f64)>> {
     }
     std::fs::remove_dir_all(&dir).ok();
     Ok(sklearn)
+}
+
+/// `cargo xtask bench factor`: the sparse Cholesky factorisation of LLE's `M` against what this
+/// machine's cores do on dense kernels, in the same run: its floating-point operations (from
+/// the supernodal structure, [`protseg_linalg::eigen::Factor::work`]) over its time, against a
+/// dense Cholesky of the largest front and a dense product, both by faer on the same threads.
+fn factor() -> Result<()> {
+    use protseg_linalg::{EigenOptions, eigen};
+    use protseg_lle::{matrix, weights};
+    let threads = rayon::current_num_threads();
+    println!("\nThe factorisation of M against the dense kernels, {threads} threads (k = 15)");
+    let dense_rate = |n: usize| -> Result<(f64, f64)> {
+        let spd = faer::Mat::<f64>::from_fn(n, n, |i, j| {
+            if i == j { n as f64 } else { 1.0 / (1.0 + i.abs_diff(j) as f64) }
+        });
+        let t_llt = median_seconds(3, || {
+            spd.as_ref()
+                .llt(faer::Side::Lower)
+                .map(|_| ())
+                .map_err(|e| anyhow::anyhow!("{e:?}"))
+        })?;
+        let mut c = faer::Mat::<f64>::zeros(n, n);
+        let t_mm = median_seconds(3, || {
+            faer::linalg::matmul::matmul(
+                c.as_mut(),
+                faer::Accum::Replace,
+                spd.as_ref(),
+                spd.as_ref(),
+                1.0,
+                faer::get_global_parallelism(),
+            );
+            Ok(())
+        })?;
+        let n3 = (n as f64).powi(3);
+        Ok((n3 / 3.0 / t_llt / 1e9, 2.0 * n3 / t_mm / 1e9))
+    };
+    println!(
+        "| voxels | factor entries | supernodes | largest front | GFlop | factorise | GFlop/s | dense Cholesky of the largest front | dense product 2000 | share of the dense Cholesky's rate |"
+    );
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    for height in [114u32, 170, 215] {
+        let frames = walk(height, 1)?;
+        let points = frames[0].as_slice();
+        let nb = protseg_graph::knn(points, 15)?;
+        let w = weights::reconstruction_weights(points, &nb, 1e-3);
+        let m = matrix::assemble(&nb, &w);
+        let options = EigenOptions::default();
+        let mut factor = None;
+        let t_f = median_seconds(3, || {
+            factor = Some(eigen::Factor::new(&m, options.relative_shift)?);
+            Ok(())
+        })?;
+        let factor = factor.context("no factor")?;
+        let work = factor.work().context("a simplicial factor")?;
+        let (llt, product) = (dense_rate(work.largest_front)?, dense_rate(2000)?);
+        let rate = work.flops / t_f / 1e9;
+        println!(
+            "| {} | {:.1}M | {} | {} | {:.1} | {t_f:.2} s | {rate:.1} | {:.1} GFlop/s | {:.1} GFlop/s | {:.0}% |",
+            points.len(),
+            factor.factor_entries() as f64 / 1e6,
+            work.supernodes,
+            work.largest_front,
+            work.flops / 1e9,
+            llt.0,
+            product.1,
+            100.0 * rate / llt.0
+        );
+    }
+    Ok(())
 }
 
 /// The `limbs` segment of each voxel of a frame of `walk` whose links are `truth`.

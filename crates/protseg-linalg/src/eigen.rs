@@ -157,6 +157,18 @@ impl Lower {
     }
 }
 
+/// What the numeric factorisation computes ([`Factor::work`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FactorWork {
+    /// Supernodes.
+    pub supernodes: usize,
+    /// Floating-point operations of the dense kernels.
+    pub flops: f64,
+    /// The most rows of a supernode's front (its columns and the rows below them): the
+    /// largest dense matrix the factorisation works on.
+    pub largest_front: usize,
+}
+
 /// The Cholesky factor of `M + shift I`.
 pub struct Factor {
     symbolic: SymbolicCholesky<usize>,
@@ -244,6 +256,32 @@ impl Factor {
     /// Stored entries of the Cholesky factor.
     pub fn factor_entries(&self) -> usize {
         self.values.len()
+    }
+
+    /// The work of the numeric factorisation, counted from the supernodal structure:
+    /// floating-point operations (a multiply and an add are two) of each supernode's dense
+    /// kernels, with `w` its columns and `m` its rows below them: `w³/3` to factorise its
+    /// diagonal block, `m w²` for the triangular solve of the panel below it and `m² w` for the
+    /// update of its ancestors. `None` for a simplicial factor (small matrices).
+    pub fn work(&self) -> Option<FactorWork> {
+        use faer::sparse::linalg::cholesky::SymbolicCholeskyRaw;
+        let SymbolicCholeskyRaw::Supernodal(s) = self.symbolic.raw() else {
+            return None;
+        };
+        let (begin, end) = (s.supernode_begin(), s.supernode_end());
+        let rows = s.col_ptr_for_row_idx();
+        let mut work = FactorWork {
+            supernodes: s.n_supernodes(),
+            flops: 0.0,
+            largest_front: 0,
+        };
+        for i in 0..s.n_supernodes() {
+            let w = (end[i] - begin[i]) as f64;
+            let m = (rows[i + 1] - rows[i]) as f64;
+            work.flops += w * w * w / 3.0 + m * w * w + m * m * w;
+            work.largest_front = work.largest_front.max(end[i] - begin[i] + rows[i + 1] - rows[i]);
+        }
+        Some(work)
     }
 
     /// `x <- (M + shift I)^-1 x`.
