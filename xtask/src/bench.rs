@@ -391,7 +391,11 @@ fn factor() -> Result<()> {
     println!("\nThe factorisation of M against the dense kernels, {threads} threads (k = 15)");
     let dense_rate = |n: usize| -> Result<(f64, f64)> {
         let spd = faer::Mat::<f64>::from_fn(n, n, |i, j| {
-            if i == j { n as f64 } else { 1.0 / (1.0 + i.abs_diff(j) as f64) }
+            if i == j {
+                n as f64
+            } else {
+                1.0 / (1.0 + i.abs_diff(j) as f64)
+            }
         });
         let t_llt = median_seconds(3, || {
             spd.as_ref()

@@ -279,7 +279,9 @@ impl Factor {
             let w = (end[i] - begin[i]) as f64;
             let m = (rows[i + 1] - rows[i]) as f64;
             work.flops += w * w * w / 3.0 + m * w * w + m * m * w;
-            work.largest_front = work.largest_front.max(end[i] - begin[i] + rows[i + 1] - rows[i]);
+            work.largest_front = work
+                .largest_front
+                .max(end[i] - begin[i] + rows[i + 1] - rows[i]);
         }
         Some(work)
     }
