@@ -2,9 +2,12 @@
 //! proposes them as features): hidden Markov models with Gaussian emissions ([`hmm`]) and,
 //! as the baseline, nearest neighbours under dynamic time warping ([`dtw`]).
 //!
-//! A sequence is a list of frames, each a feature vector of the same length.
+//! A sequence is a list of frames, each a feature vector of the same length: [`features`]
+//! makes them from the parts' centroids; [`classify`] trains and applies the classifiers.
 
+pub mod classify;
 pub mod dtw;
+pub mod features;
 pub mod hmm;
 
 /// What can go wrong.
