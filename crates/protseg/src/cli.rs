@@ -78,6 +78,14 @@ pub enum Command {
     /// and toggles for the centroid trajectories and, for a run made with --model, the stick
     /// model and the ellipsoids. The page needs no network: open it in any browser.
     View(ViewArgs),
+    /// Recognise actions from finished runs: train one model per action, then predict.
+    ///
+    /// The features are the tracked parts' centroids relative to the torso's, in units of
+    /// the body's size, with their velocities (the paper's section 5); one Gaussian hidden
+    /// Markov model per action is trained by Baum-Welch, and a run is given the action
+    /// whose model finds it likeliest.
+    #[command(subcommand)]
+    Classify(ClassifyCommand),
     /// Generate a synthetic walk, segment it, score it and draw it.
     Demo {
         /// Where the outputs go.
@@ -94,6 +102,43 @@ pub enum Command {
     Completions {
         /// The shell.
         shell: Shell,
+    },
+}
+
+/// `protseg classify train` and `protseg classify predict`.
+#[derive(Debug, Subcommand)]
+pub enum ClassifyCommand {
+    /// Train one model per action on labelled runs.
+    Train {
+        /// A CSV file with the header `run,action` and one line per run folder (relative to
+        /// the file's folder, or absolute).
+        #[arg(long)]
+        labels: PathBuf,
+        /// Where the model goes (JSON).
+        #[arg(short, long)]
+        out: PathBuf,
+        /// Hidden states per action.
+        #[arg(long, default_value_t = 4)]
+        states: usize,
+        /// The vertical axis: x, y, z, or auto (found from each run's frames).
+        #[arg(long, default_value = "auto")]
+        up: String,
+        /// Replace --out if it exists.
+        #[arg(long)]
+        force: bool,
+    },
+    /// The likeliest action of each run: CSV `run,action,score` on standard output (the
+    /// score is the log-likelihood per frame).
+    Predict {
+        /// Finished runs of `protseg segment`.
+        #[arg(required = true)]
+        runs: Vec<PathBuf>,
+        /// A model from `protseg classify train`.
+        #[arg(long)]
+        model: PathBuf,
+        /// The vertical axis: x, y, z, or auto (found from each run's frames).
+        #[arg(long, default_value = "auto")]
+        up: String,
     },
 }
 

@@ -16,10 +16,12 @@
 //! | competing methods (EM, ISOMAP) | [`baselines`] |
 //! | synthetic bodies with ground truth | [`body`] |
 //! | stick models: ellipsoids, joints | [`model`] |
+//! | actions from the parts' trajectories | [`action`] |
 //! | pictures | [`render`] |
 //!
 //! The `protseg` binary is the command line over them; see `protseg --help`.
 
+pub use protseg_action as action;
 pub use protseg_baselines as baselines;
 pub use protseg_body as body;
 pub use protseg_eval as eval;
@@ -32,6 +34,7 @@ pub use protseg_render as render;
 pub use protseg_track as track;
 pub use protseg_voxel as voxel;
 
+pub mod actions;
 pub mod cli;
 pub mod config;
 pub mod export;

@@ -118,6 +118,7 @@ fn main() -> ExitCode {
         Command::View(args) => commands::view(&args),
         Command::Demo { out, force, quiet } => commands::demo(&out, force, quiet),
         Command::Completions { shell } => commands::completions(shell),
+        Command::Classify(command) => commands::classify(&command),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -146,7 +147,7 @@ mod run;
 
 mod commands {
     use super::Failure;
-    pub use super::run::{completions, demo, eval, export, render, segment, view};
+    pub use super::run::{classify, completions, demo, eval, export, render, segment, view};
     use protseg::cli::EmbedArgs;
     use protseg::config::{Config, Neighbors};
     use protseg::voxel::{npy, write_atomic};

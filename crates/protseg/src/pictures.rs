@@ -118,27 +118,11 @@ pub fn up_axis(input: &Path, points: &[[f64; 3]], is_mesh: bool) -> usize {
 pub(crate) type Trajectories = BTreeMap<u32, Vec<(usize, [f64; 3])>>;
 
 pub(crate) fn read_trajectories(path: &Path) -> Result<Trajectories, Error> {
-    let text =
-        String::from_utf8(read_file(path)?).map_err(|_| Error::content(path, "not UTF-8 text"))?;
     let mut out = Trajectories::new();
-    for (n, line) in text.lines().enumerate().skip(1) {
-        let f: Vec<&str> = line.split(',').collect();
-        let bad = || {
-            Error::content(
-                path,
-                format!("line {}: expected frame,cluster,x,y,z,voxels", n + 1),
-            )
-        };
-        if f.len() != 6 {
-            return Err(bad());
-        }
-        let frame: usize = f[0].parse().map_err(|_| bad())?;
-        let cluster: u32 = f[1].parse().map_err(|_| bad())?;
-        let mut c = [0.0; 3];
-        for (x, s) in c.iter_mut().zip(&f[2..5]) {
-            *x = s.parse().map_err(|_| bad())?;
-        }
-        out.entry(cluster).or_default().push((frame, c));
+    for r in crate::segment::read_trajectories(path)? {
+        out.entry(r.cluster)
+            .or_default()
+            .push((r.frame, r.centroid));
     }
     Ok(out)
 }

@@ -3,7 +3,9 @@
 
 use super::Failure;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use protseg::cli::{EvalArgs, ExportArgs, RenderArgs, SegmentArgs, Shell, ViewArgs};
+use protseg::cli::{
+    ClassifyCommand, EvalArgs, ExportArgs, RenderArgs, SegmentArgs, Shell, ViewArgs,
+};
 use protseg::config::{Config, Method};
 use protseg::eval::FrameScores;
 use protseg::segment::FrameSummary;
@@ -562,6 +564,48 @@ pub fn view(args: &ViewArgs) -> Result<(), Failure> {
         );
     }
     Ok(())
+}
+
+/// `protseg classify train` and `protseg classify predict`.
+pub fn classify(command: &ClassifyCommand) -> Result<(), Failure> {
+    match command {
+        ClassifyCommand::Train {
+            labels,
+            out,
+            states,
+            up,
+            force,
+        } => {
+            let up = protseg::cli::up_axis(up).map_err(Failure::usage)?;
+            if *states == 0 {
+                return Err(Failure::usage("--states must be at least 1"));
+            }
+            protseg::target::file(out, *force, "--out")?;
+            let labels = protseg::actions::read_labels(labels)?;
+            let options = protseg::action::classify::Options {
+                states: *states,
+                ..Default::default()
+            };
+            let model = protseg::actions::train(&labels, up, &options, out, *force)?;
+            note!(
+                "protseg classify: {} actions from {} runs -> {}",
+                model.classifier.actions.len(),
+                labels.len(),
+                out.display()
+            );
+            Ok(())
+        }
+        ClassifyCommand::Predict { runs, model, up } => {
+            let up = protseg::cli::up_axis(up).map_err(Failure::usage)?;
+            let model = protseg::actions::read_model(model)?;
+            let mut csv = String::from("run,action,score\n");
+            for run in runs {
+                let p = protseg::actions::predict(&model, run, up)?;
+                csv += &format!("{},{},{:.6}\n", run.display(), p.action, p.score);
+            }
+            super::emit(&csv)
+        }
+    }
 }
 
 /// `protseg completions`: the script on standard output.

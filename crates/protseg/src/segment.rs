@@ -88,6 +88,37 @@ pub struct TrajectoryRow {
     pub voxels: usize,
 }
 
+/// Reads a run's `trajectories.csv` (`frame,cluster,x,y,z,voxels`).
+pub fn read_trajectories(path: &Path) -> Result<Vec<TrajectoryRow>, protseg_voxel::Error> {
+    use protseg_voxel::Error as E;
+    let text = String::from_utf8(protseg_voxel::read_file(path)?)
+        .map_err(|_| E::content(path, "not UTF-8 text"))?;
+    let mut rows = Vec::new();
+    for (n, line) in text.lines().enumerate().skip(1) {
+        let bad = || {
+            E::content(
+                path,
+                format!("line {}: expected frame,cluster,x,y,z,voxels", n + 1),
+            )
+        };
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != 6 {
+            return Err(bad());
+        }
+        let mut centroid = [0.0; 3];
+        for (c, text) in centroid.iter_mut().zip(&f[2..5]) {
+            *c = text.parse().map_err(|_| bad())?;
+        }
+        rows.push(TrajectoryRow {
+            frame: f[0].parse().map_err(|_| bad())?,
+            cluster: f[1].parse().map_err(|_| bad())?,
+            centroid,
+            voxels: f[5].parse().map_err(|_| bad())?,
+        });
+    }
+    Ok(rows)
+}
+
 /// An event with its frame, as written to `events.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FrameEvent {
