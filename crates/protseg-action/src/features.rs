@@ -48,10 +48,9 @@ fn tracks(
 fn filled(track: &[Option<[f64; 3]>]) -> Option<Vec<[f64; 3]>> {
     let seen: Vec<usize> = (0..track.len()).filter(|&t| track[t].is_some()).collect();
     let (&first, &last) = (seen.first()?, seen.last()?);
-    let mut out = vec![[0.0; 3]; track.len()];
     let at = |t: usize| track[t].unwrap_or_default();
-    for t in 0..track.len() {
-        out[t] = if t <= first {
+    let out = (0..track.len()).map(|t| {
+        if t <= first {
             at(first)
         } else if t >= last {
             at(last)
@@ -61,9 +60,9 @@ fn filled(track: &[Option<[f64; 3]>]) -> Option<Vec<[f64; 3]>> {
             let w = (t - a) as f64 / (b - a) as f64;
             let (pa, pb) = (at(a), at(b));
             [0, 1, 2].map(|k| pa[k] + w * (pb[k] - pa[k]))
-        };
-    }
-    Some(out)
+        }
+    });
+    Some(out.collect())
 }
 
 /// The features of a sequence of `frames` frames whose parts were seen as `rows`, with the
