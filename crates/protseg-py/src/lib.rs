@@ -281,6 +281,68 @@ fn scores(pred: &Bound<'_, PyAny>, truth: &Bound<'_, PyAny>) -> PyResult<String>
     Ok(json.to_string())
 }
 
+/// `up` as an axis: "x", "y", "z", or `None` to find it from each run's frames.
+fn up_of(up: Option<&str>) -> PyResult<Option<usize>> {
+    protseg::cli::up_axis(up.unwrap_or("auto"))
+        .map_err(|m| PyValueError::new_err(m.replace("--", "")))
+}
+
+/// `protseg classify train`: trains one model per action of the runs `labels` (a CSV file,
+/// `run,action`) lists, writes it to `out`, and returns the actions.
+#[pyfunction]
+#[pyo3(signature = (labels, out, states=4, up=None, force=false))]
+fn classify_train(
+    py: Python<'_>,
+    labels: PathBuf,
+    out: PathBuf,
+    states: usize,
+    up: Option<&str>,
+    force: bool,
+) -> PyResult<Vec<String>> {
+    let up = up_of(up)?;
+    if states == 0 {
+        return Err(PyValueError::new_err("states must be at least 1"));
+    }
+    let options = protseg::action::classify::Options {
+        states,
+        ..Default::default()
+    };
+    let model = py
+        .detach(|| {
+            let labels = protseg::actions::read_labels(&labels)?;
+            protseg::actions::train(&labels, up, &options, &out, force)
+        })
+        .map_err(voxel_error)?;
+    Ok(model
+        .classifier
+        .actions
+        .into_iter()
+        .map(|(name, _)| name)
+        .collect())
+}
+
+/// `protseg classify predict`: `(run, action, score)` for each run folder.
+#[pyfunction]
+#[pyo3(signature = (runs, model, up=None))]
+fn classify_predict(
+    py: Python<'_>,
+    runs: Vec<PathBuf>,
+    model: PathBuf,
+    up: Option<&str>,
+) -> PyResult<Vec<(String, String, f64)>> {
+    let up = up_of(up)?;
+    py.detach(|| {
+        let model = protseg::actions::read_model(&model)?;
+        runs.iter()
+            .map(|run| {
+                let p = protseg::actions::predict(&model, run, up)?;
+                Ok((run.display().to_string(), p.action, p.score))
+            })
+            .collect::<Result<Vec<_>, protseg::voxel::Error>>()
+    })
+    .map_err(voxel_error)
+}
+
 /// A list of int32 label arrays, read in place.
 fn label_arrays<'py>(list: &Bound<'py, PyAny>) -> PyResult<Vec<PyReadonlyArray1<'py, i32>>> {
     list.try_iter()?
@@ -297,5 +359,7 @@ fn _protseg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read, m)?)?;
     m.add_function(wrap_pyfunction!(scores, m)?)?;
     m.add_function(wrap_pyfunction!(config_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(classify_train, m)?)?;
+    m.add_function(wrap_pyfunction!(classify_predict, m)?)?;
     Ok(())
 }

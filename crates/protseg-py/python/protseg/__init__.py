@@ -29,9 +29,11 @@ __all__ = [
     "LocallyLinearEmbedding",
     "Segmentation",
     "config",
+    "predict_actions",
     "read",
     "scores",
     "segment",
+    "train_actions",
     "__version__",
 ]
 
@@ -180,6 +182,24 @@ def scores(pred: Union[PathLike, Sequence[Any]], truth: Union[PathLike, Sequence
     p = [np.ascontiguousarray(a, dtype=np.int32) for a in pred]
     t = [np.ascontiguousarray(a, dtype=np.int32) for a in truth]
     return json.loads(_protseg.scores(p, t))
+
+
+def train_actions(
+    labels: PathLike, out: PathLike, *, states: int = 4, up: Optional[str] = None,
+    force: bool = False,
+) -> list:
+    """``protseg classify train``: one hidden Markov model per action of the runs that
+    ``labels`` (a CSV file with the header ``run,action``) lists, written to ``out``.
+
+    ``up`` is the vertical axis ("x", "y", "z"), found from each run's frames when ``None``.
+    Returns the actions, in the model's order."""
+    return _protseg.classify_train(os.fspath(labels), os.fspath(out), states, up, force)
+
+
+def predict_actions(runs: Sequence[PathLike], model: PathLike, *, up: Optional[str] = None) -> list:
+    """``protseg classify predict``: ``(run, action, score)`` for each run folder, the score
+    being the model's log-likelihood of the run per frame."""
+    return _protseg.classify_predict([os.fspath(r) for r in runs], os.fspath(model), up)
 
 
 class LocallyLinearEmbedding:

@@ -38,3 +38,19 @@ def scores(pred: Any, truth: Any) -> str:
 
 def config_toml(**kwargs: Any) -> str:
     """The effective configuration as TOML."""
+
+def classify_train(
+    labels: Union[str, "os.PathLike[str]"],
+    out: Union[str, "os.PathLike[str]"],
+    states: int = 4,
+    up: Optional[str] = None,
+    force: bool = False,
+) -> list[str]:
+    """Trains one HMM per action of the labelled runs; writes the model; returns the actions."""
+
+def classify_predict(
+    runs: Sequence[Union[str, "os.PathLike[str]"]],
+    model: Union[str, "os.PathLike[str]"],
+    up: Optional[str] = None,
+) -> list[Tuple[str, str, float]]:
+    """(run, action, score per frame) for each run."""
