@@ -152,6 +152,7 @@ impl Args {
                         clutter: self.clutter,
                         fuse: self.fuse_legs,
                     },
+                    variation: Default::default(),
                 };
                 Ok((name, spec))
             })

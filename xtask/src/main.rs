@@ -1,6 +1,7 @@
 //! The project's tasks, run as `cargo xtask <task>` (an alias in `.cargo/config.toml`).
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
+mod actions;
 mod bench;
 mod experiments;
 mod fixtures;
@@ -50,6 +51,9 @@ enum Task {
     /// A long generated walk through `protseg segment`: memory and time per frame sampled,
     /// docs/soak.md written; fails when memory grows or frames slow down.
     Soak(soak::Args),
+    /// A labelled dataset of synthetic actions (9 actions, 216 sequences), segmented, and the
+    /// action classifiers cross-validated on unseen bodies: docs/actions.md.
+    Actions(actions::Args),
     /// The man pages of the `protseg` command (protseg.1 and protseg-COMMAND.1) and its shell
     /// completions (bash, zsh, fish), from the same definitions the binary parses with.
     Man {
@@ -120,6 +124,7 @@ fn main() -> ExitCode {
         Task::Soak(args) => soak::run(&args),
         Task::Fuzz { minutes } => fuzz::run(minutes),
         Task::Man { out } => man(&out).map(|()| ExitCode::SUCCESS),
+        Task::Actions(args) => actions::run(&args).map(|()| ExitCode::SUCCESS),
     };
     match result {
         Ok(code) => code,

@@ -211,7 +211,63 @@ pub fn motions(m: &Body) -> Vec<Motion> {
         jumping_jack(m),
         surf(m),
         arm_to_torso(m),
+        kick(m),
+        squat(m),
     ]
+}
+
+/// The right leg swings back, kicks forward and up with the knee straight, and comes back;
+/// the arms swing against it. Not a committed fixture: one of `cargo xtask actions`' motions.
+fn kick(m: &Body) -> Motion {
+    let leg = |t: f64, hip: f64, knee: f64, arms: f64| {
+        key(m, t, move |p| {
+            p.joint("r_thigh", [hip, 2.0, 0.0])
+                .joint("r_shin", [knee, 0.0, 0.0])
+                .joint("l_upper_arm", [arms, 15.0, 0.0])
+                .joint("r_upper_arm", [-arms, 15.0, 0.0]);
+        })
+    };
+    Motion {
+        name: "kick",
+        frames: 30,
+        cyclic: false,
+        keys: vec![
+            key(m, 0.0, |_| {}),
+            leg(0.3, -25.0, -70.0, -20.0),
+            leg(0.55, 80.0, -5.0, 35.0),
+            leg(0.7, 60.0, -20.0, 25.0),
+            key(m, 1.0, |_| {}),
+        ],
+        velocity: still(),
+        grounded: true,
+    }
+}
+
+/// Down into a deep squat, the arms reaching forward for balance, and up again. Not a
+/// committed fixture: one of `cargo xtask actions`' motions.
+fn squat(m: &Body) -> Motion {
+    let pose = |t: f64, depth: f64| {
+        key(m, t, move |p| {
+            p.both("thigh", [95.0 * depth, 8.0, 0.0])
+                .both("shin", [-120.0 * depth, 0.0, 0.0])
+                .both("foot", [25.0 * depth, 0.0, 0.0])
+                .joint("chest", [25.0 * depth, 0.0, 0.0])
+                .both("upper_arm", [85.0 * depth, 10.0, 0.0]);
+        })
+    };
+    Motion {
+        name: "squat",
+        frames: 32,
+        cyclic: false,
+        keys: vec![
+            pose(0.0, 0.0),
+            pose(0.45, 1.0),
+            pose(0.55, 1.0),
+            pose(1.0, 0.0),
+        ],
+        velocity: still(),
+        grounded: true,
+    }
 }
 
 fn still() -> Vector3<f64> {

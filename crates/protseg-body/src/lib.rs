@@ -39,7 +39,9 @@ pub mod shape;
 pub use corrupt::{Corruption, Corruptions};
 pub use model::{Body, Pose};
 pub use motion::Motion;
-pub use sequence::{FIXTURES, Generated, Spec, Up, VALIDATION_IN_TESTS, generate, validation_set};
+pub use sequence::{
+    FIXTURES, Generated, Spec, Up, VALIDATION_IN_TESTS, Variation, generate, validation_set,
+};
 
 /// What can go wrong when asking for a sequence.
 #[derive(Debug, thiserror::Error)]

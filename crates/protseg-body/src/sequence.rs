@@ -69,6 +69,65 @@ pub struct Spec {
     pub seed: u64,
     /// Corruptions to apply.
     pub corruptions: Corruptions,
+    /// Another body, motion or heading than the model's own (the action datasets').
+    pub variation: Variation,
+}
+
+/// How a generated body and its motion differ from the model's own: the variety of bodies
+/// and headings in an action dataset. The default changes nothing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variation {
+    /// Another motion of the fixture's model, by name (`kick`, `squat`, `wave`, ...).
+    pub motion: Option<String>,
+    /// The protrusions' (limbs', head's) lengths, times this.
+    pub limbs: f64,
+    /// The protrusions' thickness, times this.
+    pub girth: f64,
+    /// Degrees about the vertical that the body faces (and moves) away from the model's front.
+    pub facing: f64,
+}
+
+impl Default for Variation {
+    fn default() -> Self {
+        Variation {
+            motion: None,
+            limbs: 1.0,
+            girth: 1.0,
+            facing: 0.0,
+        }
+    }
+}
+
+/// `model` with its protrusions `limbs` times as long and `girth` times as thick: their
+/// shapes scaled about their joints, and the joints below them moved out with them.
+fn varied(mut model: Body, limbs: f64, girth: f64) -> Body {
+    let in_limbs: Vec<bool> = (0..model.links.len())
+        .map(|i| model.protrusions.iter().any(|p| p.links.contains(&i)))
+        .collect();
+    for i in 0..model.links.len() {
+        if model.links[i].parent.is_some_and(|p| in_limbs[p]) {
+            model.links[i].offset *= limbs;
+        }
+        if !in_limbs[i] {
+            continue;
+        }
+        for shape in &mut model.links[i].shapes {
+            match shape {
+                crate::shape::Primitive::Capsule { a, b, radius } => {
+                    *a *= limbs;
+                    *b *= limbs;
+                    *radius *= girth;
+                }
+                crate::shape::Primitive::Ellipsoid {
+                    centre, semi_axes, ..
+                } => {
+                    *centre *= limbs;
+                    *semi_axes *= girth;
+                }
+            }
+        }
+    }
+    model
 }
 
 impl Spec {
@@ -84,6 +143,7 @@ impl Spec {
             up: Up::Z,
             seed: 0,
             corruptions: Corruptions::default(),
+            variation: Variation::default(),
         }
     }
 }
@@ -231,7 +291,34 @@ pub fn generate(spec: &Spec) -> Result<Generated, Error> {
     if spec.every == 0 {
         return Err(Error::Spec("every must be at least 1".into()));
     }
-    let (model, motion) = model_and_motion(&spec.fixture)?;
+    let (model, mut motion) = model_and_motion(&spec.fixture)?;
+    let v = &spec.variation;
+    if let Some(name) = &v.motion {
+        let all = match model.name {
+            "human" => human::motions(&model),
+            "hand" => hand::motions(&model),
+            _ => quadruped::motions(&model),
+        };
+        let known: Vec<&str> = all.iter().map(|m| m.name).collect();
+        motion = all
+            .iter()
+            .find(|m| m.name == name)
+            .cloned()
+            .ok_or_else(|| {
+                Error::Spec(format!(
+                    "no motion '{name}' for the {} (motions: {})",
+                    model.name,
+                    known.join(", ")
+                ))
+            })?;
+    }
+    if !(v.limbs > 0.2 && v.limbs < 5.0 && v.girth > 0.2 && v.girth < 5.0 && v.facing.is_finite()) {
+        return Err(Error::Spec(format!(
+            "limbs {} and girth {} must lie between 0.2 and 5, facing {} must be finite",
+            v.limbs, v.girth, v.facing
+        )));
+    }
+    let model = varied(model, v.limbs, v.girth);
     let frames = spec.frames.unwrap_or(motion.frames.div_ceil(spec.every));
     if frames == 0 {
         return Err(Error::Spec("a sequence needs at least one frame".into()));
@@ -255,7 +342,14 @@ pub fn generate(spec: &Spec) -> Result<Generated, Error> {
     let mut joints = Vec::with_capacity(frames);
     for f in 0..frames {
         let at = if spec.reverse { frames - 1 - f } else { f };
-        let pose = placed_pose(&model, &motion, at * spec.every);
+        let mut pose = placed_pose(&model, &motion, at * spec.every);
+        if v.facing != 0.0 {
+            let (sin, cos) = v.facing.to_radians().sin_cos();
+            let r = pose.root_shift;
+            pose.root_shift.x = cos * r.x - sin * r.y;
+            pose.root_shift.y = sin * r.x + cos * r.y;
+            pose.root_rotation[2] += v.facing;
+        }
         let world = model.forward(&pose);
         let prims = model.posed_primitives(&world);
         let (lo, hi) = model.bounds(&pose);

@@ -416,3 +416,74 @@ fn components(points: &[[i32; 3]]) -> Vec<usize> {
     }
     id
 }
+
+/// The extent of a frame's voxels along each axis.
+fn extent(points: &[[i32; 3]]) -> [i32; 3] {
+    let mut lo = [i32::MAX; 3];
+    let mut hi = [i32::MIN; 3];
+    for p in points {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    [0, 1, 2].map(|a| hi[a] - lo[a] + 1)
+}
+
+#[test]
+fn variations_change_the_body_its_motion_and_its_heading_and_nothing_by_default() {
+    let base = spec("walk", 64, Some(3));
+    let plain = generate(&base).unwrap();
+    let same = generate(&Spec {
+        variation: protseg_body::Variation::default(),
+        ..base.clone()
+    })
+    .unwrap();
+    assert_eq!(plain.frames[0].points, same.frames[0].points);
+    let vary = |v: protseg_body::Variation| {
+        generate(&Spec {
+            variation: v,
+            ..base.clone()
+        })
+        .unwrap()
+    };
+    // Longer, thicker limbs: more voxels.
+    let big = vary(protseg_body::Variation {
+        limbs: 1.15,
+        girth: 1.2,
+        ..Default::default()
+    });
+    assert!(big.frames[0].points.len() > plain.frames[0].points.len());
+    // Facing 90 degrees swaps the body's width and depth.
+    let turned = vary(protseg_body::Variation {
+        facing: 90.0,
+        ..Default::default()
+    });
+    let (a, b) = (
+        extent(&plain.frames[0].points),
+        extent(&turned.frames[0].points),
+    );
+    assert!(
+        (a[0] - b[1]).abs() <= 2 && (a[1] - b[0]).abs() <= 2,
+        "{a:?} {b:?}"
+    );
+    // The human's other motions, by name; an unknown one is an error naming the known ones.
+    for motion in ["kick", "squat"] {
+        let g = vary(protseg_body::Variation {
+            motion: Some(motion.into()),
+            ..Default::default()
+        });
+        assert_eq!(g.frames.len(), 3);
+    }
+    let e = generate(&Spec {
+        variation: protseg_body::Variation {
+            motion: Some("fly".into()),
+            ..Default::default()
+        },
+        ..base
+    })
+    .err()
+    .map(|e| e.to_string())
+    .unwrap_or_default();
+    assert!(e.contains("no motion 'fly'") && e.contains("squat"), "{e}");
+}
