@@ -161,7 +161,7 @@ pub struct InputFile {
     pub fnv1a: String,
 }
 
-/// Where a run's frames come from: files ([`Sequence`]) or points in memory ([`Points`]).
+/// Where a run's frames come from: files ([`Sequence`]) or points in memory (`Points`).
 trait Source {
     /// Frames.
     fn len(&self) -> usize;
@@ -210,14 +210,14 @@ impl Source for Sequence {
 
 /// Frames given as points in memory (the Python package's arrays): frame `i` is named
 /// `{i:04}`; its "file" is its coordinates as little-endian `f64`s.
-pub struct Points<'a> {
+struct Points<'a> {
     frames: &'a [&'a [[f64; 3]]],
     stems: Vec<String>,
 }
 
 impl<'a> Points<'a> {
     /// The frames, in order.
-    pub fn new(frames: &'a [&'a [[f64; 3]]]) -> Self {
+    fn new(frames: &'a [&'a [[f64; 3]]]) -> Self {
         let width = frames.len().saturating_sub(1).to_string().len().max(4);
         Points {
             frames,
