@@ -113,6 +113,14 @@ impl GaussianHmm {
         })
     }
 
+    /// The transition probabilities' logarithms.
+    fn log_trans(&self) -> Vec<Vec<f64>> {
+        self.trans
+            .iter()
+            .map(|r| r.iter().map(|&p| ln(p)).collect())
+            .collect()
+    }
+
     /// `log p(x | state)` for every frame and state.
     fn emissions(&self, sequence: &[Vec<f64>]) -> Vec<Vec<f64>> {
         let d = self.dim() as f64;
@@ -145,11 +153,7 @@ impl GaussianHmm {
     /// The forward variables `log α` and the sequence's log-likelihood.
     fn forward(&self, b: &[Vec<f64>]) -> (Vec<Vec<f64>>, f64) {
         let s = self.states();
-        let log_trans: Vec<Vec<f64>> = self
-            .trans
-            .iter()
-            .map(|r| r.iter().map(|&p| ln(p)).collect())
-            .collect();
+        let log_trans = self.log_trans();
         let mut alpha = vec![vec![0.0; s]; b.len()];
         for k in 0..s {
             alpha[0][k] = ln(self.start[k]) + b[0][k];
@@ -167,11 +171,7 @@ impl GaussianHmm {
     /// The backward variables `log β`.
     fn backward(&self, b: &[Vec<f64>]) -> Vec<Vec<f64>> {
         let s = self.states();
-        let log_trans: Vec<Vec<f64>> = self
-            .trans
-            .iter()
-            .map(|r| r.iter().map(|&p| ln(p)).collect())
-            .collect();
+        let log_trans = self.log_trans();
         let mut beta = vec![vec![0.0; s]; b.len()];
         for t in (0..b.len().saturating_sub(1)).rev() {
             for i in 0..s {
@@ -193,11 +193,7 @@ impl GaussianHmm {
         check(&[sequence], Some(self.dim()))?;
         let b = self.emissions(sequence);
         let s = self.states();
-        let log_trans: Vec<Vec<f64>> = self
-            .trans
-            .iter()
-            .map(|r| r.iter().map(|&p| ln(p)).collect())
-            .collect();
+        let log_trans = self.log_trans();
         let mut delta: Vec<f64> = (0..s).map(|k| ln(self.start[k]) + b[0][k]).collect();
         let mut back = vec![vec![0usize; s]; b.len()];
         for t in 1..b.len() {
@@ -236,11 +232,7 @@ impl GaussianHmm {
         let mut obs = vec![vec![0.0; dim]; s];
         let mut obs2 = vec![vec![0.0; dim]; s];
         let mut total = 0.0;
-        let log_trans: Vec<Vec<f64>> = self
-            .trans
-            .iter()
-            .map(|r| r.iter().map(|&p| ln(p)).collect())
-            .collect();
+        let log_trans = self.log_trans();
         for sequence in sequences {
             let b = self.emissions(sequence);
             let (alpha, likelihood) = self.forward(&b);
