@@ -316,10 +316,7 @@ fn help_is_short_with_h_and_long_with_help_and_gives_the_exit_codes() {
     let top = stdout(&protseg(&["--help"]));
     assert!(top.contains("Exit status: 0 done; 1 failed"), "{top}");
     for text in [&short, &long, &top] {
-        assert!(
-            !text.contains("METHOD.md") && !text.contains("docs/"),
-            "{text}"
-        );
+        assert!(!text.contains(".md") && !text.contains("docs/"), "{text}");
     }
 }
 
