@@ -171,8 +171,6 @@ trait Source {
     fn read(&self, index: usize, options: &ReadOptions) -> Result<Frame, protseg_voxel::Error>;
     /// Every frame's size and hash, which `resume` checks.
     fn files(&self) -> Result<Vec<InputFile>, Error>;
-    /// What the error messages call frame `index`.
-    fn name(&self, index: usize) -> PathBuf;
 }
 
 impl Source for Sequence {
@@ -201,10 +199,6 @@ impl Source for Sequence {
                 })
             })
             .collect()
-    }
-
-    fn name(&self, index: usize) -> PathBuf {
-        self.paths[index].clone()
     }
 }
 
@@ -265,10 +259,6 @@ impl Source for Points<'_> {
                 }
             })
             .collect())
-    }
-
-    fn name(&self, index: usize) -> PathBuf {
-        PathBuf::from(format!("frame {index}"))
     }
 }
 
@@ -348,6 +338,13 @@ pub fn segment(
             input.display()
         )));
     }
+    if config.voxel_size.is_some() {
+        // Parsed without a voxel size, a mesh is not voxelised: the check costs a parse.
+        let first = &sequence.paths[0];
+        let contents = protseg_voxel::frame::read_contents(first, &ReadOptions::default())?;
+        let is_mesh = matches!(contents, protseg_voxel::frame::Contents::Mesh(..));
+        check_voxel_size(first, config.voxel_size, is_mesh)?;
+    }
     // Absolute, so that `protseg render` finds the frames from anywhere.
     let input = std::fs::canonicalize(input).unwrap_or_else(|_| input.to_path_buf());
     run(&sequence, input, out, config, resume, on_frame)
@@ -398,10 +395,6 @@ fn run(
         voxel_size: config.voxel_size,
         fill: Fill::Solid,
     };
-    if config.voxel_size.is_some() {
-        let first = source.read(0, &read_options)?;
-        check_voxel_size(&source.name(0), config.voxel_size, first.format.is_mesh())?;
-    }
     let mut progress = start(input, out, config, resume, source)?;
     let resumed_from = progress.done;
     std::fs::create_dir_all(out.join("labels")).map_err(|e| protseg_voxel::Error::write(out, e))?;
