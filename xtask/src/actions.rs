@@ -28,18 +28,6 @@ pub struct Args {
     report: PathBuf,
 }
 
-const ACTIONS: [&str; 9] = [
-    "walk",
-    "wave",
-    "clap",
-    "wake-up",
-    "jumping-jack",
-    "surf",
-    "arm-to-torso",
-    "kick",
-    "squat",
-];
-
 /// (limbs, girth) of the six bodies.
 const BODIES: [(f64, f64); 6] = [
     (0.85, 0.9),
@@ -65,9 +53,14 @@ pub fn run(args: &Args) -> Result<()> {
     let out = root.join(&args.out);
     let _ = std::fs::remove_dir_all(&out);
     let started = Instant::now();
+    // Every motion of the human model is an action.
+    let actions: Vec<&str> = protseg_body::human::motions(&protseg_body::human::model())
+        .iter()
+        .map(|m| m.name)
+        .collect();
     let mut data = Vec::new();
     let mut seed = 1000u64;
-    for (a, action) in ACTIONS.iter().enumerate() {
+    for (a, action) in actions.iter().enumerate() {
         for (b, &(limbs, girth)) in BODIES.iter().enumerate() {
             for every in [1usize, 2] {
                 for _ in 0..2 {
@@ -131,9 +124,9 @@ pub fn run(args: &Args) -> Result<()> {
             started.elapsed().as_secs_f64()
         );
     }
-    let names: Vec<String> = ACTIONS.iter().map(|s| s.to_string()).collect();
+    let names: Vec<String> = actions.iter().map(|s| s.to_string()).collect();
     let options = Options::default();
-    let n = ACTIONS.len();
+    let n = actions.len();
     let mut confusion = vec![vec![0usize; n]; n];
     let mut baseline = vec![vec![0usize; n]; n];
     let mut classify_seconds = Vec::new();
@@ -143,13 +136,15 @@ pub fn run(args: &Args) -> Result<()> {
         let x: Vec<Vec<Vec<f64>>> = train.iter().map(|s| s.features.clone()).collect();
         let y: Vec<String> = train.iter().map(|s| names[s.action].clone()).collect();
         let classifier = Classifier::train(&x, &y, &options)?;
+        let standard: Vec<Vec<Vec<f64>>> = x.iter().map(|s| classifier.standardised(s)).collect();
+        let views: Vec<&[Vec<f64>]> = standard.iter().map(Vec::as_slice).collect();
         for s in test {
             let clock = Instant::now();
             let p = classifier.predict(&s.features)?;
             classify_seconds.push(clock.elapsed().as_secs_f64() + s.feature_seconds);
             let got = names.iter().position(|a| *a == p.action).unwrap_or(0);
             confusion[s.action][got] += 1;
-            let nn = nearest_neighbour(&classifier, &x, &y, &s.features)
+            let nn = nearest_neighbour(&classifier, &views, &y, &s.features)
                 .context("no training sequence")?;
             let got = names.iter().position(|a| *a == nn.action).unwrap_or(0);
             baseline[s.action][got] += 1;
@@ -173,7 +168,7 @@ pub fn run(args: &Args) -> Result<()> {
         md,
         "{} sequences: {n} actions of the human model ({}) by {} bodies (limbs and girth, times the model's: {}), at two speeds (every frame, every second frame), twice each with its own seed (boundary noise 0.1) and heading; {} voxels of height, {:.1} frames on average. Each is segmented by protseg's defaults; its features are the tracked parts' positions relative to the torso by body size, and their velocities (`protseg-action`). Folds leave one body out: no test body, and no test seed, is seen in training.\n",
         data.len(),
-        ACTIONS.join(", "),
+        actions.join(", "),
         BODIES.len(),
         BODIES
             .iter()
@@ -208,11 +203,11 @@ pub fn run(args: &Args) -> Result<()> {
             md,
             "Confusion matrix, {title} (rows: the true action; columns: the predicted one):\n"
         )?;
-        writeln!(md, "| | {} |", ACTIONS.join(" | "))?;
+        writeln!(md, "| | {} |", actions.join(" | "))?;
         writeln!(md, "| --- |{}", " --- |".repeat(n))?;
         for i in 0..n {
             let row: Vec<String> = m[i].iter().map(|c| c.to_string()).collect();
-            writeln!(md, "| {} | {} |", ACTIONS[i], row.join(" | "))?;
+            writeln!(md, "| {} | {} |", actions[i], row.join(" | "))?;
         }
         writeln!(md)?;
     }

@@ -110,7 +110,8 @@ impl Classifier {
         Ok(classifier)
     }
 
-    fn standardised(&self, sequence: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    /// `sequence` standardised by the training set's mean and spread.
+    pub fn standardised(&self, sequence: &[Vec<f64>]) -> Vec<Vec<f64>> {
         sequence
             .iter()
             .map(|x| {
@@ -141,19 +142,15 @@ impl Classifier {
 }
 
 /// The baseline: the action of the training sequence nearest to `sequence` by DTW, on
-/// features standardised as `classifier` does; the score is minus the distance.
+/// features standardised as `classifier` does (`training` is already standardised, by
+/// [`Classifier::standardised`], once for every query); the score is minus the distance.
 pub fn nearest_neighbour(
     classifier: &Classifier,
-    training: &[Vec<Vec<f64>>],
+    training: &[&[Vec<f64>]],
     actions: &[String],
     sequence: &[Vec<f64>],
 ) -> Option<Prediction> {
-    let standard: Vec<Vec<Vec<f64>>> = training
-        .iter()
-        .map(|s| classifier.standardised(s))
-        .collect();
-    let views: Vec<&[Vec<f64>]> = standard.iter().map(Vec::as_slice).collect();
-    let (i, distance) = dtw::nearest(&classifier.standardised(sequence), &views)?;
+    let (i, distance) = dtw::nearest(&classifier.standardised(sequence), training)?;
     Some(Prediction {
         action: actions.get(i)?.clone(),
         score: -distance,
@@ -195,7 +192,9 @@ mod tests {
                 c.predict(&test).map(|p| p.action).ok().as_deref(),
                 Some(want)
             );
-            let nn = nearest_neighbour(&c, &train, &labels, &test).map(|p| p.action);
+            let standard: Vec<Vec<Vec<f64>>> = train.iter().map(|s| c.standardised(s)).collect();
+            let views: Vec<&[Vec<f64>]> = standard.iter().map(Vec::as_slice).collect();
+            let nn = nearest_neighbour(&c, &views, &labels, &test).map(|p| p.action);
             assert_eq!(nn.as_deref(), Some(want));
         }
         assert!(c.predict(&[vec![1.0]]).is_err());

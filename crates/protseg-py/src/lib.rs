@@ -300,9 +300,6 @@ fn classify_train(
     force: bool,
 ) -> PyResult<Vec<String>> {
     let up = up_of(up)?;
-    if states == 0 {
-        return Err(PyValueError::new_err("states must be at least 1"));
-    }
     let options = protseg::action::classify::Options {
         states,
         ..Default::default()

@@ -93,6 +93,12 @@ pub fn train(
     force: bool,
 ) -> Result<ModelFile, Error> {
     crate::target::file(out, force, "--out")?;
+    if options.states == 0 {
+        return Err(Error::content(
+            out,
+            "a model needs at least one state per action",
+        ));
+    }
     let mut sequences = Vec::with_capacity(labels.len());
     for (run, _) in labels {
         sequences.push(run_features(run, up)?);

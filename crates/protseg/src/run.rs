@@ -537,9 +537,6 @@ pub fn view(args: &ViewArgs) -> Result<(), Failure> {
         up: protseg::cli::up_axis(&args.up).map_err(Failure::usage)?,
         force: args.force,
     };
-    if options.max_points == 0 {
-        return Err(Failure::usage("--max-points must be at least 1"));
-    }
     let bar = progress_bar(0, args.quiet, "view");
     let page = protseg::viewer::write_page(&args.dir, &args.out, &options, &mut |done, total| {
         bar.set_length(total as u64);
@@ -580,7 +577,6 @@ pub fn classify(command: &ClassifyCommand) -> Result<(), Failure> {
             if *states == 0 {
                 return Err(Failure::usage("--states must be at least 1"));
             }
-            protseg::target::file(out, *force, "--out")?;
             let labels = protseg::actions::read_labels(labels)?;
             let options = protseg::action::classify::Options {
                 states: *states,
