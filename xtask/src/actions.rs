@@ -1,223 +1,351 @@
-//! `cargo xtask actions`: a labelled dataset of synthetic actions, each segmented by protseg's
-//! defaults, and the action classifiers cross-validated on it (docs/actions.md).
-//!
-//! Nine actions of the human model (its seven fixture motions, a kick and a squat), each by
-//! six bodies (limbs 0.85 to 1.15 times as long, 0.9 to 1.25 times as thick), at two speeds
-//! (every frame, every second frame), each twice with its own seed (light boundary noise)
-//! and heading (any angle about the vertical): 24 sequences per action. The folds leave one
-//! body out, so the test bodies, and every test seed, are never seen in training.
+//! `cargo xtask actions`: the action datasets ([`protseg_body::action_set`]: a tuning and a
+//! validation set of 216 sequences each), segmented by protseg's defaults, and the action
+//! classifiers cross-validated on each, folds leaving one body out (so the test bodies, and
+//! every test seed, are never seen in training): the "Action recognition" section of
+//! docs/results.md, which `cargo xtask experiments` writes too.
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use protseg::action::classify::{Classifier, Options, nearest_neighbour};
-use protseg_body::{Corruption, Spec, Variation, generate};
+use protseg_body::actions::HEIGHT;
+use protseg_body::{ActionSpec, Set, action_set, generate};
+use rayon::prelude::*;
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// The options of `cargo xtask actions`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Where the sequences and their runs go.
-    #[arg(long, default_value = "target/actions")]
-    out: PathBuf,
-    /// Voxels of body height.
-    #[arg(long, default_value_t = 48)]
-    height: u32,
-    /// The report.
-    #[arg(long, default_value = "docs/actions.md")]
+    /// The report whose "Action recognition" section is rewritten (plots beside it, in
+    /// results/).
+    #[arg(long, default_value = "docs/results.md")]
     report: PathBuf,
+    /// Hidden states per action (the default is the classifier's).
+    #[arg(long)]
+    states: Option<usize>,
+    /// Read the runs of a previous `cargo xtask actions` instead of segmenting again (for
+    /// trying classifier options; the sequences are the same).
+    #[arg(long)]
+    reuse: bool,
 }
 
-/// (limbs, girth) of the six bodies.
-const BODIES: [(f64, f64); 6] = [
-    (0.85, 0.9),
-    (0.85, 1.15),
-    (1.0, 1.0),
-    (1.0, 1.25),
-    (1.15, 0.9),
-    (1.15, 1.1),
-];
+/// Where the sequences, their runs and their labels go.
+pub fn scratch() -> PathBuf {
+    crate::workspace_root().join("target").join("actions")
+}
 
+/// A segmented sequence.
 struct Sequence {
     action: usize,
     body: usize,
     features: Vec<Vec<f64>>,
-    frames: usize,
-    segment_seconds: f64,
+    segment_seconds: Option<f64>,
     feature_seconds: f64,
 }
 
-/// Runs the whole experiment and writes the report.
-pub fn run(args: &Args) -> Result<()> {
-    let root = crate::workspace_root();
-    let out = root.join(&args.out);
-    let _ = std::fs::remove_dir_all(&out);
-    let started = Instant::now();
-    // Every motion of the human model is an action.
-    let actions: Vec<&str> = protseg_body::human::motions(&protseg_body::human::model())
-        .iter()
-        .map(|m| m.name)
-        .collect();
-    let mut data = Vec::new();
-    let mut seed = 1000u64;
-    for (a, action) in actions.iter().enumerate() {
-        for (b, &(limbs, girth)) in BODIES.iter().enumerate() {
-            for every in [1usize, 2] {
-                for _ in 0..2 {
-                    seed += 1;
-                    let facing = (seed as f64 * 137.508) % 360.0;
-                    let spec = Spec {
-                        height: args.height,
-                        every,
-                        seed,
-                        variation: Variation {
-                            motion: Some(action.to_string()),
-                            limbs,
-                            girth,
-                            facing,
-                        },
-                        corruptions: protseg_body::Corruptions {
-                            noise: Some(Corruption {
-                                strength: 0.1,
-                                seed: None,
-                            }),
-                            ..Default::default()
-                        },
-                        ..Spec::new("walk")
-                    };
-                    let name = format!("{action}-b{b}-e{every}-s{seed}");
-                    let generated = generate(&spec).with_context(|| name.clone())?;
-                    let input = out.join("sequences").join(&name);
-                    protseg_voxel::fixture::write_fixture(
-                        &input,
-                        &generated.manifest,
-                        &generated.frames,
-                    )?;
-                    let run = out.join("runs").join(&name);
-                    let clock = Instant::now();
-                    let config = protseg::config::Config::default();
-                    protseg::segment::segment(
-                        &input.join("frames"),
-                        &run,
-                        &config,
-                        false,
-                        &mut |_, _, _| {},
-                    )?;
-                    let segment_seconds = clock.elapsed().as_secs_f64();
-                    let clock = Instant::now();
-                    let features = protseg::actions::run_features(&run, Some(2))?;
-                    let feature_seconds = clock.elapsed().as_secs_f64();
-                    data.push(Sequence {
-                        action: a,
-                        body: b,
-                        frames: features.len(),
-                        features,
-                        segment_seconds,
-                        feature_seconds,
-                    });
-                }
-            }
-        }
-        eprintln!(
-            "actions: {action} done ({} sequences, {:.0} s)",
-            data.len(),
-            started.elapsed().as_secs_f64()
-        );
+/// Generates, writes and segments one sequence (or, with `reuse`, reads its earlier run).
+fn make(job: &ActionSpec, action: usize, dir: &Path, reuse: bool) -> Result<Sequence> {
+    let input = dir.join("sequences").join(&job.name);
+    let run = dir.join("runs").join(&job.name);
+    let mut segment_seconds = None;
+    if !reuse {
+        let generated = generate(&job.spec).with_context(|| job.name.clone())?;
+        protseg_voxel::fixture::write_fixture(&input, &generated.manifest, &generated.frames)?;
+        let clock = Instant::now();
+        protseg::segment::segment(
+            &input.join("frames"),
+            &run,
+            &protseg::config::Config::default(),
+            false,
+            &mut |_, _, _| {},
+        )
+        .with_context(|| job.name.clone())?;
+        segment_seconds = Some(clock.elapsed().as_secs_f64());
     }
-    let names: Vec<String> = actions.iter().map(|s| s.to_string()).collect();
-    let options = Options::default();
-    let n = actions.len();
-    let mut confusion = vec![vec![0usize; n]; n];
-    let mut baseline = vec![vec![0usize; n]; n];
-    let mut classify_seconds = Vec::new();
-    for held in 0..BODIES.len() {
+    let clock = Instant::now();
+    let features = protseg::actions::run_features(&run, Some(2))
+        .with_context(|| format!("{} (run `cargo xtask actions` without --reuse)", job.name))?;
+    Ok(Sequence {
+        action,
+        body: job.body,
+        features,
+        segment_seconds,
+        feature_seconds: clock.elapsed().as_secs_f64(),
+    })
+}
+
+/// One set's cross-validation: confusion matrices (rows: true action) of the HMMs and of the
+/// DTW baseline, and the seconds to classify each test sequence.
+struct Scores {
+    hmm: Vec<Vec<usize>>,
+    dtw: Vec<Vec<usize>>,
+    classify_seconds: Vec<f64>,
+}
+
+fn cross_validate(data: &[Sequence], names: &[String], options: &Options) -> Result<Scores> {
+    let n = names.len();
+    let mut out = Scores {
+        hmm: vec![vec![0; n]; n],
+        dtw: vec![vec![0; n]; n],
+        classify_seconds: Vec::new(),
+    };
+    let bodies = data.iter().map(|s| s.body + 1).max().unwrap_or(0);
+    for held in 0..bodies {
         let (train, test): (Vec<&Sequence>, Vec<&Sequence>) =
             data.iter().partition(|s| s.body != held);
         let x: Vec<Vec<Vec<f64>>> = train.iter().map(|s| s.features.clone()).collect();
         let y: Vec<String> = train.iter().map(|s| names[s.action].clone()).collect();
-        let classifier = Classifier::train(&x, &y, &options)?;
+        let classifier = Classifier::train(&x, &y, options)?;
         let standard: Vec<Vec<Vec<f64>>> = x.iter().map(|s| classifier.standardised(s)).collect();
         let views: Vec<&[Vec<f64>]> = standard.iter().map(Vec::as_slice).collect();
         for s in test {
             let clock = Instant::now();
             let p = classifier.predict(&s.features)?;
-            classify_seconds.push(clock.elapsed().as_secs_f64() + s.feature_seconds);
-            let got = names.iter().position(|a| *a == p.action).unwrap_or(0);
-            confusion[s.action][got] += 1;
+            out.classify_seconds
+                .push(clock.elapsed().as_secs_f64() + s.feature_seconds);
+            let index = |action: &str| names.iter().position(|a| a == action).unwrap_or(0);
+            out.hmm[s.action][index(&p.action)] += 1;
             let nn = nearest_neighbour(&classifier, &views, &y, &s.features)
                 .context("no training sequence")?;
-            let got = names.iter().position(|a| *a == nn.action).unwrap_or(0);
-            baseline[s.action][got] += 1;
+            out.dtw[s.action][index(&nn.action)] += 1;
         }
     }
-    let accuracy = |m: &[Vec<usize>]| {
-        let right: usize = (0..n).map(|i| m[i][i]).sum();
-        right as f64 / data.len() as f64
-    };
-    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
-    let segment: Vec<f64> = data.iter().map(|s| s.segment_seconds).collect();
-    let frames: Vec<f64> = data.iter().map(|s| s.frames as f64).collect();
-    let mut md = String::new();
-    writeln!(md, "# Actions recognised from the tracked parts\n")?;
+    Ok(out)
+}
+
+fn accuracy(m: &[Vec<usize>]) -> f64 {
+    let total: usize = m.iter().flatten().sum();
+    let right: usize = (0..m.len()).map(|i| m[i][i]).sum();
+    right as f64 / total.max(1) as f64
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+/// The confusions of `m` that happen more than once, most frequent first: "wave as kick (3)".
+fn confusions(m: &[Vec<usize>], names: &[String]) -> String {
+    let mut off: Vec<(usize, usize, usize)> = (0..m.len())
+        .flat_map(|i| (0..m.len()).map(move |j| (i, j)))
+        .filter(|&(i, j)| i != j && m[i][j] > 1)
+        .map(|(i, j)| (m[i][j], i, j))
+        .collect();
+    off.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    if off.is_empty() {
+        return "none more than once".into();
+    }
+    off.iter()
+        .map(|&(c, i, j)| format!("{} as {} ({c})", names[i], names[j]))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Makes both sets (under [`scratch`]), cross-validates the classifiers on each and writes the
+/// report's section to `md`, its picture to `plots`.
+pub fn section(md: &mut String, plots: &Path, states: Option<usize>, reuse: bool) -> Result<()> {
+    let started = Instant::now();
+    let out = scratch();
+    if !reuse {
+        let _ = std::fs::remove_dir_all(&out);
+    }
+    // Every motion of the human model is an action.
+    let actions: Vec<&str> = protseg_body::human::motions(&protseg_body::human::model())
+        .iter()
+        .map(|m| m.name)
+        .collect();
+    let names: Vec<String> = actions.iter().map(|s| s.to_string()).collect();
+    let mut options = Options::default();
+    if let Some(s) = states {
+        options.states = s;
+    }
+    let mut results = Vec::new();
+    for set in [Set::Tuning, Set::Validation] {
+        let dir = out.join(set.name());
+        let jobs = action_set(set);
+        let index = |action: &str| names.iter().position(|a| a == action).unwrap_or(0);
+        // Two sequences at a time: one small frame keeps one core busy.
+        let data: Vec<Sequence> = jobs
+            .par_iter()
+            .map(|job| make(job, index(job.action), &dir, reuse))
+            .collect::<Result<_>>()?;
+        // The set's labels, for `protseg classify train --labels`.
+        let mut csv = String::from("run,action\n");
+        for job in &jobs {
+            writeln!(csv, "runs/{},{}", job.name, job.action)?;
+        }
+        std::fs::write(dir.join("labels.csv"), csv)?;
+        eprintln!(
+            "actions: {} set segmented ({} sequences, {:.0} s)",
+            set.name(),
+            data.len(),
+            started.elapsed().as_secs_f64()
+        );
+        let scores = cross_validate(&data, &names, &options)?;
+        results.push((set, data, scores));
+    }
+
+    writeln!(md, "## Action recognition\n")?;
+    let (_, tuning, _) = &results[0];
+    let frames: Vec<f64> = tuning.iter().map(|s| s.features.len() as f64).collect();
     writeln!(
         md,
-        "Written by `cargo xtask actions` (never edited by hand), in {:.0} s on this machine.\n",
-        started.elapsed().as_secs_f64()
-    )?;
-    writeln!(
-        md,
-        "{} sequences: {n} actions of the human model ({}) by {} bodies (limbs and girth, times the model's: {}), at two speeds (every frame, every second frame), twice each with its own seed (boundary noise 0.1) and heading; {} voxels of height, {:.1} frames on average. Each is segmented by protseg's defaults; its features are the tracked parts' positions relative to the torso by body size, and their velocities (`protseg-action`). Folds leave one body out: no test body, and no test seed, is seen in training.\n",
-        data.len(),
+        "Beyond the paper (its section 5 proposes the parts' trajectories as features): the action a body performs, told from the tracked parts alone. The dataset (`cargo xtask actions`, under `target/actions/`, with a `labels.csv` per set for `protseg classify train`): {n} actions of the human model ({}), each by six bodies at two speeds (every frame, every second frame), twice, each time with its own seed (boundary noise 0.1), heading about the vertical and style (the movement 0.75 to 1.05 times as large, 0.8 to 1.25 times as long, every key's time and angles jittered by up to 10 degrees, left and right swapped half the time, a cycle started anywhere); {HEIGHT} voxels of height, {:.1} frames on average. Two sets of {} sequences: the tuning set (bodies {}), on which the classifier's options were chosen, and the validation set (bodies {}, other seeds), which nobody tunes on. Each sequence is segmented by protseg's defaults; its features are the tracked parts' positions relative to the torso by body size, and their velocities (`protseg-action`). Folds leave one body out: no test body, and no test seed, is seen in training.\n",
         actions.join(", "),
-        BODIES.len(),
-        BODIES
+        mean(&frames),
+        tuning.len(),
+        bodies(Set::Tuning),
+        bodies(Set::Validation),
+        n = actions.len(),
+    )?;
+    writeln!(md, "| classifier | tuning set | validation set |")?;
+    writeln!(md, "| --- | --- | --- |")?;
+    let row = |pick: fn(&Scores) -> &Vec<Vec<usize>>| -> Vec<String> {
+        results
             .iter()
-            .map(|(l, g)| format!("{l}/{g}"))
-            .collect::<Vec<_>>()
-            .join(", "),
-        args.height,
-        mean(&frames)
-    )?;
-    writeln!(md, "| classifier | accuracy on unseen bodies |")?;
-    writeln!(md, "| --- | --- |")?;
+            .map(|(_, _, s)| format!("{:.3}", accuracy(pick(s))))
+            .collect()
+    };
+    let hmm = row(|s| &s.hmm);
+    let dtw = row(|s| &s.dtw);
     writeln!(
         md,
-        "| a Gaussian HMM per action ({} states, Baum-Welch) | {:.3} |",
-        options.states,
-        accuracy(&confusion)
+        "| a Gaussian HMM per action ({} states, Baum-Welch) | {} | {} |",
+        options.states, hmm[0], hmm[1]
     )?;
     writeln!(
         md,
-        "| nearest neighbour by dynamic time warping (baseline) | {:.3} |\n",
-        accuracy(&baseline)
+        "| nearest neighbour by dynamic time warping (baseline) | {} | {} |\n",
+        dtw[0], dtw[1]
     )?;
-    writeln!(
-        md,
-        "Time per sequence: {:.3} s to segment it, {:.5} s to classify it (features and the {n} models' scores), {:.3}% of it.\n",
-        mean(&segment),
-        mean(&classify_seconds),
-        100.0 * mean(&classify_seconds) / mean(&segment)
-    )?;
-    for (title, m) in [("HMM", &confusion), ("DTW baseline", &baseline)] {
+    let segment: Vec<f64> = results
+        .iter()
+        .flat_map(|(_, d, _)| d.iter().filter_map(|s| s.segment_seconds))
+        .collect();
+    let classify: Vec<f64> = results
+        .iter()
+        .flat_map(|(_, _, s)| s.classify_seconds.iter().copied())
+        .collect();
+    if segment.is_empty() {
         writeln!(
             md,
-            "Confusion matrix, {title} (rows: the true action; columns: the predicted one):\n"
+            "Time per sequence: {:.5} s to classify it (features and the {} models' scores).\n",
+            mean(&classify),
+            actions.len()
         )?;
-        writeln!(md, "| | {} |", actions.join(" | "))?;
-        writeln!(md, "| --- |{}", " --- |".repeat(n))?;
-        for i in 0..n {
-            let row: Vec<String> = m[i].iter().map(|c| c.to_string()).collect();
-            writeln!(md, "| {} | {} |", actions[i], row.join(" | "))?;
-        }
-        writeln!(md)?;
+    } else {
+        writeln!(
+            md,
+            "Time per sequence: {:.3} s to segment it (two at a time on two cores), {:.5} s to classify it (features and the {} models' scores), {:.3}% of it.\n",
+            mean(&segment),
+            mean(&classify),
+            actions.len(),
+            100.0 * mean(&classify) / mean(&segment)
+        )?;
     }
-    let report = root.join(&args.report);
-    std::fs::write(&report, md)?;
-    println!(
-        "HMM {:.3}, DTW {:.3} on unseen bodies -> {}",
-        accuracy(&confusion),
-        accuracy(&baseline),
-        report.display()
+    for (set, _, s) in &results {
+        writeln!(
+            md,
+            "Confused more than once, {} set: HMM {}; DTW {}.\n",
+            set.name(),
+            confusions(&s.hmm, &names),
+            confusions(&s.dtw, &names)
+        )?;
+    }
+    let panels: Vec<(String, &Vec<Vec<usize>>)> = results
+        .iter()
+        .flat_map(|(set, _, s)| {
+            [
+                (format!("HMM, {} set", set.name()), &s.hmm),
+                (format!("DTW, {} set", set.name()), &s.dtw),
+            ]
+        })
+        .collect();
+    let png = plots.join("actions-confusion.png");
+    protseg::report::plot_confusion(&panels, &names, &png)?;
+    writeln!(
+        md,
+        "![Confusion matrices: rows the true action, columns the predicted one](results/actions-confusion.png)\n"
+    )?;
+    writeln!(
+        md,
+        "This section took {:.0} s{}.\n",
+        started.elapsed().as_secs_f64(),
+        if reuse { " (runs reused)" } else { "" }
+    )?;
+    eprintln!(
+        "actions: HMM {} / {}, DTW {} / {} (tuning / validation)",
+        hmm[0], hmm[1], dtw[0], dtw[1]
     );
     Ok(())
+}
+
+fn bodies(set: Set) -> String {
+    set.bodies()
+        .iter()
+        .map(|(l, g)| format!("{l}/{g}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The heading of the section `cargo xtask actions` rewrites.
+const HEADING: &str = "## Action recognition\n";
+
+/// Runs the experiment and puts its section into the report, in place of the previous one.
+pub fn run(args: &Args) -> Result<()> {
+    let report = crate::workspace_root().join(&args.report);
+    let plots = report.parent().unwrap_or(Path::new(".")).join("results");
+    std::fs::create_dir_all(&plots)?;
+    let old = std::fs::read_to_string(&report).with_context(|| {
+        format!(
+            "reading {} (`cargo xtask experiments` writes it)",
+            report.display()
+        )
+    })?;
+    let mut section_md = String::new();
+    section(&mut section_md, &plots, args.states, args.reuse)?;
+    let new = spliced(&old, &section_md)?;
+    protseg_voxel::write_atomic(&report, new.as_bytes())?;
+    eprintln!("actions: wrote {}", report.display());
+    Ok(())
+}
+
+/// `report` with its action section replaced by `section` (or, if it has none, inserted
+/// before its pictures).
+fn spliced(report: &str, section: &str) -> Result<String> {
+    let (before, after) = match report.find(HEADING) {
+        Some(start) => {
+            let rest = &report[start + HEADING.len()..];
+            let end = rest
+                .find("\n## ")
+                .map_or(report.len(), |e| start + HEADING.len() + e + 1);
+            (&report[..start], &report[end..])
+        }
+        None => match report.find("\n## Pictures") {
+            Some(at) => (&report[..at + 1], &report[at + 1..]),
+            None => {
+                bail!("the report has no action section and no pictures section to put it before")
+            }
+        },
+    };
+    Ok(format!("{before}{section}{after}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_section_replaces_the_previous_one_and_nothing_else() {
+        let report = "# R\n\n## A\n\na\n\n## Action recognition\n\nold\n\n## Pictures\n\np\n";
+        let new = spliced(report, "## Action recognition\n\nnew\n\n").unwrap();
+        assert_eq!(
+            new,
+            "# R\n\n## A\n\na\n\n## Action recognition\n\nnew\n\n## Pictures\n\np\n"
+        );
+        let without = "# R\n\n## A\n\na\n\n## Pictures\n\np\n";
+        assert_eq!(
+            spliced(without, "## Action recognition\n\nnew\n\n").unwrap(),
+            new
+        );
+    }
 }

@@ -369,6 +369,7 @@ pub fn run_all(args: &Args) -> Result<()> {
         corrupted(&mut md)?;
         sensitivity(&mut md, &fixtures)?;
         resolution(&mut md)?;
+        crate::actions::section(&mut md, &plots, None, false)?;
     }
     figures(&mut md, &plots, &fixtures, !args.quick)?;
     finish(md, started, &report_path)

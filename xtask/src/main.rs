@@ -51,8 +51,9 @@ enum Task {
     /// A long generated walk through `protseg segment`: memory and time per frame sampled,
     /// docs/soak.md written; fails when memory grows or frames slow down.
     Soak(soak::Args),
-    /// A labelled dataset of synthetic actions (9 actions, 216 sequences), segmented, and the
-    /// action classifiers cross-validated on unseen bodies: docs/actions.md.
+    /// Labelled datasets of synthetic actions (9 actions; a tuning and a validation set of 216
+    /// sequences each), segmented, and the action classifiers cross-validated on unseen
+    /// bodies: the "Action recognition" section of docs/results.md.
     Actions(actions::Args),
     /// The man pages of the `protseg` command (protseg.1 and protseg-COMMAND.1) and its shell
     /// completions (bash, zsh, fish), from the same definitions the binary parses with.

@@ -24,6 +24,7 @@
 //!
 //! Everything is deterministic: the same [`Spec`] gives the same frames, bit for bit.
 
+pub mod actions;
 pub mod contact;
 pub mod corrupt;
 pub mod grid;
@@ -36,9 +37,10 @@ pub mod rng;
 pub mod sequence;
 pub mod shape;
 
+pub use actions::{ActionSpec, Set, action_set};
 pub use corrupt::{Corruption, Corruptions};
 pub use model::{Body, Pose};
-pub use motion::Motion;
+pub use motion::{Motion, Style};
 pub use sequence::{
     FIXTURES, Generated, Spec, Up, VALIDATION_IN_TESTS, Variation, generate, validation_set,
 };

@@ -1,6 +1,7 @@
 //! Motions: keyframed poses interpolated smoothly over a number of frames.
 
 use crate::model::{Body, Pose};
+use crate::rng::Rng;
 use nalgebra::Vector3;
 
 /// A keyframe: a time in `[0, 1]` of the motion and the pose there.
@@ -76,7 +77,92 @@ pub fn key(model: &Body, t: f64, edit: impl FnOnce(&mut PoseEdit)) -> Key {
     Key { t, pose: e.pose }
 }
 
+/// How one performance of a motion differs from its keyframes: the variety within an action
+/// (people wave higher or lower, faster or slower, with either arm). The default changes
+/// nothing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Style {
+    /// Every key's angles away from the rest pose, times this (0.8: a smaller movement).
+    pub amplitude: f64,
+    /// The motion's length in frames, times this (1.25: a quarter slower); a moving body
+    /// covers the same ground per cycle.
+    pub tempo: f64,
+    /// Randomness of each key, from 0: its time moves by up to `jitter` times half the gap
+    /// to its neighbours, and every angle by up to `10 * jitter` degrees either way.
+    pub jitter: f64,
+    /// Left and right swapped (links named `l_*` and `r_*`): the left arm waves.
+    pub mirror: bool,
+    /// Where a cyclic motion starts, as a fraction of its cycle (ignored for the others).
+    pub phase: f64,
+}
+
+impl Default for Style {
+    fn default() -> Self {
+        Style {
+            amplitude: 1.0,
+            tempo: 1.0,
+            jitter: 0.0,
+            mirror: false,
+            phase: 0.0,
+        }
+    }
+}
+
 impl Motion {
+    /// This motion performed in `style` by `model`, its randomness drawn from `seed`.
+    pub fn styled(&self, model: &Body, style: &Style, seed: u64) -> Motion {
+        let mut out = self.clone();
+        let rest = &model.rest;
+        let mut rng = Rng::keyed(seed, &[6]);
+        let mut jitter = |range: f64| (2.0 * rng.uniform() - 1.0) * style.jitter * range;
+        let times: Vec<f64> = self.keys.iter().map(|k| k.t).collect();
+        let n = times.len();
+        for (i, key) in out.keys.iter_mut().enumerate() {
+            let pose = &mut key.pose;
+            for (angles, rest) in pose.joints.iter_mut().zip(&rest.joints) {
+                for (a, r) in angles.iter_mut().zip(rest) {
+                    *a = r + style.amplitude * (*a - r) + jitter(10.0);
+                }
+            }
+            for (a, r) in pose.root_rotation.iter_mut().zip(rest.root_rotation) {
+                *a = r + style.amplitude * (*a - r) + jitter(10.0);
+            }
+            pose.root_shift =
+                rest.root_shift + (pose.root_shift - rest.root_shift) * style.amplitude;
+            if style.mirror {
+                mirrored(model, pose);
+            }
+            // A non-cyclic motion keeps its first and last keys at its ends.
+            let interior = self.cyclic || (i > 0 && i + 1 < n);
+            if interior && n > 1 {
+                let before = if i > 0 {
+                    times[i] - times[i - 1]
+                } else {
+                    times[0] + 1.0 - times[n - 1]
+                };
+                let after = if i + 1 < n {
+                    times[i + 1] - times[i]
+                } else {
+                    times[0] + 1.0 - times[i]
+                };
+                key.t = times[i] + jitter(0.5 * before.min(after));
+            }
+        }
+        if self.cyclic {
+            // Times stay in [0, 1) and in order: a key jittered across 0 or 1 wraps.
+            for key in &mut out.keys {
+                key.t = key.t.rem_euclid(1.0);
+            }
+            out.keys.sort_by(|a, b| a.t.total_cmp(&b.t));
+        }
+        out.frames = ((self.frames as f64 * style.tempo).round() as usize).max(2);
+        out.velocity = self.velocity * (self.frames as f64 / out.frames as f64);
+        if style.mirror {
+            out.velocity.x = -out.velocity.x;
+        }
+        out
+    }
+
     /// The pose at frame `frame` (before grounding and forward displacement).
     pub fn pose_at(&self, frame: usize) -> Pose {
         let n = self.keys.len();
@@ -84,7 +170,10 @@ impl Motion {
             return self.keys[0].pose.clone();
         }
         let t = if self.cyclic {
-            frame as f64 / self.frames as f64
+            // Past the cycle's end it starts again; before the first key (one moved off time
+            // 0 by a style) lies the segment from the last key, wrapping.
+            let t = (frame as f64 / self.frames as f64).fract();
+            if t < self.keys[0].t { t + 1.0 } else { t }
         } else {
             frame as f64 / (self.frames.max(2) - 1) as f64
         };
@@ -119,6 +208,34 @@ impl Motion {
             .collect();
         Pose::from_slice(&values)
     }
+}
+
+/// `pose` reflected through the body's sagittal plane (`x = 0`): the angles of each `l_*`
+/// link and its `r_*` twin swapped (each link's `mirror` sign turns them into a reflection),
+/// and the reflection's sign change on the other links' and the root's abduction and twist.
+fn mirrored(model: &Body, pose: &mut Pose) {
+    let original = pose.joints.clone();
+    for (i, link) in model.links.iter().enumerate() {
+        let twin = ["l_", "r_"]
+            .iter()
+            .zip(["r_", "l_"])
+            .find_map(|(from, to)| {
+                link.name
+                    .strip_prefix(from)
+                    .map(|rest| format!("{to}{rest}"))
+            })
+            .and_then(|name| model.links.iter().position(|l| l.name == name));
+        match twin {
+            Some(j) => pose.joints[i] = original[j],
+            None => {
+                pose.joints[i][1] = -original[i][1];
+                pose.joints[i][2] = -original[i][2];
+            }
+        }
+    }
+    pose.root_rotation[1] = -pose.root_rotation[1];
+    pose.root_rotation[2] = -pose.root_rotation[2];
+    pose.root_shift.x = -pose.root_shift.x;
 }
 
 /// Uniform Catmull-Rom interpolation between `b` and `c` at `u` in `[0, 1]`: passes through

@@ -5,7 +5,7 @@ use crate::contact::visible_protrusions;
 use crate::corrupt::{self, Corruption, Corruptions};
 use crate::grid::LabelGrid;
 use crate::model::{Body, Pose};
-use crate::motion::{FRAME_RATE, Motion};
+use crate::motion::{FRAME_RATE, Motion, Style};
 use crate::rng::Rng;
 use crate::{Error, hand, human, quadruped};
 use nalgebra::Vector3;
@@ -85,6 +85,8 @@ pub struct Variation {
     pub girth: f64,
     /// Degrees about the vertical that the body faces (and moves) away from the model's front.
     pub facing: f64,
+    /// How this performance of the motion differs from its keyframes.
+    pub style: Style,
 }
 
 impl Default for Variation {
@@ -94,6 +96,7 @@ impl Default for Variation {
             limbs: 1.0,
             girth: 1.0,
             facing: 0.0,
+            style: Style::default(),
         }
     }
 }
@@ -318,7 +321,26 @@ pub fn generate(spec: &Spec) -> Result<Generated, Error> {
             v.limbs, v.girth, v.facing
         )));
     }
+    let st = &v.style;
+    if !(st.amplitude > 0.0 && st.amplitude <= 2.0)
+        || !(st.tempo >= 0.25 && st.tempo <= 4.0)
+        || !(0.0..=1.0).contains(&st.jitter)
+        || !(0.0..=1.0).contains(&st.phase)
+    {
+        return Err(Error::Spec(format!(
+            "style: amplitude {} must lie in (0, 2], tempo {} in [0.25, 4], jitter {} and phase {} in [0, 1]",
+            st.amplitude, st.tempo, st.jitter, st.phase
+        )));
+    }
     let model = varied(model, v.limbs, v.girth);
+    if *st != Style::default() {
+        motion = motion.styled(&model, st, spec.seed);
+    }
+    let start = if motion.cyclic {
+        (st.phase * motion.frames as f64).round() as usize
+    } else {
+        0
+    };
     let frames = spec.frames.unwrap_or(motion.frames.div_ceil(spec.every));
     if frames == 0 {
         return Err(Error::Spec("a sequence needs at least one frame".into()));
@@ -342,7 +364,7 @@ pub fn generate(spec: &Spec) -> Result<Generated, Error> {
     let mut joints = Vec::with_capacity(frames);
     for f in 0..frames {
         let at = if spec.reverse { frames - 1 - f } else { f };
-        let mut pose = placed_pose(&model, &motion, at * spec.every);
+        let mut pose = placed_pose(&model, &motion, start + at * spec.every);
         if v.facing != 0.0 {
             let (sin, cos) = v.facing.to_radians().sin_cos();
             let r = pose.root_shift;
@@ -490,6 +512,22 @@ fn generator_json(spec: &Spec, model: &Body, motion: &Motion, frames: usize) -> 
     }
     if spec.reverse {
         generator["reverse"] = json!(true);
+    }
+    let v = &spec.variation;
+    if *v != Variation::default() {
+        let s = &v.style;
+        generator["variation"] = json!({
+            "limbs": v.limbs,
+            "girth": v.girth,
+            "facing": v.facing,
+            "style": {
+                "amplitude": s.amplitude,
+                "tempo": s.tempo,
+                "jitter": s.jitter,
+                "mirror": s.mirror,
+                "phase": s.phase,
+            },
+        });
     }
     generator
 }

@@ -487,3 +487,102 @@ fn variations_change_the_body_its_motion_and_its_heading_and_nothing_by_default(
     .unwrap_or_default();
     assert!(e.contains("no motion 'fly'") && e.contains("squat"), "{e}");
 }
+
+#[test]
+fn a_style_mirrors_scales_stretches_jitters_and_shifts_a_motion() {
+    let wave = |style: protseg_body::Style, seed: u64| {
+        generate(&Spec {
+            seed,
+            variation: protseg_body::Variation {
+                motion: Some("wave".into()),
+                style,
+                ..Default::default()
+            },
+            ..spec("walk", 64, None)
+        })
+        .unwrap()
+    };
+    // Height of a joint above the pelvis at frame `f` (voxels; z is up).
+    let above = |g: &protseg_body::Generated, joint: &str, f: usize| {
+        let m = &g.manifest;
+        let at =
+            |name: &str| m.joint_positions[f][m.joints.iter().position(|j| j == name).unwrap()];
+        at(joint)[2] - at("pelvis")[2]
+    };
+    let plain = wave(protseg_body::Style::default(), 0);
+    // A third of the way through, the right hand is overhead.
+    assert!(above(&plain, "r_hand", 11) > 30.0 && above(&plain, "l_hand", 11) < 0.0);
+    let mirrored = wave(
+        protseg_body::Style {
+            mirror: true,
+            ..Default::default()
+        },
+        0,
+    );
+    assert!((above(&mirrored, "l_hand", 11) - above(&plain, "r_hand", 11)).abs() < 1e-6);
+    assert!((above(&mirrored, "r_hand", 11) - above(&plain, "l_hand", 11)).abs() < 1e-6);
+    // Half the amplitude: the hand rises less; a quarter slower: a quarter more frames.
+    let small = wave(
+        protseg_body::Style {
+            amplitude: 0.5,
+            ..Default::default()
+        },
+        0,
+    );
+    assert!(above(&small, "r_hand", 11) < above(&plain, "r_hand", 11) - 10.0);
+    let slow = wave(
+        protseg_body::Style {
+            tempo: 1.25,
+            ..Default::default()
+        },
+        0,
+    );
+    assert_eq!((plain.frames.len(), slow.frames.len()), (36, 45));
+    // Jitter: another seed, another performance; the same seed, the same frames.
+    let jittered = |seed| {
+        wave(
+            protseg_body::Style {
+                jitter: 1.0,
+                ..Default::default()
+            },
+            seed,
+        )
+    };
+    let (a, b) = (jittered(1), jittered(2));
+    assert_eq!(a.frames[11].points, jittered(1).frames[11].points);
+    assert_ne!(a.frames[11].points, b.frames[11].points);
+    assert_ne!(a.frames[11].points, plain.frames[11].points);
+    // A cyclic motion started half-way: its first frame is the plain walk's 20th.
+    let walk = |phase: f64| {
+        generate(&Spec {
+            variation: protseg_body::Variation {
+                style: protseg_body::Style {
+                    phase,
+                    ..Default::default()
+                },
+                ..Default::default()
+            },
+            ..spec("walk", 64, None)
+        })
+        .unwrap()
+    };
+    let (whole, half) = (walk(0.0), walk(0.5));
+    for joint in ["l_foot", "r_foot", "r_hand", "head"] {
+        assert!((above(&half, joint, 0) - above(&whole, joint, 20)).abs() < 1e-6);
+    }
+    // Out of range: an error that says so.
+    let e = generate(&Spec {
+        variation: protseg_body::Variation {
+            style: protseg_body::Style {
+                tempo: 0.0,
+                ..Default::default()
+            },
+            ..Default::default()
+        },
+        ..spec("walk", 64, None)
+    })
+    .err()
+    .map(|e| e.to_string())
+    .unwrap_or_default();
+    assert!(e.contains("tempo 0"), "{e}");
+}

@@ -2,6 +2,7 @@
 //! experiments` report.
 
 use plotters::prelude::*;
+use plotters::style::text_anchor;
 use protseg_eval::{Apriori, Evaluator, FrameScores, MeanScores, vertex_consistency};
 use protseg_render::Image;
 use protseg_voxel::fixture::FixtureDir;
@@ -324,4 +325,93 @@ pub fn plot_scores(runs: &[(String, Vec<FrameScores>)], path: &Path) -> Result<(
 /// undefined) to a PNG at `path`, titled `title`.
 pub fn plot_series(title: &str, series: &[Series], path: &Path) -> Result<(), Error> {
     picture(900, 500, path, |root| panel(root, title, series))
+}
+
+/// Draws confusion matrices (`panels`: a title and counts, rows the true class and columns the
+/// predicted one, both in the order of `classes`) side by side, two to a row, to a PNG at
+/// `path`. A cell's shade is its share of its row; its count is written in it.
+pub fn plot_confusion(
+    panels: &[(String, &Vec<Vec<usize>>)],
+    classes: &[String],
+    path: &Path,
+) -> Result<(), Error> {
+    let n = classes.len();
+    if n == 0
+        || panels
+            .iter()
+            .any(|(_, m)| m.len() != n || m.iter().any(|r| r.len() != n))
+    {
+        return Err(Error::Mismatch(format!(
+            "confusion matrices must be {n} by {n}, one row and column per class"
+        )));
+    }
+    let (cell, label, title) = (40i32, 110i32, 40i32);
+    let side = label + cell * n as i32 + 20;
+    let rows = panels.len().div_ceil(2).max(1);
+    let width = side as u32 * panels.len().clamp(1, 2) as u32;
+    let height = (title + side) as u32 * rows as u32;
+    picture(width, height, path, |root| {
+        let areas = root.split_evenly((rows, panels.len().clamp(1, 2)));
+        for (area, (name, m)) in areas.iter().zip(panels) {
+            area.draw(&Text::new(
+                name.as_str(),
+                (label, 10),
+                ("sans-serif", 20).into_font(),
+            ))
+            .map_err(failure)?;
+            let top = title + label;
+            for (i, row) in m.iter().enumerate() {
+                let total = row.iter().sum::<usize>().max(1) as f64;
+                for (j, &count) in row.iter().enumerate() {
+                    let share = count as f64 / total;
+                    let shade = |full: u8| (255.0 - share * (255.0 - full as f64)).round() as u8;
+                    let (x, y) = (label + cell * j as i32, top + cell * i as i32);
+                    area.draw(&Rectangle::new(
+                        [(x, y), (x + cell, y + cell)],
+                        RGBColor(shade(33), shade(102), shade(172)).filled(),
+                    ))
+                    .map_err(failure)?;
+                    area.draw(&Rectangle::new(
+                        [(x, y), (x + cell, y + cell)],
+                        RGBColor(200, 200, 200),
+                    ))
+                    .map_err(failure)?;
+                    if count > 0 {
+                        let ink = if share > 0.5 { WHITE } else { BLACK };
+                        let style =
+                            ("sans-serif", 16)
+                                .into_font()
+                                .color(&ink)
+                                .pos(text_anchor::Pos::new(
+                                    text_anchor::HPos::Center,
+                                    text_anchor::VPos::Center,
+                                ));
+                        area.draw(&Text::new(
+                            count.to_string(),
+                            (x + cell / 2, y + cell / 2),
+                            style,
+                        ))
+                        .map_err(failure)?;
+                    }
+                }
+            }
+            let font = ("sans-serif", 14).into_font();
+            for (k, class) in classes.iter().enumerate() {
+                let middle = cell * k as i32 + cell / 2;
+                let right = font.color(&BLACK).pos(text_anchor::Pos::new(
+                    text_anchor::HPos::Right,
+                    text_anchor::VPos::Center,
+                ));
+                area.draw(&Text::new(class.as_str(), (label - 6, top + middle), right))
+                    .map_err(failure)?;
+                // Column names run upwards above their columns.
+                let up = font.transform(FontTransform::Rotate270).color(&BLACK).pos(
+                    text_anchor::Pos::new(text_anchor::HPos::Left, text_anchor::VPos::Center),
+                );
+                area.draw(&Text::new(class.as_str(), (label + middle, top - 6), up))
+                    .map_err(failure)?;
+            }
+        }
+        Ok(())
+    })
 }
