@@ -322,11 +322,12 @@ pub fn generate(spec: &Spec) -> Result<Generated, Error> {
         )));
     }
     let st = &v.style;
-    if !(st.amplitude > 0.0 && st.amplitude <= 2.0)
-        || !(st.tempo >= 0.25 && st.tempo <= 4.0)
-        || !(0.0..=1.0).contains(&st.jitter)
-        || !(0.0..=1.0).contains(&st.phase)
-    {
+    let valid = st.amplitude > 0.0
+        && st.amplitude <= 2.0
+        && (0.25..=4.0).contains(&st.tempo)
+        && (0.0..=1.0).contains(&st.jitter)
+        && (0.0..=1.0).contains(&st.phase);
+    if !valid {
         return Err(Error::Spec(format!(
             "style: amplitude {} must lie in (0, 2], tempo {} in [0.25, 4], jitter {} and phase {} in [0, 1]",
             st.amplitude, st.tempo, st.jitter, st.phase
