@@ -25,7 +25,7 @@ fn scratch() -> PathBuf {
 #[test]
 fn the_classifier_holds_its_floor_on_unseen_bodies() {
     let dir = scratch();
-    let mut chosen = action_set(Set::Tuning);
+    let mut chosen = action_set(Set::Tuning, protseg_body::actions::HEIGHT);
     chosen.retain(|s| s.spec.every == 2);
     // The first repetition of each (action, body).
     chosen.dedup_by(|b, a| a.action == b.action && a.body == b.body);

@@ -6,8 +6,9 @@
 
 use anyhow::{Context, Result, bail};
 use protseg::action::classify::{Classifier, Options, nearest_neighbour};
+use protseg::action::features::{Observation, features};
 use protseg_body::actions::HEIGHT;
-use protseg_body::{ActionSpec, Set, action_set, generate};
+use protseg_body::{ActionSpec, Generated, Set, action_set, generate};
 use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -27,6 +28,9 @@ pub struct Args {
     /// trying classifier options; the sequences are the same).
     #[arg(long)]
     reuse: bool,
+    /// Voxels of body height.
+    #[arg(long, default_value_t = HEIGHT)]
+    height: u32,
 }
 
 /// Where the sequences, their runs and their labels go.
@@ -38,18 +42,60 @@ pub fn scratch() -> PathBuf {
 struct Sequence {
     action: usize,
     body: usize,
+    /// The features of the segmented, tracked parts.
     features: Vec<Vec<f64>>,
+    /// The features of the true parts ([`truth_features`]).
+    truth: Vec<Vec<f64>>,
     segment_seconds: Option<f64>,
     feature_seconds: f64,
+}
+
+/// The features of a generated sequence's true parts: each protrusion of its ground truth (the
+/// head, each arm, each leg) and the rest as the torso, by their centroids in every frame: what
+/// the classifiers reach with a perfect segmentation and ids that never change.
+fn truth_features(g: &Generated) -> Result<Vec<Vec<f64>>> {
+    let m = &g.manifest;
+    // Part 0 is the torso, part i + 1 the i-th protrusion.
+    let mut part = vec![0u32; m.links.len()];
+    for (i, (_, links)) in m.protrusions.iter().enumerate() {
+        for link in links {
+            if let Some(j) = m.links.iter().position(|l| l == link) {
+                part[j] = i as u32 + 1;
+            }
+        }
+    }
+    let mut rows = Vec::new();
+    for (f, frame) in g.frames.iter().enumerate() {
+        let mut sums = std::collections::BTreeMap::<u32, ([f64; 3], usize)>::new();
+        for (p, &link) in frame.points.iter().zip(&frame.truth) {
+            let Some(&id) = usize::try_from(link).ok().and_then(|l| part.get(l)) else {
+                continue;
+            };
+            let entry = sums.entry(id).or_insert(([0.0; 3], 0));
+            for k in 0..3 {
+                entry.0[k] += f64::from(p[k]);
+            }
+            entry.1 += 1;
+        }
+        for (id, (sum, voxels)) in sums {
+            rows.push(Observation {
+                frame: f,
+                part: id,
+                centroid: sum.map(|v| v / voxels as f64),
+                voxels,
+            });
+        }
+    }
+    Ok(features(&rows, g.frames.len(), 2)?)
 }
 
 /// Generates, writes and segments one sequence (or, with `reuse`, reads its earlier run).
 fn make(job: &ActionSpec, action: usize, dir: &Path, reuse: bool) -> Result<Sequence> {
     let input = dir.join("sequences").join(&job.name);
     let run = dir.join("runs").join(&job.name);
+    let generated = generate(&job.spec).with_context(|| job.name.clone())?;
     let mut segment_seconds = None;
     if !reuse {
-        let generated = generate(&job.spec).with_context(|| job.name.clone())?;
         protseg_voxel::fixture::write_fixture(&input, &generated.manifest, &generated.frames)?;
         let clock = Instant::now();
         protseg::segment::segment(
@@ -65,12 +111,14 @@ fn make(job: &ActionSpec, action: usize, dir: &Path, reuse: bool) -> Result<Sequ
     let clock = Instant::now();
     let features = protseg::actions::run_features(&run, Some(2))
         .with_context(|| format!("{} (run `cargo xtask actions` without --reuse)", job.name))?;
+    let feature_seconds = clock.elapsed().as_secs_f64();
     Ok(Sequence {
         action,
         body: job.body,
         features,
+        truth: truth_features(&generated).with_context(|| job.name.clone())?,
         segment_seconds,
-        feature_seconds: clock.elapsed().as_secs_f64(),
+        feature_seconds,
     })
 }
 
@@ -82,7 +130,12 @@ struct Scores {
     classify_seconds: Vec<f64>,
 }
 
-fn cross_validate(data: &[Sequence], names: &[String], options: &Options) -> Result<Scores> {
+fn cross_validate(
+    data: &[Sequence],
+    names: &[String],
+    options: &Options,
+    pick: fn(&Sequence) -> &Vec<Vec<f64>>,
+) -> Result<Scores> {
     let n = names.len();
     let mut out = Scores {
         hmm: vec![vec![0; n]; n],
@@ -93,19 +146,19 @@ fn cross_validate(data: &[Sequence], names: &[String], options: &Options) -> Res
     for held in 0..bodies {
         let (train, test): (Vec<&Sequence>, Vec<&Sequence>) =
             data.iter().partition(|s| s.body != held);
-        let x: Vec<Vec<Vec<f64>>> = train.iter().map(|s| s.features.clone()).collect();
+        let x: Vec<Vec<Vec<f64>>> = train.iter().map(|s| pick(s).clone()).collect();
         let y: Vec<String> = train.iter().map(|s| names[s.action].clone()).collect();
         let classifier = Classifier::train(&x, &y, options)?;
         let standard: Vec<Vec<Vec<f64>>> = x.iter().map(|s| classifier.standardised(s)).collect();
         let views: Vec<&[Vec<f64>]> = standard.iter().map(Vec::as_slice).collect();
         for s in test {
             let clock = Instant::now();
-            let p = classifier.predict(&s.features)?;
+            let p = classifier.predict(pick(s))?;
             out.classify_seconds
                 .push(clock.elapsed().as_secs_f64() + s.feature_seconds);
             let index = |action: &str| names.iter().position(|a| a == action).unwrap_or(0);
             out.hmm[s.action][index(&p.action)] += 1;
-            let nn = nearest_neighbour(&classifier, &views, &y, &s.features)
+            let nn = nearest_neighbour(&classifier, &views, &y, pick(s))
                 .context("no training sequence")?;
             out.dtw[s.action][index(&nn.action)] += 1;
         }
@@ -142,9 +195,15 @@ fn confusions(m: &[Vec<usize>], names: &[String]) -> String {
 
 /// Makes both sets (under [`scratch`]), cross-validates the classifiers on each and writes the
 /// report's section to `md`, its picture to `plots`.
-pub fn section(md: &mut String, plots: &Path, states: Option<usize>, reuse: bool) -> Result<()> {
+pub fn section(
+    md: &mut String,
+    plots: &Path,
+    states: Option<usize>,
+    reuse: bool,
+    height: u32,
+) -> Result<()> {
     let started = Instant::now();
-    let out = scratch();
+    let out = scratch().join(format!("h{height}"));
     if !reuse {
         let _ = std::fs::remove_dir_all(&out);
     }
@@ -161,7 +220,7 @@ pub fn section(md: &mut String, plots: &Path, states: Option<usize>, reuse: bool
     let mut results = Vec::new();
     for set in [Set::Tuning, Set::Validation] {
         let dir = out.join(set.name());
-        let jobs = action_set(set);
+        let jobs = action_set(set, height);
         let index = |action: &str| names.iter().position(|a| a == action).unwrap_or(0);
         // Two sequences at a time: one small frame keeps one core busy.
         let data: Vec<Sequence> = jobs
@@ -180,16 +239,17 @@ pub fn section(md: &mut String, plots: &Path, states: Option<usize>, reuse: bool
             data.len(),
             started.elapsed().as_secs_f64()
         );
-        let scores = cross_validate(&data, &names, &options)?;
-        results.push((set, data, scores));
+        let scores = cross_validate(&data, &names, &options, |s| &s.features)?;
+        let truth = cross_validate(&data, &names, &options, |s| &s.truth)?;
+        results.push((set, data, scores, truth));
     }
 
     writeln!(md, "## Action recognition\n")?;
-    let (_, tuning, _) = &results[0];
+    let (_, tuning, _, _) = &results[0];
     let frames: Vec<f64> = tuning.iter().map(|s| s.features.len() as f64).collect();
     writeln!(
         md,
-        "Beyond the paper (its section 5 proposes the parts' trajectories as features): the action a body performs, told from the tracked parts alone. The dataset (`cargo xtask actions`, under `target/actions/`, with a `labels.csv` per set for `protseg classify train`): {n} actions of the human model ({}), each by six bodies at two speeds (every frame, every second frame), twice, each time with its own seed (boundary noise 0.1), heading about the vertical and style (the movement 0.75 to 1.05 times as large, 0.8 to 1.25 times as long, every key's time and angles jittered by up to 10 degrees, left and right swapped half the time, a cycle started anywhere); {HEIGHT} voxels of height, {:.1} frames on average. Two sets of {} sequences: the tuning set (bodies {}), on which the classifier's options were chosen, and the validation set (bodies {}, other seeds), which nobody tunes on. Each sequence is segmented by protseg's defaults; its features are the tracked parts' positions relative to the torso by body size, and their velocities (`protseg-action`). Folds leave one body out: no test body, and no test seed, is seen in training.\n",
+        "Beyond the paper (its section 5 proposes the parts' trajectories as features): the action a body performs, told from the tracked parts alone. The dataset (`cargo xtask actions`, under `target/actions/h{height}/`, with a `labels.csv` per set for `protseg classify train`): {n} actions of the human model ({}), each by six bodies at two speeds (every frame, every second frame), twice, each time with its own seed (boundary noise 0.1), heading about the vertical and style (the movement 0.75 to 1.05 times as large, 0.8 to 1.25 times as long, every key's time and angles jittered by up to 10 degrees, left and right swapped half the time, a cycle started anywhere); {height} voxels of height, {:.1} frames on average. Two sets of {} sequences: the tuning set (bodies {}), on which the classifier's options were chosen, and the validation set (bodies {}, other seeds), which nobody tunes on. Each sequence is segmented by protseg's defaults; its features are the tracked parts' positions relative to the torso by body size, and their velocities (`protseg-action`). Folds leave one body out: no test body, and no test seed, is seen in training.\n",
         actions.join(", "),
         mean(&frames),
         tuning.len(),
@@ -197,33 +257,40 @@ pub fn section(md: &mut String, plots: &Path, states: Option<usize>, reuse: bool
         bodies(Set::Validation),
         n = actions.len(),
     )?;
-    writeln!(md, "| classifier | tuning set | validation set |")?;
-    writeln!(md, "| --- | --- | --- |")?;
+    writeln!(
+        md,
+        "| classifier | tuning set | validation set | tuning set, true parts | validation set, true parts |"
+    )?;
+    writeln!(md, "| --- | --- | --- | --- | --- |")?;
     let row = |pick: fn(&Scores) -> &Vec<Vec<usize>>| -> Vec<String> {
-        results
-            .iter()
-            .map(|(_, _, s)| format!("{:.3}", accuracy(pick(s))))
-            .collect()
+        let tracked = results.iter().map(|(_, _, s, _)| accuracy(pick(s)));
+        let truth = results.iter().map(|(_, _, _, t)| accuracy(pick(t)));
+        tracked.chain(truth).map(|a| format!("{a:.3}")).collect()
     };
     let hmm = row(|s| &s.hmm);
     let dtw = row(|s| &s.dtw);
     writeln!(
         md,
-        "| a Gaussian HMM per action ({} states, Baum-Welch) | {} | {} |",
-        options.states, hmm[0], hmm[1]
+        "| a Gaussian HMM per action ({} states, Baum-Welch) | {} |",
+        options.states,
+        hmm.join(" | ")
     )?;
     writeln!(
         md,
-        "| nearest neighbour by dynamic time warping (baseline) | {} | {} |\n",
-        dtw[0], dtw[1]
+        "| nearest neighbour by dynamic time warping (baseline) | {} |\n",
+        dtw.join(" | ")
+    )?;
+    writeln!(
+        md,
+        "The true parts are the generator's: its head, arms and legs, and the rest as the torso, by their centroids (a perfect segmentation whose ids never change); the other columns are protseg's runs.\n"
     )?;
     let segment: Vec<f64> = results
         .iter()
-        .flat_map(|(_, d, _)| d.iter().filter_map(|s| s.segment_seconds))
+        .flat_map(|(_, d, _, _)| d.iter().filter_map(|s| s.segment_seconds))
         .collect();
     let classify: Vec<f64> = results
         .iter()
-        .flat_map(|(_, _, s)| s.classify_seconds.iter().copied())
+        .flat_map(|(_, _, s, _)| s.classify_seconds.iter().copied())
         .collect();
     if segment.is_empty() {
         writeln!(
@@ -242,7 +309,7 @@ pub fn section(md: &mut String, plots: &Path, states: Option<usize>, reuse: bool
             100.0 * mean(&classify) / mean(&segment)
         )?;
     }
-    for (set, _, s) in &results {
+    for (set, _, s, _) in &results {
         writeln!(
             md,
             "Confused more than once, {} set: HMM {}; DTW {}.\n",
@@ -253,7 +320,7 @@ pub fn section(md: &mut String, plots: &Path, states: Option<usize>, reuse: bool
     }
     let panels: Vec<(String, &Vec<Vec<usize>>)> = results
         .iter()
-        .flat_map(|(set, _, s)| {
+        .flat_map(|(set, _, s, _)| {
             [
                 (format!("HMM, {} set", set.name()), &s.hmm),
                 (format!("DTW, {} set", set.name()), &s.dtw),
@@ -273,8 +340,8 @@ pub fn section(md: &mut String, plots: &Path, states: Option<usize>, reuse: bool
         if reuse { " (runs reused)" } else { "" }
     )?;
     eprintln!(
-        "actions: HMM {} / {}, DTW {} / {} (tuning / validation)",
-        hmm[0], hmm[1], dtw[0], dtw[1]
+        "actions: HMM {} / {}, DTW {} / {} (tuning / validation; true parts: HMM {} / {}, DTW {} / {})",
+        hmm[0], hmm[1], dtw[0], dtw[1], hmm[2], hmm[3], dtw[2], dtw[3]
     );
     Ok(())
 }
@@ -302,7 +369,13 @@ pub fn run(args: &Args) -> Result<()> {
         )
     })?;
     let mut section_md = String::new();
-    section(&mut section_md, &plots, args.states, args.reuse)?;
+    section(
+        &mut section_md,
+        &plots,
+        args.states,
+        args.reuse,
+        args.height,
+    )?;
     let new = spliced(&old, &section_md)?;
     protseg_voxel::write_atomic(&report, new.as_bytes())?;
     eprintln!("actions: wrote {}", report.display());

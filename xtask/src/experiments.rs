@@ -369,7 +369,7 @@ pub fn run_all(args: &Args) -> Result<()> {
         corrupted(&mut md)?;
         sensitivity(&mut md, &fixtures)?;
         resolution(&mut md)?;
-        crate::actions::section(&mut md, &plots, None, false)?;
+        crate::actions::section(&mut md, &plots, None, false, protseg_body::actions::HEIGHT)?;
     }
     figures(&mut md, &plots, &fixtures, !args.quick)?;
     finish(md, started, &report_path)

@@ -11,7 +11,7 @@ use crate::motion::Style;
 use crate::rng::Rng;
 use crate::sequence::{Spec, Variation};
 
-/// Voxels of body height of every sequence.
+/// Voxels of body height of every sequence, unless asked otherwise.
 pub const HEIGHT: u32 = 48;
 
 /// Which of the two sets.
@@ -90,9 +90,10 @@ pub fn style(seed: u64) -> Style {
     }
 }
 
-/// Every sequence of `set`, by action, body, speed (every frame, then every second frame)
-/// and repetition. Each has light boundary noise (0.1) and faces a heading of its own.
-pub fn action_set(set: Set) -> Vec<ActionSpec> {
+/// Every sequence of `set` at `height` voxels of body height, by action, body, speed (every
+/// frame, then every second frame) and repetition. Each has light boundary noise (0.1) and
+/// faces a heading of its own.
+pub fn action_set(set: Set, height: u32) -> Vec<ActionSpec> {
     let actions: Vec<&'static str> = crate::human::motions(&crate::human::model())
         .iter()
         .map(|m| m.name)
@@ -105,7 +106,7 @@ pub fn action_set(set: Set) -> Vec<ActionSpec> {
                 for _ in 0..2 {
                     seed += 1;
                     let spec = Spec {
-                        height: HEIGHT,
+                        height,
                         every,
                         seed,
                         variation: Variation {
