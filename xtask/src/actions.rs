@@ -72,8 +72,8 @@ fn truth_features(g: &Generated) -> Result<Vec<Vec<f64>>> {
                 continue;
             };
             let entry = sums.entry(id).or_insert(([0.0; 3], 0));
-            for k in 0..3 {
-                entry.0[k] += f64::from(p[k]);
+            for (sum, &c) in entry.0.iter_mut().zip(p) {
+                *sum += f64::from(c);
             }
             entry.1 += 1;
         }
