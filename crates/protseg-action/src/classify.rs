@@ -110,6 +110,36 @@ impl Classifier {
         Ok(classifier)
     }
 
+    /// Checks a classifier read from elsewhere (a file): at least one action, every model
+    /// valid ([`GaussianHmm::validate`]) and of the standardisation's dimension, every spread
+    /// positive and finite.
+    pub fn validate(&self) -> Result<(), Error> {
+        if self.actions.is_empty() {
+            return Err(Error::Empty("the classifier has no action".into()));
+        }
+        let dim = self.mean.len();
+        if self.scale.len() != dim
+            || !self.mean.iter().all(|m| m.is_finite())
+            || !self.scale.iter().all(|s| s.is_finite() && *s > 0.0)
+        {
+            return Err(Error::NotFinite(format!(
+                "the standardisation needs {dim} finite means and as many positive spreads"
+            )));
+        }
+        for (name, model) in &self.actions {
+            model
+                .validate()
+                .map_err(|e| Error::Dimension(format!("action {name}: {e}")))?;
+            if model.dim() != dim {
+                return Err(Error::Dimension(format!(
+                    "action {name}: a model of {} features for {dim} standardised ones",
+                    model.dim()
+                )));
+            }
+        }
+        Ok(())
+    }
+
     /// `sequence` standardised by the training set's mean and spread.
     pub fn standardised(&self, sequence: &[Vec<f64>]) -> Vec<Vec<f64>> {
         sequence
@@ -201,5 +231,20 @@ mod tests {
         let text = serde_json::to_string(&c).unwrap_or_default();
         let back: Classifier = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(back, c);
+        assert_eq!(back.validate(), Ok(()));
+        // A damaged model is refused, not scored.
+        let mut short = c.clone();
+        short.actions[0].1.trans.pop();
+        assert!(
+            short
+                .validate()
+                .is_err_and(|e| e.to_string().contains("transition"))
+        );
+        let mut flat = c.clone();
+        flat.actions[1].1.vars[0][0] = 0.0;
+        assert!(flat.validate().is_err());
+        let mut narrow = c.clone();
+        narrow.scale.pop();
+        assert!(narrow.validate().is_err());
     }
 }

@@ -50,6 +50,41 @@ impl GaussianHmm {
         self.means.first().map_or(0, Vec::len)
     }
 
+    /// Checks a model read from elsewhere (a file): at least one state; `trans` square and
+    /// `means`, `vars` one row of the same length per state; probabilities in `[0, 1]`, means
+    /// finite, variances positive and finite. Scoring a model that fails would index out of
+    /// range or give NaN.
+    pub fn validate(&self) -> Result<(), Error> {
+        let (s, d) = (self.states(), self.dim());
+        if s == 0 || d == 0 {
+            return Err(Error::Empty("a model needs a state and a feature".into()));
+        }
+        let shaped = self.trans.len() == s
+            && self.trans.iter().all(|r| r.len() == s)
+            && self.means.len() == s
+            && self.vars.len() == s
+            && self.means.iter().chain(&self.vars).all(|r| r.len() == d);
+        if !shaped {
+            return Err(Error::Dimension(format!(
+                "a model of {s} states and {d} features needs a {s} by {s} transition matrix and {s} means and variances of {d} each"
+            )));
+        }
+        let probabilities = self.start.iter().chain(self.trans.iter().flatten());
+        if !probabilities.copied().all(|p| (0.0..=1.0).contains(&p))
+            || !self.means.iter().flatten().all(|m| m.is_finite())
+            || !self
+                .vars
+                .iter()
+                .flatten()
+                .all(|v| v.is_finite() && *v > 0.0)
+        {
+            return Err(Error::NotFinite(
+                "a probability outside [0, 1], a mean not finite or a variance not positive".into(),
+            ));
+        }
+        Ok(())
+    }
+
     /// A starting model for `states` states on `sequences`: a left-to-right cut of every
     /// sequence into `states` equal runs of frames gives each state its frames' mean and
     /// variance (plus [`VARIANCE_PRIOR`]); the start favours the first state and every state

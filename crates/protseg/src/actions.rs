@@ -123,7 +123,11 @@ pub fn train(
 pub fn read_model(path: &Path) -> Result<ModelFile, Error> {
     let model: ModelFile = serde_json::from_slice(&read_file(path)?)
         .map_err(|e| Error::content(path, format!("not a protseg action model: {e}")))?;
-    if model.features != DIM {
+    model
+        .classifier
+        .validate()
+        .map_err(|e| Error::content(path, format!("a damaged action model: {e}")))?;
+    if model.features != DIM || model.classifier.mean.len() != DIM {
         return Err(Error::content(
             path,
             format!(

@@ -91,4 +91,17 @@ fn trained_on_first_halves_it_names_the_second_halves() {
         "{}",
         stderr(&o)
     );
+    // A model damaged by hand (a transition row gone) is refused before any scoring.
+    let mut damaged: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&model).unwrap()).unwrap();
+    damaged["classifier"]["actions"][0][1]["trans"]
+        .as_array_mut()
+        .unwrap()
+        .pop();
+    let d = dir.join("damaged.json");
+    std::fs::write(&d, serde_json::to_vec(&damaged).unwrap()).unwrap();
+    let t = tests[0].to_str().unwrap();
+    let o = protseg(&["classify", "predict", "--model", d.to_str().unwrap(), t]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("damaged"), "{}", stderr(&o));
 }
