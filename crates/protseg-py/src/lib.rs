@@ -290,19 +290,20 @@ fn up_of(up: Option<&str>) -> PyResult<Option<usize>> {
 /// `protseg classify train`: trains one model per action of the runs `labels` (a CSV file,
 /// `run,action`) lists, writes it to `out`, and returns the actions.
 #[pyfunction]
-#[pyo3(signature = (labels, out, states=4, up=None, force=false))]
+#[pyo3(signature = (labels, out, states=None, up=None, force=false))]
 fn classify_train(
     py: Python<'_>,
     labels: PathBuf,
     out: PathBuf,
-    states: usize,
+    states: Option<usize>,
     up: Option<&str>,
     force: bool,
 ) -> PyResult<Vec<String>> {
     let up = up_of(up)?;
+    let defaults = protseg::action::classify::Options::default();
     let options = protseg::action::classify::Options {
-        states,
-        ..Default::default()
+        states: states.unwrap_or(defaults.states),
+        ..defaults
     };
     let model = py
         .detach(|| {

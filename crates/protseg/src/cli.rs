@@ -118,7 +118,7 @@ pub enum ClassifyCommand {
         #[arg(short, long)]
         out: PathBuf,
         /// Hidden states per action.
-        #[arg(long, default_value_t = 4)]
+        #[arg(long, default_value_t = protseg_action::classify::Options::default().states)]
         states: usize,
         /// The vertical axis: x, y, z, or auto (found from each run's frames).
         #[arg(long, default_value = "auto")]

@@ -185,13 +185,14 @@ def scores(pred: Union[PathLike, Sequence[Any]], truth: Union[PathLike, Sequence
 
 
 def train_actions(
-    labels: PathLike, out: PathLike, *, states: int = 4, up: Optional[str] = None,
+    labels: PathLike, out: PathLike, *, states: Optional[int] = None, up: Optional[str] = None,
     force: bool = False,
 ) -> list:
     """``protseg classify train``: one hidden Markov model per action of the runs that
     ``labels`` (a CSV file with the header ``run,action``) lists, written to ``out``.
 
-    ``up`` is the vertical axis ("x", "y", "z"), found from each run's frames when ``None``.
+    ``states``: hidden states per action (the command's default when ``None``); ``up``: the
+    vertical axis ("x", "y", "z"), found from each run's frames when ``None``.
     Returns the actions, in the model's order."""
     return _protseg.classify_train(os.fspath(labels), os.fspath(out), states, up, force)
 

@@ -42,7 +42,7 @@ def config_toml(**kwargs: Any) -> str:
 def classify_train(
     labels: Union[str, "os.PathLike[str]"],
     out: Union[str, "os.PathLike[str]"],
-    states: int = 4,
+    states: Optional[int] = None,
     up: Optional[str] = None,
     force: bool = False,
 ) -> list[str]:
