@@ -40,7 +40,7 @@ fn the_classifier_holds_its_floor_on_unseen_bodies() {
             protseg::segment::segment(
                 &input.join("frames"),
                 &run,
-                &Config::default(),
+                &Config::default().check().unwrap(),
                 false,
                 &mut |_, _, _| {},
             )

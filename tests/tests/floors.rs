@@ -88,7 +88,7 @@ fn measure(dir: &Path, name: &str) -> MeanScores {
     protseg::segment::segment(
         &dir.join("frames"),
         &out,
-        &Config::default(),
+        &Config::default().check().unwrap(),
         false,
         &mut |_, _, _| {},
     )

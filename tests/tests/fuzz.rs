@@ -94,7 +94,7 @@ fn the_pipeline_answers_every_small_point_set() {
         }),
     ];
     for (what, points) in cases {
-        let mut method = segmenter(&Config::default(), Snapshot::default());
+        let mut method = segmenter(&Config::default().check().unwrap(), Snapshot::default());
         for frame in 0..2 {
             let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 method.step(&Geometry::new(&points))

@@ -20,7 +20,7 @@ fn frames(name: &str, n: usize) -> Vec<Vec<[f64; 3]>> {
 
 /// The default's labels of every frame.
 fn labels(frames: &[Vec<[f64; 3]>]) -> Vec<Vec<i32>> {
-    let mut method = segmenter(&Config::default(), Snapshot::default());
+    let mut method = segmenter(&Config::default().check().unwrap(), Snapshot::default());
     frames
         .iter()
         .map(|f| method.step(&Geometry::new(f)).unwrap().labels)
@@ -95,7 +95,14 @@ fn segment_writes_the_labels_of_shuffled_files_in_their_order() {
     let config = Config::default();
     for folder in [&plain, &shuffled] {
         let out = folder.with_extension("run");
-        protseg::segment::segment(folder, &out, &config, false, &mut |_, _, _| {}).unwrap();
+        protseg::segment::segment(
+            folder,
+            &out,
+            &config.check().unwrap(),
+            false,
+            &mut |_, _, _| {},
+        )
+        .unwrap();
     }
     for (t, order) in orders.iter().enumerate() {
         let read = |run: &str| {

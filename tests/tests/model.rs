@@ -213,7 +213,7 @@ fn the_defaults_give_the_hand_model_in_most_frames_with_five_fingers() {
         .into_iter()
         .find(|a| a.name == "limbs")
         .unwrap();
-    let mut method = segmenter(&Config::default(), Snapshot::default());
+    let mut method = segmenter(&Config::default().check().unwrap(), Snapshot::default());
     let (mut five, mut held) = (0, 0);
     for (t, frame) in seq.frames.iter().enumerate() {
         let points: Vec<[f64; 3]> = frame.points.iter().map(|p| p.map(f64::from)).collect();

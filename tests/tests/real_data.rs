@@ -83,8 +83,14 @@ fn crane_keeps_its_vertices_in_their_clusters() {
         model: true,
         ..Default::default()
     };
-    let outcome =
-        protseg::segment::segment(&input, &out, &config, false, &mut |_, _, _| {}).unwrap();
+    let outcome = protseg::segment::segment(
+        &input,
+        &out,
+        &config.check().unwrap(),
+        false,
+        &mut |_, _, _| {},
+    )
+    .unwrap();
     assert_eq!(outcome.frames.len(), 5);
     assert!(outcome.frames.iter().all(|f| f.error.is_none()));
     // The torso and four limbs at the least (at 72 voxels of height the head may stay in
@@ -132,7 +138,14 @@ fn defaults_on(
         voxel_size: Some(voxel_size),
         ..Default::default()
     };
-    protseg::segment::segment(&input, &out, &config, false, &mut |_, _, _| {}).unwrap();
+    protseg::segment::segment(
+        &input,
+        &out,
+        &config.check().unwrap(),
+        false,
+        &mut |_, _, _| {},
+    )
+    .unwrap();
     let (_, mean) = protseg::report::score_meshes(&out, &input, bones).unwrap();
     mean
 }

@@ -101,7 +101,7 @@ fn make(job: &ActionSpec, action: usize, dir: &Path, reuse: bool) -> Result<Sequ
         protseg::segment::segment(
             &input.join("frames"),
             &run,
-            &protseg::config::Config::default(),
+            &protseg::config::Config::default().check()?,
             false,
             &mut |_, _, _| {},
         )

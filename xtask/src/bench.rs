@@ -470,9 +470,9 @@ fn limbs_of(walk: &protseg_body::Generated, truth: &[i32]) -> Vec<i32> {
 /// `limbs`: the touching voxels of the frame, the label transfer (per-part ICP, halves, nearest
 /// moved voxel), the boundary refit (its sweeps per frame) and the contacts.
 fn transfer() -> Result<()> {
-    use protseg::baselines::TransferTracker;
-    use protseg::baselines::refit::{SWEEPS, refit};
-    use protseg::baselines::transfer::on_surface;
+    use protseg::carry::RigidCarry;
+    use protseg::carry::refit::{SWEEPS, refit};
+    use protseg::carry::rigid::on_surface;
     use protseg_graph::Geometry;
     use protseg_track::Contacts;
     println!(
@@ -502,7 +502,7 @@ fn transfer() -> Result<()> {
         let near = geometry.touching()?;
         let spacing = geometry.spacing()?;
         let start_surface = on_surface(Geometry::new(&first.0).touching()?);
-        let start = TransferTracker::start(&first.0, &first.1, &start_surface)?;
+        let start = RigidCarry::start(&first.0, &first.1, &start_surface)?;
         let surface = on_surface(near);
         let mut carried = Vec::new();
         let transfer = median_seconds(5, || {
@@ -561,7 +561,7 @@ fn pipeline(sklearn: &[(usize, f64)]) -> Result<()> {
             if config.max_points.limit().is_some_and(|m| n <= m) {
                 continue; // the default segments every voxel of this frame anyway
             }
-            let mut method = segmenter(&config, Snapshot::default());
+            let mut method = segmenter(&config.check()?, Snapshot::default());
             let (first, r) = step(&mut method, &frames[0])?;
             let sampled = r.sampled;
             let mut later = 0.0;
@@ -575,7 +575,7 @@ fn pipeline(sklearn: &[(usize, f64)]) -> Result<()> {
                     s.tips,
                     s.merge_split,
                     s.cluster,
-                    r.seconds.transfer,
+                    r.seconds.carry,
                 ]) {
                     *slot += x / 2.0;
                 }
@@ -594,7 +594,7 @@ fn pipeline(sklearn: &[(usize, f64)]) -> Result<()> {
     }
     for height in [114u32, 170] {
         let frames = walk(height, 60)?;
-        let mut method = segmenter(&Config::default(), Snapshot::default());
+        let mut method = segmenter(&Config::default().check()?, Snapshot::default());
         let t = Instant::now();
         for f in &frames {
             step(&mut method, f)?;
@@ -617,7 +617,7 @@ fn pipeline(sklearn: &[(usize, f64)]) -> Result<()> {
             method: m,
             ..Config::default()
         };
-        let mut method = segmenter(&config, Snapshot::default());
+        let mut method = segmenter(&config.check()?, Snapshot::default());
         let (first, _) = step(&mut method, &frames[0])?;
         let mut later = 0.0;
         for f in &frames[1..] {
@@ -859,7 +859,7 @@ fn render() -> Result<()> {
     let outcome = segment(
         &first.join("frames"),
         &run,
-        &config,
+        &config.check()?,
         false,
         &mut |_, _, _| {},
     )?;

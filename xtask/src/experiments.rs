@@ -5,7 +5,7 @@
 //! behind `protseg segment` and scored by the one behind `protseg eval`.
 
 use anyhow::{Context, Result};
-use protseg::config::{Config, Method, Neighbors};
+use protseg::config::{Config, LleOptions, Method, Neighbors};
 use protseg::eval::{FrameScores, MeanScores};
 use protseg::report::{plot_scores, score};
 use protseg::segment::segment;
@@ -177,7 +177,7 @@ fn run(fixture: &Path, config: &Config, tag: &str) -> Result<(Vec<FrameScores>, 
     segment(
         &fixture.join("frames"),
         &out,
-        config,
+        &config.check()?,
         false,
         &mut |_, _, _| {},
     )
@@ -457,7 +457,7 @@ fn full_resolution(md: &mut String, plots: &Path) -> Result<()> {
         ..Config::default()
     };
     let clock = Instant::now();
-    let outcome = segment(&input, &out, &config, false, &mut |_, _, _| {})
+    let outcome = segment(&input, &out, &config.check()?, false, &mut |_, _, _| {})
         .with_context(|| format!("segmenting {}", input.display()))?;
     let seconds = clock.elapsed().as_secs_f64();
     let (frames, mean) = score_meshes(&out, &input, None)?;
@@ -611,8 +611,11 @@ fn sensitivity(md: &mut String, fixtures: &Path) -> Result<()> {
             *md += &format!("| {k} |");
             for d in ds {
                 let config = Config {
-                    neighbors: Neighbors::Fixed(k),
-                    dims: d,
+                    lle: LleOptions {
+                        neighbors: Neighbors::Fixed(k),
+                        dims: d,
+                        ..LleOptions::default()
+                    },
                     ..Config::default()
                 };
                 let text = match run(&fixtures.join(name), &config, &format!("{name}-k{k}-d{d}")) {
@@ -639,7 +642,10 @@ fn resolution(md: &mut String) -> Result<()> {
         let (seq, dir) = fixture_at("walk", height)?;
         let k = (2.0 * (8.0 * height as f64 / 64.0).round()) as usize;
         let fixed = Config {
-            neighbors: Neighbors::Fixed(k),
+            lle: LleOptions {
+                neighbors: Neighbors::Fixed(k),
+                ..LleOptions::default()
+            },
             ..Config::default()
         };
         let (_, a) = run(&dir, &fixed, &format!("walk-h{height}-k{k}"))?;
@@ -825,7 +831,7 @@ fn real_data(md: &mut String, plots: &Path, quick: bool) -> Result<()> {
                 ..Config::default()
             };
             let clock = Instant::now();
-            let outcome = segment(&input, &out, &config, false, &mut |_, _, _| {})
+            let outcome = segment(&input, &out, &config.check()?, false, &mut |_, _, _| {})
                 .with_context(|| format!("segmenting {}", input.display()))?;
             let seconds = clock.elapsed().as_secs_f64();
             let (frames, mean) = score_meshes(&out, &input, bones.as_deref())?;

@@ -65,7 +65,7 @@ pub fn run(args: &Args) -> Result<ExitCode> {
     protseg::segment::segment(
         &input.join("frames"),
         &run,
-        &protseg::config::Config::default(),
+        &protseg::config::Config::default().check()?,
         false,
         &mut |done, total, _| {
             samples.push((

@@ -8,8 +8,9 @@
 //!   them to the frame as our method does.
 //!
 //! - [`TransferTracker`]: no embedding at all: each part of the previous frame moved rigidly
-//!   by trimmed ICP, each voxel labelled as the nearest moved voxel ([`transfer`]). Not one
-//!   of the paper's competitors: it shows what the embedding adds to dense label transfer.
+//!   by trimmed ICP, each voxel labelled as the nearest moved voxel, the boundaries refitted
+//!   (`protseg-carry`, the default's carrying stage, run alone). Not one of the paper's
+//!   competitors: it shows what the embedding adds to dense label transfer.
 //!
 //! All start from a given first-frame segmentation (the driver gives them ours, so all
 //! methods have the same clusters at `t = 0`) and keep its ids; none merges or splits.
@@ -33,13 +34,11 @@
 
 pub mod em;
 pub mod isomap;
-pub mod refit;
-pub mod transfer;
-
-pub use transfer::TransferTracker;
 
 use em::{EmOptions, Mixture};
 use isomap::{IsomapOptions, isomap};
+use protseg_carry::{RigidCarry, Settle, carry, refit_in, rigid_start};
+use protseg_graph::Geometry;
 use protseg_kwise::{Cloud, ClusterOptions, Clustering, cluster};
 use serde::{Deserialize, Serialize};
 
@@ -55,6 +54,9 @@ pub enum Error {
     /// The seeded k-means failed.
     #[error(transparent)]
     Cluster(#[from] protseg_kwise::Error),
+    /// Carrying the labels failed.
+    #[error(transparent)]
+    Carry(#[from] protseg_carry::Error),
 }
 
 /// The ids of a first-frame segmentation, ascending, and each voxel's index among them
@@ -222,6 +224,30 @@ impl IsomapTracker {
                 slot.1 = points[i];
             }
         }
+        Ok(labels)
+    }
+}
+
+/// Dense label transfer alone (the `transfer` method): the labels of a first frame carried
+/// from frame to frame by per-part rigid motion and refitted to each frame's boundaries
+/// ([`protseg_carry::carry`]), with no embedding after the first frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct TransferTracker(RigidCarry);
+
+impl TransferTracker {
+    /// Starts from the first frame's given labels, refitted until they settle; returns the
+    /// tracker and those labels.
+    pub fn start(frame: &Geometry, labels: &[i32]) -> Result<(Self, Vec<i32>), Error> {
+        let mut labels = labels.to_vec();
+        refit_in(frame, &mut labels, Settle::Start)?;
+        Ok((TransferTracker(rigid_start(frame, &labels)?), labels))
+    }
+
+    /// The labels of the next frame.
+    pub fn step(&mut self, frame: &Geometry) -> Result<Vec<i32>, Error> {
+        let labels = carry(&mut self.0, frame)?;
+        self.0.relabel(&labels)?;
         Ok(labels)
     }
 }

@@ -303,6 +303,18 @@ pub fn choose_k(
     })
 }
 
+/// The neighbourhood size chosen from the data with the defaults ([`DEFAULT_K_CANDIDATES`],
+/// [`DEFAULT_JUMP`], [`DEFAULT_TOLERANCE`]): what `protseg segment` and `protseg embed` take
+/// for `--neighbors auto`.
+pub fn choose_k_from_data(points: &[[f64; 3]]) -> Result<KChoice, Error> {
+    choose_k(
+        points,
+        &DEFAULT_K_CANDIDATES,
+        DEFAULT_JUMP,
+        DEFAULT_TOLERANCE,
+    )
+}
+
 /// The outcome of [`choose_k`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct KChoice {

@@ -6,7 +6,7 @@
 //! the caller's is not one already).
 
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
-use protseg::config::Config;
+use protseg::config::{Config, Plan};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -67,9 +67,9 @@ fn toml_value(key: &str, value: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
     )))
 }
 
-/// The configuration from keyword arguments (`max_points=...` is the file's `max-points`),
-/// checked as the command line checks its flags.
-fn config_of(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Config> {
+/// The plan of keyword arguments (`max_points=...` is the file's `max-points`), checked as the
+/// command line checks its flags.
+fn config_of(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Plan> {
     let mut table = toml::Table::new();
     if let Some(kwargs) = kwargs {
         for (key, value) in kwargs.iter() {
@@ -85,9 +85,8 @@ fn config_of(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Config> {
         .overlay(&table, &[], &|_| false)
         .map_err(|e| PyValueError::new_err(e.0.replace('-', "_")))?;
     config
-        .validate()
-        .map_err(|e| PyValueError::new_err(e.0.replace("--", "").replace('-', "_")))?;
-    Ok(config)
+        .check()
+        .map_err(|e| PyValueError::new_err(e.0.replace("--", "").replace('-', "_")))
 }
 
 /// The effective configuration of these keyword arguments, as the TOML `--config` reads.
@@ -95,6 +94,7 @@ fn config_of(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Config> {
 #[pyo3(signature = (**kwargs))]
 fn config_toml(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<String> {
     config_of(kwargs)?
+        .config()
         .to_toml()
         .map_err(|e| PyRuntimeError::new_err(e.0))
 }
@@ -146,7 +146,7 @@ fn segment(
     threads: Option<usize>,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<usize> {
-    let config = config_of(kwargs)?;
+    let plan = config_of(kwargs)?;
     protseg::target::folder(&out, force, "out")
         .map_err(|e| PyValueError::new_err(e.to_string().replace("--force", "force=True")))?;
     if force {
@@ -164,7 +164,7 @@ fn segment(
     };
     let outcome = if let Ok(path) = frames.extract::<PathBuf>() {
         without_gil(py, threads, || {
-            protseg::segment::segment(&path, &out, &config, false, &mut on_frame)
+            protseg::segment::segment(&path, &out, &plan, false, &mut on_frame)
         })?
     } else {
         let arrays: Vec<PyReadonlyArray2<'_, f64>> = frames
@@ -173,7 +173,7 @@ fn segment(
             .collect::<PyResult<_>>()?;
         let points: Vec<&[[f64; 3]]> = arrays.iter().map(rows).collect::<PyResult<_>>()?;
         without_gil(py, threads, || {
-            protseg::segment::segment_points(&points, &out, &config, &mut on_frame)
+            protseg::segment::segment_points(&points, &out, &plan, &mut on_frame)
         })?
     };
     if let Some(e) = failure {

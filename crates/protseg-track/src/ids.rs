@@ -2,7 +2,7 @@
 //!
 //! Takes the seeds of a frame (propagated, with their ids, or new, with none) and the
 //! partition the clustering made from them. Guarantees: a part takes the id of the oldest seed
-//! inside it; a new part takes an id never used before ([`crate::State::next_id`]); a
+//! inside it; a new part takes an id never used before ([`crate::NextId`]); a
 //! propagated seed that won no voxel ends, absorbed by the nearest part, and that is recorded
 //! as a merge. Deliberately does not move any voxel from one part to another.
 
@@ -140,8 +140,7 @@ impl Tracker {
             let id = match seed.id {
                 Some(id) => id,
                 None => {
-                    let id = self.state.next_id;
-                    self.state.next_id += 1;
+                    let id = self.state.next_id.take();
                     if let Some(pid) = seed.parent {
                         events.push(Event {
                             kind: EventKind::Split,

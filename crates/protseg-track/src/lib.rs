@@ -93,9 +93,7 @@
 //! ```
 
 use ids::Seed;
-use protseg_graph::{
-    DEFAULT_JUMP, DEFAULT_K_CANDIDATES, DEFAULT_TOLERANCE, Geometry, choose_k, label_means,
-};
+use protseg_graph::{Geometry, choose_k_from_data, label_means};
 use protseg_kwise::{Cloud, ClusterOptions, Clustering, TipOptions, find_tips, torso_seed};
 use protseg_lle::Params;
 use serde::{Deserialize, Serialize};
@@ -318,16 +316,16 @@ impl Warning {
     }
 }
 
+pub mod birth;
 mod cluster;
 pub mod contacts;
-pub mod dense;
 mod ids;
 mod propagate;
 mod state;
 mod topology;
 
+pub use birth::{NextId, Pending};
 pub use contacts::{Contact, Contacts};
-pub use dense::Naming;
 pub use state::State;
 
 /// Segments a sequence frame by frame with stable cluster ids (docs/method.md 4).
@@ -426,15 +424,7 @@ impl Tracker {
         let clock = Instant::now();
         let k = match self.options.k.or(self.state.k) {
             Some(k) => k,
-            None => {
-                choose_k(
-                    points,
-                    &DEFAULT_K_CANDIDATES,
-                    DEFAULT_JUMP,
-                    DEFAULT_TOLERANCE,
-                )?
-                .k
-            }
+            None => choose_k_from_data(points)?.k,
         };
         timings.choose_k = clock.elapsed().as_secs_f64();
         let params = Params {

@@ -7,6 +7,7 @@
 //!
 //! Deliberately holds no points, embedding or labels of past frames.
 
+use crate::birth::{NextId, Pending};
 use crate::{FrameResult, Tracker, distance2};
 use protseg_kwise::Branches;
 use serde::{Deserialize, Serialize};
@@ -18,13 +19,13 @@ pub struct State {
     pub k: Option<usize>,
     /// The live clusters: id and 3-D centroid (seed point).
     pub live: Vec<(u32, [f64; 3])>,
-    /// The next id a split will take.
-    pub next_id: u32,
+    /// The ids splits take.
+    pub next_id: NextId,
     /// Merges seen in the last frames but not yet made: the ids and for how many
     /// consecutive frames.
-    pub pending_merges: Vec<(Vec<u32>, usize)>,
+    pub pending_merges: Pending<Vec<u32>>,
     /// Splits seen but not yet made: the parent id and for how many consecutive frames.
-    pub pending_splits: Vec<(Vec<u32>, usize)>,
+    pub pending_splits: Pending<Vec<u32>>,
     /// For each pair of clusters (ids ascending), the fewest touching voxel pairs seen
     /// between them.
     pub least_contact: Vec<((u32, u32), usize)>,
@@ -32,14 +33,6 @@ pub struct State {
     /// branch ended.
     #[serde(default)]
     pub ends: Vec<(u32, [f64; 3])>,
-}
-
-/// For how many consecutive frames up to the last one `key` has been pending.
-pub(crate) fn streak_of(pending: &[(Vec<u32>, usize)], key: &[u32]) -> usize {
-    pending
-        .iter()
-        .find(|(k, _)| k == key)
-        .map_or(0, |(_, n)| *n)
 }
 
 impl Tracker {

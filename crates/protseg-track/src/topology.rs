@@ -11,8 +11,8 @@
 //! its own (ids are given in [`crate::ids`]). Deliberately does not cluster, embed or number
 //! anything: it only reads the partition and returns seeds and groups.
 
+use crate::birth::{Pending, persists};
 use crate::ids::Seed;
-use crate::state::streak_of;
 use crate::{Error, Event, EventKind, Tracker, distance2};
 use protseg_graph::{Geometry, UnionFind};
 use protseg_kwise::{Branches, Cloud};
@@ -131,7 +131,7 @@ impl Tracker {
         seeds: &[Seed],
         torso_part: usize,
     ) -> Vec<Seed> {
-        let persistence = self.options.persistence.max(1);
+        let persistence = self.options.persistence;
         let mut claimed: Vec<Option<(f64, usize)>> = vec![None; seeds.len()];
         let mut orphans = Vec::new();
         for tip in &branches.tips {
@@ -156,7 +156,7 @@ impl Tracker {
             let Some(parent) = seeds[part].id else {
                 continue;
             };
-            let streak = 1 + streak_of(&self.state.pending_splits, &[parent]);
+            let streak = self.state.pending_splits.seen(&vec![parent]);
             if pending
                 .iter()
                 .any(|(k, _): &(Vec<u32>, usize)| k == &vec![parent])
@@ -164,7 +164,7 @@ impl Tracker {
                 continue; // one split per cluster and frame
             }
             pending.push((vec![parent], streak));
-            if streak >= persistence {
+            if persists(streak, persistence) {
                 out.push(Seed {
                     id: None,
                     parent: Some(parent),
@@ -172,7 +172,7 @@ impl Tracker {
                 });
             }
         }
-        self.state.pending_splits = pending;
+        self.state.pending_splits = Pending(pending);
         out
     }
 
@@ -197,7 +197,7 @@ impl Tracker {
         events: &mut Vec<Event>,
     ) -> Result<Vec<usize>, Error> {
         let n_parts = seeds.len();
-        let persistence = self.options.persistence.max(1);
+        let persistence = self.options.persistence;
         let points = frame.points();
         let contacts = contacts(frame, input_of_row, part_of_row, n_parts)?;
         let id_of = |p: usize| seeds[p].id;
@@ -220,9 +220,9 @@ impl Tracker {
             if p == torso_part || tipped {
                 continue;
             }
-            let streak = 1 + streak_of(&self.state.pending_merges, &[id]);
+            let streak = self.state.pending_merges.seen(&vec![id]);
             pending.push((vec![id], streak));
-            if streak < persistence {
+            if !persists(streak, persistence) {
                 continue;
             }
             // The partner: of the parts it touches beyond their usual contact (three times
@@ -268,7 +268,7 @@ impl Tracker {
                 }
             }
         }
-        self.state.pending_merges = pending;
+        self.state.pending_merges = Pending(pending);
         let roots: Vec<usize> = (0..n_parts).map(|p| groups.find(p)).collect();
         for r in 0..n_parts {
             let mut ids: Vec<u32> = (0..n_parts)

@@ -206,21 +206,9 @@ pub struct EmbedArgs {
     /// Where embedding.npy and eigenvalues.npy go.
     #[arg(short, long)]
     pub out: PathBuf,
-    /// Neighbours per point: a number, or "auto" to choose it from the data.
-    ///
-    /// "auto" takes the largest of 10, 12, ..., 22 that gives no anomalous neighbourhoods
-    /// (the paper's section 4.4.1).
-    #[arg(long, default_value = "auto")]
-    pub neighbors: crate::config::Neighbors,
-    /// Dimension of the embedding (eigenvectors 1..D) unless --eigenvectors is given.
-    #[arg(long, default_value_t = 3)]
-    pub dims: usize,
-    /// Indices of the eigenvectors kept, 1 = the first after the constant one, e.g. 2,3,4.
-    #[arg(long, value_delimiter = ',')]
-    pub eigenvectors: Option<Vec<usize>>,
-    /// Regularisation of the reconstruction weights (scikit-learn's convention).
-    #[arg(long, default_value_t = 1e-3)]
-    pub reg: f64,
+    /// The embedding's options, with `protseg segment`'s defaults.
+    #[command(flatten)]
+    pub lle: crate::config::LleOptions,
     /// Voxel size for mesh input (input units).
     #[arg(long)]
     pub voxel_size: Option<f64>,

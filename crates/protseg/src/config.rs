@@ -5,7 +5,10 @@
 //! names), `summary.json` echoes it, `--print-config` prints it as TOML that `--config` reads
 //! back unchanged, and its [`Default`] is built from the library's own defaults
 //! ([`protseg_track::Options::default`]), so the command line, the file and the library cannot
-//! disagree. [`Config::validate`] checks it once, before any frame is read.
+//! disagree. [`Config::check`] checks it once, before any frame is read, and turns it into the
+//! [`Plan`] a run executes: the only way to one, so whatever holds a plan holds options that are
+//! valid together. The keys a file may hold beside it, how the command runs rather than what it
+//! computes (threads, quiet, and the deprecated `clustering`), are [`Extra`].
 //!
 //! Precedence: the defaults, then the file, then the flags given on the command line
 //! ([`Config::overlay`]).
@@ -254,9 +257,82 @@ impl MaxPoints {
     }
 }
 
+/// The options of the embedding, with their defaults: `protseg segment`'s and `protseg
+/// embed`'s.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, clap::Args)]
+#[serde(rename_all = "kebab-case", default)]
+pub struct LleOptions {
+    /// Neighbours per point: a number, or "auto" to choose it from the data.
+    ///
+    /// "auto" takes the largest of 10, 12, ..., 22 that gives no anomalous neighbourhoods on
+    /// the first frame (the paper's section 4.4.1).
+    #[arg(long, default_value_t = LleOptions::default().neighbors)]
+    pub neighbors: Neighbors,
+    /// Dimension of the embedding (eigenvectors 1..D) unless --eigenvectors is given.
+    #[arg(long, default_value_t = LleOptions::default().dims)]
+    pub dims: usize,
+    /// Indices of the eigenvectors kept, 1 = the first after the constant one, e.g. 2,3,4.
+    #[arg(long, value_delimiter = ',')]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub eigenvectors: Option<Vec<usize>>,
+    /// Regularisation of the reconstruction weights (scikit-learn's convention).
+    #[arg(long, default_value_t = LleOptions::default().reg)]
+    pub reg: f64,
+}
+
+impl Default for LleOptions {
+    /// The library's defaults ([`Options::default`]).
+    fn default() -> Self {
+        let options = Options::default();
+        LleOptions {
+            neighbors: Neighbors::from_count(options.k),
+            dims: options.lle.eigenvectors.len(),
+            eigenvectors: None,
+            reg: options.lle.reg,
+        }
+    }
+}
+
+impl LleOptions {
+    /// The eigenvectors kept.
+    pub fn selection(&self) -> Vec<usize> {
+        self.eigenvectors
+            .clone()
+            .unwrap_or_else(|| (1..=self.dims).collect())
+    }
+
+    /// Checks what the types do not.
+    fn check(&self) -> Result<(), Error> {
+        let bad = |m: String| Err(Error(m));
+        if self.dims == 0 && self.eigenvectors.is_none() {
+            return bad("--dims must be at least 1".into());
+        }
+        if let Some(list) = &self.eigenvectors {
+            if list.is_empty() {
+                return bad("--eigenvectors is empty: give at least one index".into());
+            }
+            if list.contains(&0) {
+                return bad(
+                    "--eigenvectors: 0 is the constant eigenvector; indices start at 1".into(),
+                );
+            }
+            let mut seen = list.clone();
+            seen.sort_unstable();
+            seen.dedup();
+            if seen.len() != list.len() {
+                return bad("--eigenvectors: an index is given twice".into());
+            }
+        }
+        if !(self.reg.is_finite() && self.reg > 0.0) {
+            return bad(format!("--reg {} must be positive", self.reg));
+        }
+        Ok(())
+    }
+}
+
 /// Every option of a segmentation run, with its default.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, clap::Args)]
-#[serde(rename_all = "kebab-case", default, deny_unknown_fields)]
+#[serde(rename_all = "kebab-case", default)]
 pub struct Config {
     /// The method: ours (lle-*) or a competing one (em, isomap, transfer).
     ///
@@ -268,22 +344,10 @@ pub struct Config {
     /// transfer by per-part ICP, no embedding after the first frame).
     #[arg(long, value_enum, default_value_t = Config::default().method)]
     pub method: Method,
-    /// Neighbours per point: a number, or "auto" to choose it from the data.
-    ///
-    /// "auto" takes the largest of 10, 12, ..., 22 that gives no anomalous neighbourhoods on
-    /// the first frame (the paper's section 4.4.1).
-    #[arg(long, default_value_t = Config::default().neighbors)]
-    pub neighbors: Neighbors,
-    /// Dimension of the embedding (eigenvectors 1..D) unless --eigenvectors is given.
-    #[arg(long, default_value_t = Config::default().dims)]
-    pub dims: usize,
-    /// Indices of the eigenvectors kept, 1 = the first after the constant one, e.g. 2,3,4.
-    #[arg(long, value_delimiter = ',')]
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub eigenvectors: Option<Vec<usize>>,
-    /// Regularisation of the reconstruction weights (scikit-learn's convention).
-    #[arg(long, default_value_t = Config::default().reg)]
-    pub reg: f64,
+    /// The embedding's options, which `protseg embed` shares.
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub lle: LleOptions,
     /// Voxel size for mesh input (input units); refused for point frames.
     #[arg(long)]
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -325,10 +389,7 @@ impl Default for Config {
         let options = Options::default();
         Config {
             method: Method::default(),
-            neighbors: Neighbors::from_count(options.k),
-            dims: options.lle.eigenvectors.len(),
-            eigenvectors: None,
-            reg: options.lle.reg,
+            lle: LleOptions::default(),
             voxel_size: None,
             seed: options.cluster.seed,
             propagation: options.propagation,
@@ -341,21 +402,14 @@ impl Default for Config {
 }
 
 impl Config {
-    /// The eigenvectors kept.
-    pub fn selection(&self) -> Vec<usize> {
-        self.eigenvectors
-            .clone()
-            .unwrap_or_else(|| (1..=self.dims).collect())
-    }
-
     /// The tracker's options (for a competing method: those of the first frame it starts
     /// from).
-    pub fn tracker_options(&self) -> Options {
+    fn tracker_options(&self) -> Options {
         let mut o = Options {
-            k: self.neighbors.fixed(),
+            k: self.lle.neighbors.fixed(),
             lle: Params {
-                eigenvectors: self.selection(),
-                reg: self.reg,
+                eigenvectors: self.lle.selection(),
+                reg: self.lle.reg,
                 ..Params::default()
             },
             propagation: self.propagation,
@@ -369,31 +423,11 @@ impl Config {
         o
     }
 
-    /// Checks what the types do not, before any work is done.
-    pub fn validate(&self) -> Result<(), Error> {
+    /// Checks what the types do not, before any work is done, and gives the plan a run
+    /// executes.
+    pub fn check(&self) -> Result<Plan, Error> {
         let bad = |m: String| Err(Error(m));
-        if self.dims == 0 && self.eigenvectors.is_none() {
-            return bad("--dims must be at least 1".into());
-        }
-        if let Some(list) = &self.eigenvectors {
-            if list.is_empty() {
-                return bad("--eigenvectors is empty: give at least one index".into());
-            }
-            if list.contains(&0) {
-                return bad(
-                    "--eigenvectors: 0 is the constant eigenvector; indices start at 1".into(),
-                );
-            }
-            let mut seen = list.clone();
-            seen.sort_unstable();
-            seen.dedup();
-            if seen.len() != list.len() {
-                return bad("--eigenvectors: an index is given twice".into());
-            }
-        }
-        if !(self.reg.is_finite() && self.reg > 0.0) {
-            return bad(format!("--reg {} must be positive", self.reg));
-        }
+        self.lle.check()?;
         if self.max_points.limit().is_some_and(|m| m < 2) {
             return bad("--max-points must be at least 2".into());
         }
@@ -409,7 +443,28 @@ impl Config {
         if self.persistence == 0 {
             return bad("--persistence must be at least 1".into());
         }
-        Ok(())
+        Ok(Plan {
+            config: self.clone(),
+            tracker: self.tracker_options(),
+        })
+    }
+
+    /// This configuration with the deprecated `--clustering` (`kmeans`, `kwise` or `klines`)
+    /// resolved to its `--method`.
+    pub fn with_clustering(mut self, clustering: &str) -> Result<Config, Error> {
+        let Some(method) = Method::from_clustering(clustering) else {
+            return Err(Error(format!(
+                "--clustering '{clustering}': expected kmeans, kwise or klines (or, better, --method lle-kmeans, lle-kwise or lle-klines)"
+            )));
+        };
+        if !self.method.is_ours() {
+            return Err(Error(format!(
+                "--clustering is for our methods; --method {} has its own",
+                self.method
+            )));
+        }
+        self.method = method;
+        Ok(self)
     }
 
     /// Every key a configuration file may hold for this struct, kebab-case.
@@ -460,6 +515,50 @@ impl Config {
     }
 }
 
+/// A checked [`Config`]: what a run executes ([`Config::check`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    config: Config,
+    tracker: Options,
+}
+
+impl Plan {
+    /// The configuration checked, as `summary.json` echoes it.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// The tracker's options (for a competing method: those of the first frame it starts
+    /// from).
+    pub fn tracker(&self) -> &Options {
+        &self.tracker
+    }
+}
+
+/// The keys a configuration file may hold beside [`Config`]'s: how the command runs, not what
+/// it computes, so neither checked with it nor echoed in `summary.json`.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case", deny_unknown_fields)]
+pub struct Extra {
+    /// Worker threads.
+    pub threads: Option<std::num::NonZeroUsize>,
+    /// No progress on standard error.
+    pub quiet: Option<bool>,
+    /// Deprecated: the clustering of our method (`kmeans`, `kwise` or `klines`), which
+    /// `method` names now ([`Config::with_clustering`]).
+    pub clustering: Option<String>,
+}
+
+impl Extra {
+    /// The keys.
+    pub const KEYS: [&str; 3] = ["threads", "quiet", "clustering"];
+
+    /// The extra keys of a configuration file, as [`Config::overlay`] returns them.
+    pub fn read(table: toml::Table) -> Result<Extra, Error> {
+        Extra::deserialize(table).map_err(|e| Error(e.to_string().trim().into()))
+    }
+}
+
 /// "unknown key `neighbours`; did you mean `neighbors`?"
 fn unknown_key(key: &str, known: &[&str]) -> String {
     let closest = known
@@ -485,8 +584,11 @@ mod tests {
     #[test]
     fn the_printed_configuration_reads_back_unchanged() {
         let config = Config {
-            neighbors: Neighbors::Fixed(16),
-            eigenvectors: Some(vec![2, 3, 4]),
+            lle: LleOptions {
+                neighbors: Neighbors::Fixed(16),
+                eigenvectors: Some(vec![2, 3, 4]),
+                ..LleOptions::default()
+            },
             method: Method::LleKwise,
             max_points: MaxPoints::All,
             voxel_size: Some(0.01),
@@ -512,7 +614,7 @@ mod tests {
             .overlay(&file, &["threads"], &|k| k == "persistence")
             .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(c.persistence, 3);
-        assert_eq!(c.reg, 0.01);
+        assert_eq!(c.lle.reg, 0.01);
         assert_eq!(others.get("threads").and_then(|v| v.as_integer()), Some(2));
     }
 
@@ -549,8 +651,10 @@ mod tests {
     #[test]
     fn the_defaults_are_the_library_defaults() {
         let c = Config::default();
-        assert_eq!(c.tracker_options(), Options::default());
-        assert!(c.validate().is_ok());
+        assert_eq!(
+            c.check().map(|p| p.tracker().clone()),
+            Ok(Options::default())
+        );
         assert_eq!(c.method, Method::LleTransfer);
     }
 }

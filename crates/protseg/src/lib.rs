@@ -12,8 +12,9 @@
 //! | locally linear embedding | [`lle`] |
 //! | branch terminations, k-wise clustering | [`kwise`] |
 //! | propagation, merge and split | [`track`] |
+//! | the default's carrying: labels moved, refitted, naming the parts | [`carry`] |
 //! | scores | [`eval`] |
-//! | competing methods (EM, ISOMAP) | [`baselines`] |
+//! | competing methods (EM, ISOMAP, transfer alone) | [`baselines`] |
 //! | synthetic bodies with ground truth | [`body`] |
 //! | stick models: ellipsoids, joints | [`model`] |
 //! | actions from the parts' trajectories | [`action`] |
@@ -24,6 +25,7 @@
 pub use protseg_action as action;
 pub use protseg_baselines as baselines;
 pub use protseg_body as body;
+pub use protseg_carry as carry;
 pub use protseg_eval as eval;
 pub use protseg_graph as graph;
 pub use protseg_kwise as kwise;

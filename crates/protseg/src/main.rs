@@ -170,15 +170,13 @@ mod commands {
     #[allow(clippy::print_stderr)]
     pub fn embed(args: &EmbedArgs) -> Result<(), Failure> {
         // The segmentation's checks of the same options, before any work.
-        let config = Config {
-            neighbors: args.neighbors,
-            dims: args.dims,
-            eigenvectors: args.eigenvectors.clone(),
-            reg: args.reg,
+        let plan = Config {
+            lle: args.lle.clone(),
             voxel_size: args.voxel_size,
             ..Config::default()
-        };
-        config.validate().map_err(|e| Failure::usage(e.0))?;
+        }
+        .check()
+        .map_err(|e| Failure::usage(e.0))?;
         for name in ["embedding.npy", "eigenvalues.npy"] {
             protseg::target::file(&args.out.join(name), args.force, "--out")?;
         }
@@ -189,14 +187,9 @@ mod commands {
         };
         let frame = protseg::voxel::frame::read_frame(&args.frame, &options)?;
         protseg::segment::check_voxel_size(&args.frame, args.voxel_size, frame.format.is_mesh())?;
-        let k = match args.neighbors {
+        let k = match args.lle.neighbors {
             Neighbors::Auto => {
-                let choice = protseg::graph::choose_k(
-                    &frame.points,
-                    &protseg::graph::DEFAULT_K_CANDIDATES,
-                    protseg::graph::DEFAULT_JUMP,
-                    protseg::graph::DEFAULT_TOLERANCE,
-                )?;
+                let choice = protseg::graph::choose_k_from_data(&frame.points)?;
                 if !args.quiet {
                     let note = if choice.admissible {
                         ""
@@ -211,9 +204,7 @@ mod commands {
         };
         let params = protseg::lle::Params {
             k,
-            eigenvectors: config.selection(),
-            reg: args.reg,
-            ..protseg::lle::Params::default()
+            ..plan.tracker().lle.clone()
         };
         let e = protseg::lle::embed(&frame.points, &params)?;
         let d = e.dims;

@@ -4,13 +4,12 @@
 //! per point (a cluster id stable along the sequence, or `-1`), the frame's merge and split
 //! events and its per-stage figures out. Our methods are the [`Tracker`]
 //! ([`Method::LleKmeans`], [`Method::LleKwise`], [`Method::LleKlines`]), and the default,
-//! [`Method::LleTransfer`], the tracker's parts named by labels carried from frame to frame
-//! and refitted to the frame's boundaries ([`protseg_baselines::refit`],
-//! [`protseg_track::dense`]); the others ([`Method::Em`], [`Method::Isomap`],
-//! [`Method::Transfer`]) start from the tracker's segmentation of their first good frame, so
-//! that every method has the same clusters at the start (docs/method.md 7).
-//! [`segmenter`] builds any of them from a [`Config`]; the driver, `cargo xtask experiments`
-//! and `cargo xtask bench` hold nothing method-specific.
+//! [`Method::LleTransfer`] (`LleTransfer`): the tracker's parts named by labels carried from
+//! frame to frame ([`protseg_carry::Carrier`]); the competing ones ([`Method::Em`],
+//! [`Method::Isomap`], [`Method::Transfer`], in `protseg-baselines`) start from the tracker's
+//! segmentation of their first good frame, so that every method has the same clusters at the
+//! start (docs/method.md 7). [`segmenter`] builds any of them from a checked configuration ([`Plan`]); the driver,
+//! `cargo xtask experiments` and `cargo xtask bench` hold nothing method-specific.
 //!
 //! [`Snapshot`] is what a segmenter carries between frames, in a documented form that
 //! `progress.json` stores so that an interrupted run can be resumed; its layout is part of the
@@ -20,12 +19,11 @@
 //! starts from), a type implementing [`FrameSegmenter`] here, and its arm in
 //! `in_given_order`, which [`segmenter`] wraps.
 
-use crate::config::{Config, Method};
-use protseg_baselines::refit::{SWEEPS, start_sweeps};
-use protseg_baselines::transfer::on_surface;
+use crate::config::{Method, Plan};
 use protseg_baselines::{EmTracker, IsomapTracker, TransferTracker};
+use protseg_carry::Carrier;
 use protseg_graph::Geometry;
-use protseg_track::{Event, FrameResult, Naming, State, Timings, Tracker, Warning};
+use protseg_track::{Event, FrameResult, NextId, State, Timings, Tracker, Warning};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -39,9 +37,10 @@ pub struct Seconds {
     pub stages: Timings,
     /// A competing method's whole step (EM, ISOMAP and its k-means, or the transfer).
     pub method: f64,
-    /// The default's carrying of the last frame's labels and naming of the parts.
-    #[serde(default)]
-    pub transfer: f64,
+    /// The default's carrying stage: the last frame's labels carried, refitted and naming
+    /// the parts ([`Carrier::step`]).
+    #[serde(default, rename = "transfer")]
+    pub carry: f64,
     /// Writing the labels.
     pub write: f64,
 }
@@ -50,7 +49,7 @@ impl Seconds {
     /// The time spent segmenting (without reading, sub-sampling and writing).
     pub fn segmenting(&self) -> f64 {
         let s = self.stages;
-        s.choose_k + s.embed + s.tips + s.merge_split + s.cluster + self.method + self.transfer
+        s.choose_k + s.embed + s.tips + s.merge_split + s.cluster + self.method + self.carry
     }
 }
 
@@ -93,32 +92,33 @@ pub struct Snapshot {
     /// pending merge and split evidence, the least contacts and the branch ends
     /// ([`protseg_track::State`]). For a competing method, that of its first frame.
     pub tracker: State,
-    /// A competing method's own state once it has started: `{"em": ...}` (ids, weights,
-    /// means and covariances of the mixture) or `{"isomap": ...}` (the live ids and 3-D
-    /// centroids, k, the dimension and the seed).
-    pub baseline: Option<Baseline>,
+    /// The default's carrying stage once its first frame is segmented: the last frame's
+    /// voxels, labels, which of them lie on the surface and each part's last rigid motion, and
+    /// the naming's ids, pending births and lost parts ([`Carrier`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub carrier: Option<Carrier>,
+    /// A competing method's own state once it has started.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub competitor: Option<Competitor>,
 }
 
-/// A competing method's state between frames (`{"transfer": ...}` holds the last frame's
-/// voxels, labels, which of them lie on the surface and each part's last rigid motion).
+/// A competing method's state between frames.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
-pub enum Baseline {
-    /// Time-consistent EM.
+pub enum Competitor {
+    /// Time-consistent EM: ids, weights, means and covariances of the mixture.
     Em(EmTracker),
-    /// Time-consistent ISOMAP.
+    /// Time-consistent ISOMAP: the live ids and 3-D centroids, k, the dimension and the seed.
     Isomap(IsomapTracker),
-    /// Dense label transfer.
+    /// Dense label transfer alone: as the default's carrying stage holds it.
     Transfer(TransferTracker),
-    /// Our parts named by dense label transfer: the carried labels and the naming.
-    Dense(TransferTracker, Naming),
 }
 
-/// The segmenter of `config.method`, continuing from `snapshot`
+/// The segmenter of the plan's method, continuing from `snapshot`
 /// ([`Snapshot::default`] for a new sequence). Its labels follow the points: the same voxels in
 /// another order get the same labels, permuted alike ([`protseg_graph::canonical_order`]).
-pub fn segmenter(config: &Config, snapshot: Snapshot) -> Box<dyn FrameSegmenter> {
-    Box::new(InOrder(in_given_order(config, snapshot)))
+pub fn segmenter(plan: &Plan, snapshot: Snapshot) -> Box<dyn FrameSegmenter> {
+    Box::new(InOrder(in_given_order(plan, snapshot)))
 }
 
 /// A segmenter that sees every frame in the order of its coordinates
@@ -151,62 +151,26 @@ pub fn in_input_order(order: &[usize], labels: &[i32]) -> Vec<i32> {
     out
 }
 
-/// The method of `config.method`, taking each frame's points in the order given.
-fn in_given_order(config: &Config, snapshot: Snapshot) -> Box<dyn FrameSegmenter> {
-    let tracker = Tracker::resume(config.tracker_options(), snapshot.tracker);
-    let dims = config.selection().len();
+/// The plan's method, taking each frame's points in the order given.
+fn in_given_order(plan: &Plan, snapshot: Snapshot) -> Box<dyn FrameSegmenter> {
+    let config = plan.config();
+    let tracker = Tracker::resume(plan.tracker().clone(), snapshot.tracker);
+    let dims = config.lle.selection().len();
     match config.method {
         Method::LleKmeans | Method::LleKwise | Method::LleKlines => Box::new(Ours { tracker }),
-        Method::LleTransfer => Box::new(Dense {
+        Method::LleTransfer => Box::new(LleTransfer {
             tracker,
-            carried: snapshot.baseline,
+            carrier: snapshot.carrier,
             persistence: config.persistence,
         }),
         Method::Em | Method::Isomap | Method::Transfer => Box::new(Competing {
             first: tracker,
             method: config.method,
-            baseline: snapshot.baseline,
+            state: snapshot.competitor,
             dims,
             seed: config.seed,
         }),
     }
-}
-
-/// Which labels a refit moves.
-#[derive(Clone, Copy)]
-enum Settle {
-    /// The embedding's labels of the first frame: refitted until they settle.
-    Start,
-    /// Labels carried from the previous frame: [`SWEEPS`] sweeps.
-    Carried,
-}
-
-/// Labels refitted to the frame's boundaries ([`protseg_baselines::refit`]).
-fn refit_in(frame: &Geometry, labels: &mut [i32], settle: Settle) -> Result<(), String> {
-    let spacing = frame.spacing().map_err(|e| e.to_string())?;
-    let touching = frame.touching().map_err(|e| e.to_string())?;
-    let sweeps = match settle {
-        Settle::Start => start_sweeps(frame.points(), spacing),
-        Settle::Carried => SWEEPS,
-    };
-    protseg_baselines::refit::refit(frame.points(), touching, spacing, labels, sweeps)
-        .map_err(|e| e.to_string())?;
-    Ok(())
-}
-
-/// Which of the frame's voxels lie on the body's surface ([`on_surface`]).
-fn surface(frame: &Geometry) -> Result<Vec<bool>, String> {
-    Ok(on_surface(frame.touching().map_err(|e| e.to_string())?))
-}
-
-/// The labels `transfer` carries onto the frame, refitted to its boundaries.
-fn carry(transfer: &mut TransferTracker, frame: &Geometry) -> Result<Vec<i32>, String> {
-    let spacing = frame.spacing().map_err(|e| e.to_string())?;
-    let mut labels = transfer
-        .step(frame.points(), spacing, &surface(frame)?)
-        .map_err(|e| e.to_string())?;
-    refit_in(frame, &mut labels, Settle::Carried)?;
-    Ok(labels)
 }
 
 /// Our method: the tracker.
@@ -231,43 +195,39 @@ fn ours(r: FrameResult, labels: Vec<i32>, events: Vec<Event>) -> Segmented {
     }
 }
 
-/// Our parts, named by labels carried densely from the previous frame
-/// ([`protseg_track::dense`]).
-struct Dense {
+/// The default: our parts, named by labels carried from the previous frame
+/// ([`protseg_carry`]).
+struct LleTransfer {
     tracker: Tracker,
-    /// `Baseline::Dense` once the first frame is segmented.
-    carried: Option<Baseline>,
+    /// Once the first frame is segmented.
+    carrier: Option<Carrier>,
     persistence: usize,
 }
 
-impl FrameSegmenter for Dense {
+impl FrameSegmenter for LleTransfer {
     fn step(&mut self, frame: &Geometry) -> Result<Segmented, String> {
-        let points = frame.points();
         let r = self.tracker.step_in(frame).map_err(|e| e.to_string())?;
-        let found = r.labels.clone();
-        let Some(Baseline::Dense(transfer, naming)) = self.carried.as_mut() else {
-            let first_free = found.iter().max().map_or(0, |&m| (m + 1).max(0) as u32);
-            let mut found = found;
-            refit_in(frame, &mut found, Settle::Start)?;
-            let transfer = TransferTracker::start(points, &found, &surface(frame)?)
+        let Some(carrier) = self.carrier.as_mut() else {
+            let ids = NextId::after(&r.labels);
+            let (carrier, labels) = Carrier::start(frame, r.labels.clone(), ids, self.persistence)
                 .map_err(|e| e.to_string())?;
-            let naming = Naming::new(first_free, self.persistence);
-            self.carried = Some(Baseline::Dense(transfer, naming));
-            return Ok(ours(r, found, Vec::new()));
+            self.carrier = Some(carrier);
+            return Ok(ours(r, labels, Vec::new()));
         };
         let clock = Instant::now();
-        let carried = carry(transfer, frame)?;
-        let (labels, events) = naming.name(points, &found, &carried, &r.tipped);
-        transfer.relabel(&labels).map_err(|e| e.to_string())?;
+        let (labels, events) = carrier
+            .step(frame, &r.labels, &r.tipped)
+            .map_err(|e| e.to_string())?;
         let mut out = ours(r, labels, events);
-        out.seconds.transfer = clock.elapsed().as_secs_f64();
+        out.seconds.carry = clock.elapsed().as_secs_f64();
         Ok(out)
     }
 
     fn snapshot(&self) -> Snapshot {
         Snapshot {
             tracker: self.tracker.state().clone(),
-            baseline: self.carried.clone(),
+            carrier: self.carrier.clone(),
+            competitor: None,
         }
     }
 }
@@ -282,7 +242,7 @@ impl FrameSegmenter for Ours {
     fn snapshot(&self) -> Snapshot {
         Snapshot {
             tracker: self.tracker.state().clone(),
-            baseline: None,
+            ..Snapshot::default()
         }
     }
 }
@@ -291,7 +251,7 @@ impl FrameSegmenter for Ours {
 struct Competing {
     first: Tracker,
     method: Method,
-    baseline: Option<Baseline>,
+    state: Option<Competitor>,
     dims: usize,
     seed: u64,
 }
@@ -301,8 +261,8 @@ impl FrameSegmenter for Competing {
         let points = frame.points();
         let clock = Instant::now();
         let mut out = Segmented::default();
-        out.labels = match self.baseline.as_mut() {
-            Some(Baseline::Em(em)) => {
+        out.labels = match self.state.as_mut() {
+            Some(Competitor::Em(em)) => {
                 let (labels, unsettled) = em.step(points).map_err(|e| e.to_string())?;
                 out.warnings.extend(unsettled.map(|what| Warning {
                     stage: "em".into(),
@@ -311,22 +271,15 @@ impl FrameSegmenter for Competing {
                 }));
                 labels
             }
-            Some(Baseline::Isomap(iso)) => iso.step(points).map_err(|e| e.to_string())?,
-            Some(Baseline::Transfer(t)) => {
-                let labels = carry(t, frame)?;
-                t.relabel(&labels).map_err(|e| e.to_string())?;
-                labels
-            }
-            Some(Baseline::Dense(..)) => {
-                return Err("a competing method resumed from lle-transfer's state".into());
-            }
+            Some(Competitor::Isomap(iso)) => iso.step(points).map_err(|e| e.to_string())?,
+            Some(Competitor::Transfer(t)) => t.step(frame).map_err(|e| e.to_string())?,
             None => {
                 let r = self.first.step_in(frame).map_err(|e| e.to_string())?;
                 out.k = r.k;
                 out.sampled = r.sampled;
                 out.warnings.clone_from(&r.warnings);
-                let (baseline, labels) = self.start(frame, &r).map_err(|e| e.to_string())?;
-                self.baseline = Some(baseline);
+                let (state, labels) = self.start(frame, &r).map_err(|e| e.to_string())?;
+                self.state = Some(state);
                 labels
             }
         };
@@ -337,7 +290,8 @@ impl FrameSegmenter for Competing {
     fn snapshot(&self) -> Snapshot {
         Snapshot {
             tracker: self.first.state().clone(),
-            baseline: self.baseline.clone(),
+            carrier: None,
+            competitor: self.state.clone(),
         }
     }
 }
@@ -348,24 +302,25 @@ impl Competing {
     fn start(
         &self,
         frame: &Geometry,
-        r: &protseg_track::FrameResult,
-    ) -> Result<(Baseline, Vec<i32>), protseg_baselines::Error> {
+        r: &FrameResult,
+    ) -> Result<(Competitor, Vec<i32>), protseg_baselines::Error> {
         let points = frame.points();
-        if self.method == Method::Em {
-            let em = EmTracker::start(points, &r.labels)?;
-            let labels = em.labels(points)?;
-            return Ok((Baseline::Em(em), labels));
+        match self.method {
+            Method::Em => {
+                let em = EmTracker::start(points, &r.labels)?;
+                let labels = em.labels(points)?;
+                Ok((Competitor::Em(em), labels))
+            }
+            Method::Transfer => {
+                let (transfer, labels) = TransferTracker::start(frame, &r.labels)?;
+                Ok((Competitor::Transfer(transfer), labels))
+            }
+            _ => {
+                let seeds = r.clusters.iter().map(|c| (c.id, c.seed_point)).collect();
+                let mut iso = IsomapTracker::new(seeds, r.k, self.dims, self.seed);
+                let labels = iso.step(points)?;
+                Ok((Competitor::Isomap(iso), labels))
+            }
         }
-        if self.method == Method::Transfer {
-            let mut labels = r.labels.clone();
-            refit_in(frame, &mut labels, Settle::Start).map_err(protseg_baselines::Error::Fit)?;
-            let surface = surface(frame).map_err(protseg_baselines::Error::Fit)?;
-            let transfer = TransferTracker::start(points, &labels, &surface)?;
-            return Ok((Baseline::Transfer(transfer), labels));
-        }
-        let seeds = r.clusters.iter().map(|c| (c.id, c.seed_point)).collect();
-        let mut iso = IsomapTracker::new(seeds, r.k, self.dims, self.seed);
-        let labels = iso.step(points)?;
-        Ok((Baseline::Isomap(iso), labels))
     }
 }

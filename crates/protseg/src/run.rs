@@ -6,85 +6,53 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use protseg::cli::{
     ClassifyCommand, EvalArgs, ExportArgs, RenderArgs, SegmentArgs, Shell, ViewArgs,
 };
-use protseg::config::{Config, Method};
+use protseg::config::{Config, Extra, Plan};
 use protseg::eval::FrameScores;
 use protseg::segment::FrameSummary;
 use protseg::voxel::{npy, write_atomic};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
-/// The configuration: defaults, then the `--config` file, then the flags given on the command
-/// line (`given` tells which). Also returns the threads and quiet options, which the file may
-/// hold too.
+/// The plan of the run: the defaults, then the `--config` file, then the flags given on the
+/// command line (`given` tells which), checked. Also returns the threads and quiet options,
+/// which the file may hold too ([`Extra`]).
 fn configure(
     args: &SegmentArgs,
     given: &clap::ArgMatches,
-) -> Result<(Config, Option<usize>, bool), Failure> {
+) -> Result<(Plan, Option<usize>, bool), Failure> {
     use clap::parser::ValueSource;
     let on_command_line =
         |key: &str| given.value_source(&key.replace('-', "_")) == Some(ValueSource::CommandLine);
-    let (mut config, file) = match &args.config_file {
-        None => (args.config.clone(), toml::Table::new()),
+    let (mut config, extra) = match &args.config_file {
+        None => (args.config.clone(), Extra::default()),
         Some(path) => {
+            let in_file =
+                |e: protseg::config::Error| Failure::usage(format!("{}: {e}", path.display()));
             let text = std::fs::read_to_string(path)
                 .map_err(|e| Failure::usage(format!("{}: {e}", path.display())))?;
             let file: toml::Table = text.parse().map_err(|e: toml::de::Error| {
                 Failure::usage(format!("{}: {}", path.display(), e.to_string().trim()))
             })?;
-            args.config
-                .overlay(&file, &["threads", "quiet", "clustering"], &on_command_line)
-                .map_err(|e| Failure::usage(format!("{}: {e}", path.display())))?
+            let (config, others) = args
+                .config
+                .overlay(&file, &Extra::KEYS, &on_command_line)
+                .map_err(in_file)?;
+            (config, Extra::read(others).map_err(in_file)?)
         }
     };
-    let clustering = match (&args.clustering, file.get("clustering")) {
-        (Some(text), _) => Some(text.clone()),
-        (None, Some(toml::Value::String(text))) => Some(text.clone()),
-        (None, Some(other)) => {
-            return Err(Failure::usage(format!(
-                "clustering = {other}: expected \"kmeans\", \"kwise\" or \"klines\""
-            )));
-        }
-        (None, None) => None,
-    };
-    if let Some(text) = clustering {
-        let Some(method) = Method::from_clustering(&text) else {
-            return Err(Failure::usage(format!(
-                "--clustering '{text}': expected kmeans, kwise or klines (or, better, --method lle-kmeans, lle-kwise or lle-klines)"
-            )));
-        };
-        if !config.method.is_ours() {
-            return Err(Failure::usage(format!(
-                "--clustering is for our methods; --method {} has its own",
-                config.method
-            )));
-        }
+    if let Some(text) = args.clustering.as_ref().or(extra.clustering.as_ref()) {
+        config = config
+            .with_clustering(text)
+            .map_err(|e| Failure::usage(e.0))?;
         note!(
-            "protseg segment: warning: --clustering {text} is deprecated; it is --method {method}"
+            "protseg segment: warning: --clustering {text} is deprecated; it is --method {}",
+            config.method
         );
-        config.method = method;
     }
-    let threads = match (args.threads, file.get("threads")) {
-        (Some(n), _) => Some(n),
-        (None, Some(toml::Value::Integer(n))) if *n > 0 => Some(*n as usize),
-        (None, Some(other)) => {
-            return Err(Failure::usage(format!(
-                "threads = {other}: expected a positive number"
-            )));
-        }
-        (None, None) => None,
-    };
-    let quiet = match (args.quiet, file.get("quiet")) {
-        (true, _) => true,
-        (false, Some(toml::Value::Boolean(q))) => *q,
-        (false, Some(other)) => {
-            return Err(Failure::usage(format!(
-                "quiet = {other}: expected true or false"
-            )));
-        }
-        (false, None) => false,
-    };
-    config.validate().map_err(|e| Failure::usage(e.0))?;
-    Ok((config, threads, quiet))
+    let threads = args.threads.or(extra.threads.map(usize::from));
+    let quiet = args.quiet || extra.quiet.unwrap_or(false);
+    let plan = config.check().map_err(|e| Failure::usage(e.0))?;
+    Ok((plan, threads, quiet))
 }
 
 fn progress_bar(total: usize, quiet: bool, what: &str) -> ProgressBar {
@@ -117,9 +85,9 @@ fn report_failure(e: protseg::report::Error) -> Failure {
 
 /// `protseg segment`.
 pub fn segment(args: &SegmentArgs, given: &clap::ArgMatches) -> Result<(), Failure> {
-    let (config, threads, quiet) = configure(args, given)?;
+    let (plan, threads, quiet) = configure(args, given)?;
     if args.print_config {
-        let text = config.to_toml().map_err(|e| Failure::other(e.0))?;
+        let text = plan.config().to_toml().map_err(|e| Failure::other(e.0))?;
         return super::emit(&text);
     }
     let (Some(input), Some(out)) = (&args.input, &args.out) else {
@@ -144,7 +112,7 @@ pub fn segment(args: &SegmentArgs, given: &clap::ArgMatches) -> Result<(), Failu
     let outcome = protseg::segment::segment(
         input,
         out,
-        &config,
+        &plan,
         args.resume,
         &mut |done, total, summary| {
             bar.set_length(total as u64);
@@ -379,12 +347,12 @@ pub fn demo(out: &Path, force: bool, quiet: bool) -> Result<(), Failure> {
     if force {
         protseg::segment::clear(&segmentation)?;
     }
-    let config = Config::default();
+    let plan = Config::default().check().map_err(|e| Failure::other(e.0))?;
     let bar = progress_bar(walk.frames.len(), quiet, "segment");
     let outcome = protseg::segment::segment(
         &input.join("frames"),
         &segmentation,
-        &config,
+        &plan,
         false,
         &mut |done, _, summary| {
             bar.set_position(done as u64);

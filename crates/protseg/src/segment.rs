@@ -11,7 +11,7 @@
 //! `resume`; the final files are written at the end, each atomically, and `progress.json` is
 //! then removed: a directory with `summary.json` holds a finished run.
 
-use crate::config::Config;
+use crate::config::{Config, Plan};
 use crate::method::{Seconds, Snapshot, segmenter};
 use protseg_graph::Geometry;
 use protseg_model::Model;
@@ -148,7 +148,7 @@ pub struct FrameModel {
 /// The version of the run directory's files (`progress.json`, `summary.json`): raised
 /// whenever what they hold changes, so that a run directory of another version is refused
 /// with a clear error rather than misread. Version 1 files carry no `format` key.
-pub const FORMAT: u64 = 4;
+pub const FORMAT: u64 = 5;
 
 /// A frame file as a run read it: `--resume` checks that the input is still these files.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -326,11 +326,11 @@ fn json_bytes<T: Serialize>(value: &T, path: &Path) -> Result<Vec<u8>, Error> {
 pub fn segment(
     input: &Path,
     out: &Path,
-    config: &Config,
+    plan: &Plan,
     resume: bool,
     on_frame: &mut dyn FnMut(usize, usize, &FrameSummary),
 ) -> Result<Outcome, Error> {
-    config.validate()?;
+    let config = plan.config();
     let sequence = Sequence::open(input)?;
     if sequence.is_empty() {
         return Err(Error::Usage(format!(
@@ -347,7 +347,7 @@ pub fn segment(
     }
     // Absolute, so that `protseg render` finds the frames from anywhere.
     let input = std::fs::canonicalize(input).unwrap_or_else(|_| input.to_path_buf());
-    run(&sequence, input, out, config, resume, on_frame)
+    run(&sequence, input, out, plan, resume, on_frame)
 }
 
 /// Segments frames given as points (`frames[i]` is frame `i`, named `{i:04}`) into `out`, as
@@ -356,14 +356,13 @@ pub fn segment(
 pub fn segment_points(
     frames: &[&[[f64; 3]]],
     out: &Path,
-    config: &Config,
+    plan: &Plan,
     on_frame: &mut dyn FnMut(usize, usize, &FrameSummary),
 ) -> Result<Outcome, Error> {
-    config.validate()?;
     if frames.is_empty() {
         return Err(Error::Usage("no frames given".into()));
     }
-    if config.voxel_size.is_some() {
+    if plan.config().voxel_size.is_some() {
         return Err(Error::Usage(
             "voxel-size is for meshes, and points are used as they are: drop it".into(),
         ));
@@ -373,7 +372,7 @@ pub fn segment_points(
         &source,
         PathBuf::from(IN_MEMORY),
         out,
-        config,
+        plan,
         false,
         on_frame,
     )
@@ -387,10 +386,11 @@ fn run(
     source: &dyn Source,
     input: PathBuf,
     out: &Path,
-    config: &Config,
+    plan: &Plan,
     resume: bool,
     on_frame: &mut dyn FnMut(usize, usize, &FrameSummary),
 ) -> Result<Outcome, Error> {
+    let config = plan.config();
     let read_options = ReadOptions {
         voxel_size: config.voxel_size,
         fill: Fill::Solid,
@@ -407,7 +407,7 @@ fn run(
         let path = out.join(PROGRESS);
         write_atomic(&path, &json_bytes(&progress, &path)?)?;
     }
-    let mut method = segmenter(config, progress.snapshot.clone());
+    let mut method = segmenter(plan, progress.snapshot.clone());
     let total = source.len();
     for index in resumed_from..total {
         let stem = source.stem(index).to_string();
@@ -926,7 +926,7 @@ fn finish(out: &Path, progress: &Progress, lines: &[FrameLines]) -> Result<(), E
         "files": progress.files,
         "parameters": {
             "config": progress.config,
-            "eigenvectors": progress.config.selection(),
+            "eigenvectors": progress.config.lle.selection(),
             "k": progress.snapshot.tracker.k,
         },
         "frames": frames,

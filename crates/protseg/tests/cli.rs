@@ -164,14 +164,27 @@ fn an_interrupted_run_resumes_to_the_same_outputs() {
         model: true,
         ..Default::default()
     };
-    protseg::segment::segment(&input, &whole, &config, false, &mut |_, _, _| {}).unwrap();
+    protseg::segment::segment(
+        &input,
+        &whole,
+        &config.check().unwrap(),
+        false,
+        &mut |_, _, _| {},
+    )
+    .unwrap();
 
     // Interrupted after the third frame: progress.json records it, no summary exists.
     let cut = dir.join("cut");
     let interrupted = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        let _ = protseg::segment::segment(&input, &cut, &config, false, &mut |done, _, _| {
-            assert!(done < 4, "interrupted");
-        });
+        let _ = protseg::segment::segment(
+            &input,
+            &cut,
+            &config.check().unwrap(),
+            false,
+            &mut |done, _, _| {
+                assert!(done < 4, "interrupted");
+            },
+        );
     }));
     assert!(interrupted.is_err());
     assert!(cut.join("progress.json").exists());
@@ -335,9 +348,15 @@ fn resume_refuses_other_frames_and_other_options_naming_them() {
     // Interrupted after its second frame.
     let interrupted = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         let config = protseg::config::Config::default();
-        let _ = protseg::segment::segment(&input, &out, &config, false, &mut |done, _, _| {
-            assert!(done < 2, "interrupted");
-        });
+        let _ = protseg::segment::segment(
+            &input,
+            &out,
+            &config.check().unwrap(),
+            false,
+            &mut |done, _, _| {
+                assert!(done < 2, "interrupted");
+            },
+        );
     }));
     assert!(interrupted.is_err());
     let resume = |extra: &[&str]| {

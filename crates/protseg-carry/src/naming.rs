@@ -24,11 +24,13 @@
 //!   carried label takes its part's name.
 //!
 //! Deliberately moves no voxel and fits nothing: the labels are carried by the caller
-//! (`protseg_baselines::TransferTracker` in the driver). The found parts' own boundaries are
+//! ([`crate::rigid`]). The found parts' own boundaries are
 //! not used: they move from frame to frame, and every move costs consistency
 //! (docs/experiments/2026-12-18-dense-naming.md).
 
-use crate::{Event, EventKind, distance2};
+use protseg_graph::distance2;
+use protseg_track::birth::{Pending, persists};
+use protseg_track::{Event, EventKind, NextId};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -39,11 +41,11 @@ pub const REMNANT: f64 = 0.25;
 /// What the naming carries from frame to frame.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Naming {
-    /// The next id a new part takes.
-    pub next_id: u32,
+    /// The ids new parts take.
+    pub next_id: NextId,
     /// Found parts (tracker ids) that no carried id named, and for how many consecutive
     /// frames.
-    pub unnamed: Vec<(u32, usize)>,
+    pub unnamed: Pending<u32>,
     /// Consecutive frames a found part must go unnamed before it becomes a new part.
     pub persistence: usize,
     /// Each part of the last frame and its mean less the core's (the largest part's).
@@ -72,12 +74,12 @@ fn offsets(points: &[[f64; 3]], labels: &[i32]) -> Vec<(u32, [f64; 3])> {
 }
 
 impl Naming {
-    /// A naming whose new ids start after `first_free`.
-    pub fn new(first_free: u32, persistence: usize) -> Self {
+    /// A naming whose new parts take their ids from `ids`.
+    pub fn new(ids: NextId, persistence: usize) -> Self {
         Naming {
-            next_id: first_free,
-            unnamed: Vec::new(),
-            persistence: persistence.max(1),
+            next_id: ids,
+            unnamed: Pending::default(),
+            persistence,
             last: Vec::new(),
             lost: Vec::new(),
         }
@@ -137,7 +139,7 @@ impl Naming {
             .map(|(_, &n)| n)
             .max();
         for f in lost {
-            let streak = 1 + self.unnamed.iter().find(|u| u.0 == f).map_or(0, |u| u.1);
+            let streak = self.unnamed.seen(&f);
             let too_large = largest_limb.is_some_and(|n| sizes[&f] > n);
             let parent = overlap
                 .iter()
@@ -148,7 +150,7 @@ impl Naming {
             // protrusion ends in a tip: a limb found in two pieces is still one limb, and the
             // core found in two pieces is still the core. A part that vanished into another
             // (a swung arm carried onto the leg) may come back from it, with its own id.
-            if streak < self.persistence
+            if !persists(streak, self.persistence)
                 || (parent != core && self.lost.is_empty())
                 || !tipped.contains(&f)
                 || too_large
@@ -182,10 +184,7 @@ impl Naming {
                     unnamed.push((f, streak));
                     continue;
                 }
-                None => {
-                    self.next_id += 1;
-                    self.next_id - 1
-                }
+                None => self.next_id.take(),
             };
             if let Some(parent) = parent {
                 events.push(Event {
@@ -198,7 +197,7 @@ impl Naming {
             named.push(id);
             new.push(id);
         }
-        self.unnamed = unnamed;
+        self.unnamed = Pending(unnamed);
         let labels: Vec<i32> = found
             .iter()
             .zip(carried)
@@ -272,7 +271,7 @@ mod tests {
 
     #[test]
     fn the_carried_labels_name_the_parts_whatever_the_tracker_calls_them() {
-        let mut naming = Naming::new(10, 2);
+        let mut naming = Naming::new(NextId(10), 2);
         // The tracker swapped its ids 1 and 2; the carried labels did not.
         let found = [2, 2, 2, 1, 1, 1, 3, 3];
         let carried = [5, 5, 5, 7, 7, 7, 9, 9];
@@ -287,7 +286,7 @@ mod tests {
 
     #[test]
     fn parts_in_contact_keep_their_ids_and_a_new_part_must_persist() {
-        let mut naming = Naming::new(10, 2);
+        let mut naming = Naming::new(NextId(10), 2);
         // Two hands found as one part: each keeps its voxels.
         let (labels, _) = naming.name(&line(6), &[1, 1, 1, 1, 0, 0], &[5, 5, 6, 6, 0, 0], &[1]);
         assert_eq!(labels, vec![5, 5, 6, 6, 0, 0]);
@@ -312,7 +311,7 @@ mod tests {
 
     #[test]
     fn a_found_part_larger_than_every_limb_is_not_a_new_part() {
-        let mut naming = Naming::new(10, 1);
+        let mut naming = Naming::new(NextId(10), 1);
         // The core (5, eight voxels) and one limb (6, two voxels); the embedding cuts three
         // voxels off the core, tip and all.
         let found = [1, 1, 1, 1, 1, 7, 7, 7, 0, 0];
@@ -331,7 +330,7 @@ mod tests {
 
     #[test]
     fn a_part_that_comes_back_gets_its_old_id() {
-        let mut naming = Naming::new(10, 1);
+        let mut naming = Naming::new(NextId(10), 1);
         let points = line(8);
         // The core (0) and an arm (5) at its end.
         let (labels, _) = naming.name(
@@ -349,7 +348,7 @@ mod tests {
         assert_eq!(labels, vec![0, 0, 0, 0, 0, 0, 5, 5]);
         assert_eq!(events.len(), 1);
         assert_eq!(events[0].into, 5);
-        assert_eq!(naming.next_id, 10);
+        assert_eq!(naming.next_id, NextId(10));
     }
 
     #[test]
@@ -362,19 +361,19 @@ mod tests {
         let mut onto = carried;
         onto[13..].fill(0);
         onto[3] = 5;
-        let mut naming = Naming::new(10, 1);
+        let mut naming = Naming::new(NextId(10), 1);
         naming.name(&points, &found, &carried, &[1, 2]);
         // The arm found where it went takes its id back, and the remnant goes to the core.
         let (labels, events) = naming.name(&points, &found, &onto, &[1, 2]);
         assert_eq!(labels, carried.to_vec());
         assert_eq!(events.len(), 1);
         assert_eq!(events[0].into, 5);
-        assert_eq!(naming.next_id, 10);
+        assert_eq!(naming.next_id, NextId(10));
         // A carried part of a quarter of the found part's voxels or more is no remnant: the
         // arm found in four voxels is a new part.
         let mut found = found;
         found[13] = 0;
-        let mut naming = Naming::new(10, 1);
+        let mut naming = Naming::new(NextId(10), 1);
         naming.name(&points, &found, &carried, &[1, 2]);
         let (labels, _) = naming.name(&points, &found, &onto, &[1, 2]);
         let mut new = onto;
@@ -393,7 +392,7 @@ mod tests {
         let mut carried = [0; 32];
         carried[16..28].fill(6);
         carried[28..].fill(5);
-        let mut naming = Naming::new(10, 1);
+        let mut naming = Naming::new(NextId(10), 1);
         naming.name(&points, &found, &carried, &[1, 2]);
         let mut onto = carried;
         onto[28..].fill(0);
@@ -408,7 +407,7 @@ mod tests {
 
     #[test]
     fn a_part_carried_onto_a_neighbour_comes_back_from_it() {
-        let mut naming = Naming::new(10, 1);
+        let mut naming = Naming::new(NextId(10), 1);
         let points = line(12);
         // The core (0), a leg (6) and an arm (5).
         let found = [0, 0, 0, 0, 0, 0, 2, 2, 2, 2, 1, 1];
@@ -425,7 +424,7 @@ mod tests {
         assert_eq!(events.len(), 1);
         assert_eq!(events[0].clusters, vec![6, 5]);
         // With nothing lost, a limb found in two pieces stays one limb.
-        let mut naming = Naming::new(10, 1);
+        let mut naming = Naming::new(NextId(10), 1);
         for _ in 0..2 {
             let (labels, events) = naming.name(&points, &found, &onto, &[1, 2]);
             assert_eq!(labels, onto.to_vec());

@@ -1,10 +1,11 @@
-//! Dense label transfer between frames: every labelled part of the previous frame is moved
-//! rigidly onto the next frame by trimmed ICP, and each voxel of the next frame takes the
-//! label of the nearest moved voxel.
+//! Rigid carrying between frames: every labelled part of the previous frame is moved rigidly
+//! onto the next frame by trimmed ICP, and each voxel of the next frame takes the label of the
+//! nearest moved voxel.
 //!
 //! It never finds parts itself (its parts are those of the frame it starts from) and cannot
 //! see one appear; it keeps identities through slow motion, where one propagated centroid per
-//! part carries too little. It is the baseline that shows what the embedding adds.
+//! part carries too little. Run alone it is the `transfer` method (protseg-baselines), which
+//! shows what the embedding adds; the default names the embedding's parts with its labels.
 //!
 //! Per part, several starting motions are tried (none, the part's own last motion, the whole
 //! body's translation), each refined by ICP (nearest points, the pairs beyond the
@@ -232,10 +233,10 @@ fn pieces(
     out
 }
 
-/// The label-transfer tracker's state: the last frame's labelled voxels, which of them lie on
-/// the surface, and each part's last motion.
+/// What rigid carrying keeps between frames: the last frame's labelled voxels, which of them
+/// lie on the surface, and each part's last motion.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TransferTracker {
+pub struct RigidCarry {
     points: Vec<[f64; 3]>,
     labels: Vec<i32>,
     motions: Vec<(u32, Rigid)>,
@@ -244,7 +245,7 @@ pub struct TransferTracker {
     surface: Vec<bool>,
 }
 
-impl TransferTracker {
+impl RigidCarry {
     /// A tracker that starts from a labelled frame, with its voxels on the `surface`
     /// ([`on_surface`]).
     pub fn start(points: &[[f64; 3]], labels: &[i32], surface: &[bool]) -> Result<Self, Error> {
@@ -259,7 +260,7 @@ impl TransferTracker {
         if !labels.iter().any(|&l| l >= 0) {
             return Err(Error::Fit("the first frame has no labelled voxel".into()));
         }
-        Ok(TransferTracker {
+        Ok(RigidCarry {
             points: points.to_vec(),
             labels: labels.to_vec(),
             motions: Vec::new(),
@@ -448,8 +449,8 @@ mod tests {
         };
         let (first, labels) = frame(0.0);
         let (second, truth) = frame(4.0);
-        let mut tracker = TransferTracker::start(&first, &labels, &surface(&first))
-            .unwrap_or_else(|e| panic!("{e}"));
+        let mut tracker =
+            RigidCarry::start(&first, &labels, &surface(&first)).unwrap_or_else(|e| panic!("{e}"));
         let next = tracker
             .step(&second, 1.0, &surface(&second))
             .unwrap_or_else(|e| panic!("{e}"));
@@ -468,7 +469,7 @@ mod tests {
             .collect();
         let surface = vec![true; first.len()];
         let mut tracker =
-            TransferTracker::start(&first, &labels, &surface).unwrap_or_else(|e| panic!("{e}"));
+            RigidCarry::start(&first, &labels, &surface).unwrap_or_else(|e| panic!("{e}"));
         // The second rod slides by two voxels along itself and one across.
         let moved: Vec<[f64; 3]> = b.iter().map(|p| [p[0] + 2.0, p[1] + 1.0, p[2]]).collect();
         let second: Vec<[f64; 3]> = a.iter().chain(&moved).copied().collect();

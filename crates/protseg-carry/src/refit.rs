@@ -153,7 +153,7 @@ fn parts(points: &[[f64; 3]], labels: &[i32], floor: f64) -> BTreeMap<i32, Vec<P
 
 /// The fewest voxels of a part's half that gets a Gaussian of its own: the transfer's fewest
 /// voxels of a piece moved on its own, for the same reason (fewer do not pin it down).
-pub const HALF_VOXELS: usize = crate::transfer::PIECE_VOXELS;
+pub const HALF_VOXELS: usize = crate::rigid::PIECE_VOXELS;
 
 /// Refits the boundaries of `labels` (one per point, `-1` for none, which never changes) for
 /// `sweeps` sweeps; `touching` lists each point's touching points and `spacing` is the voxel

@@ -1,0 +1,128 @@
+//! The default method's carrying stage (docs/method.md 4): each frame's labels are the last
+//! frame's, carried voxel by voxel onto it, and the parts the embedding finds in it are named
+//! by them.
+//!
+//! Takes, per frame, its [`Geometry`] and the tracker's labels of it (`found`: one cluster per
+//! propagated seed, `-1` off the largest component) with the found parts that hold a tip.
+//! [`Carrier::step`] then, in this order:
+//!
+//! 1. **carries** the last frame's labels onto the frame ([`rigid`]: every part moved by trimmed
+//!    ICP, surface to surface, each half on its own, then each voxel labelled as the nearest
+//!    moved voxel);
+//! 2. **refits** their boundaries ([`refit`]: boundary voxels to the likeliest touching part,
+//!    a Gaussian per half of each part, [`refit::SWEEPS`] sweeps);
+//! 3. **names** the found parts by the carried labels and decides **births** ([`naming`]: a
+//!    found part that no carried id names becomes a new part when it comes off the body's core,
+//!    holds a tip and persists; ids survive contacts; a vanished part's id comes back).
+//!
+//! Guarantees: every voxel the embedding labels gets a carried id or a new part's; the ids a
+//! new part takes come from one allocator ([`protseg_track::NextId`]) and the persistence
+//! rule is the tracker's ([`protseg_track::Pending`]); deterministic whatever the thread count;
+//! the state ([`Carrier`]) is serialisable, and a failed frame leaves it untouched.
+//! Deliberately embeds nothing and reports no contacts (the driver's
+//! [`protseg_track::Contacts`] reads the labels of any method).
+
+pub mod naming;
+pub mod refit;
+pub mod rigid;
+
+pub use naming::Naming;
+pub use rigid::RigidCarry;
+
+use protseg_graph::Geometry;
+use protseg_track::{Event, NextId};
+use serde::{Deserialize, Serialize};
+
+/// What can go wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// A fit that cannot be made (mismatched lengths, no labelled voxel).
+    #[error("{0}")]
+    Fit(String),
+    /// A neighbourhood search failed.
+    #[error(transparent)]
+    Graph(#[from] protseg_graph::Error),
+}
+
+/// Which labels a refit moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Settle {
+    /// The embedding's labels of a sequence's first frame: refitted until they settle
+    /// ([`refit::start_sweeps`]).
+    Start,
+    /// Labels carried from the previous frame: [`refit::SWEEPS`] sweeps.
+    Carried,
+}
+
+/// `labels` refitted to the frame's boundaries ([`refit`]).
+pub fn refit_in(frame: &Geometry, labels: &mut [i32], settle: Settle) -> Result<(), Error> {
+    let spacing = frame.spacing()?;
+    let touching = frame.touching()?;
+    let sweeps = match settle {
+        Settle::Start => refit::start_sweeps(frame.points(), spacing),
+        Settle::Carried => refit::SWEEPS,
+    };
+    refit::refit(frame.points(), touching, spacing, labels, sweeps)?;
+    Ok(())
+}
+
+/// A carrier started on a frame labelled `labels` (already refitted).
+pub fn rigid_start(frame: &Geometry, labels: &[i32]) -> Result<RigidCarry, Error> {
+    let surface = rigid::on_surface(frame.touching()?);
+    RigidCarry::start(frame.points(), labels, &surface)
+}
+
+/// The labels `rigid` carries onto the frame, refitted to its boundaries; `rigid` then holds
+/// the frame and those labels.
+pub fn carry(rigid: &mut RigidCarry, frame: &Geometry) -> Result<Vec<i32>, Error> {
+    let spacing = frame.spacing()?;
+    let surface = rigid::on_surface(frame.touching()?);
+    let mut labels = rigid.step(frame.points(), spacing, &surface)?;
+    refit_in(frame, &mut labels, Settle::Carried)?;
+    Ok(labels)
+}
+
+/// The default's state between frames: the last frame's voxels and labels with each part's
+/// last motion, and the naming's (ids, births pending, parts lost).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Carrier {
+    /// The labels carried from frame to frame.
+    pub rigid: RigidCarry,
+    /// The names of the found parts.
+    pub naming: Naming,
+}
+
+impl Carrier {
+    /// Starts a sequence on its first frame, labelled `found` by the tracker: the labels are
+    /// refitted until they settle and returned; new parts take ids from `ids`, and must stay
+    /// unnamed for `persistence` consecutive frames.
+    pub fn start(
+        frame: &Geometry,
+        mut found: Vec<i32>,
+        ids: NextId,
+        persistence: usize,
+    ) -> Result<(Carrier, Vec<i32>), Error> {
+        refit_in(frame, &mut found, Settle::Start)?;
+        let rigid = rigid_start(frame, &found)?;
+        let naming = Naming::new(ids, persistence);
+        Ok((Carrier { rigid, naming }, found))
+    }
+
+    /// The frame's labels and its split events: the last frame's labels carried and refitted
+    /// onto it, naming the parts `found` in it (of which those in `tipped` hold a tip). On
+    /// error the carrier is unchanged.
+    pub fn step(
+        &mut self,
+        frame: &Geometry,
+        found: &[i32],
+        tipped: &[u32],
+    ) -> Result<(Vec<i32>, Vec<Event>), Error> {
+        let mut rigid = self.rigid.clone();
+        let carried = carry(&mut rigid, frame)?;
+        let mut naming = self.naming.clone();
+        let (labels, events) = naming.name(frame.points(), found, &carried, tipped);
+        rigid.relabel(&labels)?;
+        (self.rigid, self.naming) = (rigid, naming);
+        Ok((labels, events))
+    }
+}
