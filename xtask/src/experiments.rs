@@ -8,6 +8,7 @@ use anyhow::{Context, Result};
 use protseg::config::{Config, LleOptions, Method, Neighbors};
 use protseg::eval::{FrameScores, MeanScores};
 use protseg::report::{plot_scores, score};
+use protseg::run_dir::Summary;
 use protseg::segment::segment;
 use protseg_body::{Corruption, Spec, generate};
 use protseg_voxel::fixture::write_fixture;
@@ -145,7 +146,7 @@ fn compare(md: &mut String, sequences: &[(String, PathBuf)], started: Instant) -
 
 /// The rows of the contacts table for the run in `out` (one saying "none" when there is none).
 fn contact_rows(name: &str, out: &Path) -> Result<String> {
-    let path = out.join(protseg::segment::CONTACTS);
+    let path = out.join(protseg::run_dir::CONTACTS);
     let contacts: Vec<protseg::track::Contact> = serde_json::from_slice(&std::fs::read(&path)?)
         .with_context(|| format!("reading {}", path.display()))?;
     if contacts.is_empty() {
@@ -418,21 +419,19 @@ fn full_resolution(md: &mut String, plots: &Path) -> Result<()> {
         let clock = Instant::now();
         let (_, m) = run(&dir, &Config::default(), &tag)?;
         let seconds = clock.elapsed().as_secs_f64() / seq.frames.len() as f64;
-        let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(
-            scratch().join("runs").join(&tag).join("summary.json"),
-        )?)?;
+        let summary = Summary::read(&scratch().join("runs").join(&tag))?;
         writeln!(
             md,
             "| {name} | {} | {} | {seconds:.2} | {} | {} | {} | {} | {:.2} | {} | {} |",
             seq.frames[0].points.len(),
-            summary["frames"][0]["sampled"],
+            summary.frames[0].sampled,
             cell(m.consistency),
             cell(m.consistency_min),
             cell(m.coarsening),
             cell(m.purity.get("limbs").copied()),
             m.clusters,
             cell(m.clusters_match_protrusions),
-            summary["events"].as_u64().unwrap_or(0),
+            summary.events,
         )?;
     }
     let data = crate::workspace_root()
@@ -651,9 +650,7 @@ fn resolution(md: &mut String) -> Result<()> {
         let (_, a) = run(&dir, &fixed, &format!("walk-h{height}-k{k}"))?;
         let auto_tag = format!("walk-h{height}-auto");
         let (_, b) = run(&dir, &Config::default(), &auto_tag)?;
-        let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(
-            scratch().join("runs").join(&auto_tag).join("summary.json"),
-        )?)?;
+        let summary = Summary::read(&scratch().join("runs").join(&auto_tag))?;
         let limbs = |m: &MeanScores| m.purity.get("limbs").copied();
         writeln!(
             md,
@@ -661,7 +658,10 @@ fn resolution(md: &mut String) -> Result<()> {
             seq.frames[0].points.len(),
             cell(a.consistency),
             cell(limbs(&a)),
-            summary["parameters"]["k"],
+            summary
+                .parameters
+                .k
+                .map_or("none".into(), |k| k.to_string()),
             cell(b.consistency),
             cell(limbs(&b)),
         )?;

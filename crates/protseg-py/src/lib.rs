@@ -150,10 +150,10 @@ fn segment(
     protseg::target::folder(&out, force, "out")
         .map_err(|e| PyValueError::new_err(e.to_string().replace("--force", "force=True")))?;
     if force {
-        protseg::segment::clear(&out).map_err(segment_error)?;
+        protseg::run_dir::clear(&out).map_err(segment_error)?;
     }
     let mut failure: Option<PyErr> = None;
-    let mut on_frame = |done: usize, total: usize, _: &protseg::segment::FrameSummary| {
+    let mut on_frame = |done: usize, total: usize, _: &protseg::run_dir::FrameSummary| {
         if let (Some(callback), None) = (&progress, &failure) {
             Python::attach(|py| {
                 if let Err(e) = callback.call1(py, (done, total)) {

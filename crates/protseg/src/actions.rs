@@ -29,7 +29,7 @@ fn action_error(path: &Path, e: protseg_action::Error) -> Error {
 /// The features of the finished run in `dir`; `up` the vertical axis, or `None` to find it
 /// from the run's first frame.
 pub fn run_features(dir: &Path, up: Option<usize>) -> Result<Vec<Vec<f64>>, Error> {
-    let run = crate::segment::recorded(dir)?;
+    let run = crate::run_dir::Summary::read(dir)?;
     let up = match up {
         Some(a) => a,
         None => {
@@ -40,8 +40,8 @@ pub fn run_features(dir: &Path, up: Option<usize>) -> Result<Vec<Vec<f64>>, Erro
             crate::pictures::up_axis(&frames.input, &first.points, first.format.is_mesh())
         }
     };
-    let path = dir.join("trajectories.csv");
-    let rows: Vec<Observation> = crate::segment::read_trajectories(&path)?
+    let path = dir.join(crate::run_dir::TRAJECTORIES);
+    let rows: Vec<Observation> = crate::run_dir::read_trajectories(&path)?
         .into_iter()
         .map(|r| Observation {
             frame: r.frame,
@@ -50,7 +50,7 @@ pub fn run_features(dir: &Path, up: Option<usize>) -> Result<Vec<Vec<f64>>, Erro
             voxels: r.voxels,
         })
         .collect();
-    features(&rows, run.stems.len(), up).map_err(|e| action_error(&path, e))
+    features(&rows, run.frames.len(), up).map_err(|e| action_error(&path, e))
 }
 
 /// Reads `labels.csv` (`run,action`, run folders relative to the file's folder).

@@ -24,7 +24,7 @@ impl RunFrames {
     /// Opens the run in `dir`; its frames are read from `input`, or from where the run read
     /// them.
     pub fn open(dir: &Path, input: Option<&Path>) -> Result<RunFrames, Error> {
-        let run = crate::segment::recorded(dir)?;
+        let run = crate::run_dir::Summary::read(dir)?;
         if input.is_none() && run.input == Path::new(crate::segment::IN_MEMORY) {
             return Err(Error::content(
                 dir,
@@ -40,8 +40,9 @@ impl RunFrames {
             .map(|(i, s)| (s.as_str(), i))
             .collect();
         let frames: Vec<(String, usize)> = run
-            .stems
+            .frames
             .iter()
+            .map(|f| &f.frame)
             .map(|s| {
                 let i = index_of.get(s.as_str()).copied().ok_or_else(|| {
                     Error::content(
@@ -60,7 +61,7 @@ impl RunFrames {
             input,
             sequence,
             read_options: ReadOptions {
-                voxel_size: run.voxel_size,
+                voxel_size: run.parameters.config.voxel_size,
                 fill: Fill::Solid,
             },
             frames,

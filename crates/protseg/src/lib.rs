@@ -43,6 +43,7 @@ pub mod export;
 pub mod method;
 pub mod pictures;
 pub mod report;
+pub mod run_dir;
 pub mod segment;
 pub mod target;
 pub mod viewer;

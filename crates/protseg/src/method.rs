@@ -13,11 +13,11 @@
 //!
 //! [`Snapshot`] is what a segmenter carries between frames, in a documented form that
 //! `progress.json` stores so that an interrupted run can be resumed; its layout is part of the
-//! run directory's format ([`crate::segment::FORMAT`]).
+//! run directory's format ([`crate::run_dir::FORMAT`]).
 //!
 //! To add a method: a variant of [`Method`] (its name, and the clustering of the frame it
 //! starts from), a type implementing [`FrameSegmenter`] here, and its arm in
-//! `in_given_order`, which [`segmenter`] wraps.
+//! `segmenter_in_given_order`, which [`segmenter`] wraps.
 
 use crate::config::{Method, Plan};
 use protseg_baselines::{EmTracker, IsomapTracker, TransferTracker};
@@ -118,7 +118,7 @@ pub enum Competitor {
 /// ([`Snapshot::default`] for a new sequence). Its labels follow the points: the same voxels in
 /// another order get the same labels, permuted alike ([`protseg_graph::canonical_order`]).
 pub fn segmenter(plan: &Plan, snapshot: Snapshot) -> Box<dyn FrameSegmenter> {
-    Box::new(InOrder(in_given_order(plan, snapshot)))
+    Box::new(InOrder(segmenter_in_given_order(plan, snapshot)))
 }
 
 /// A segmenter that sees every frame in the order of its coordinates
@@ -151,8 +151,9 @@ pub fn in_input_order(order: &[usize], labels: &[i32]) -> Vec<i32> {
     out
 }
 
-/// The plan's method, taking each frame's points in the order given.
-fn in_given_order(plan: &Plan, snapshot: Snapshot) -> Box<dyn FrameSegmenter> {
+/// The plan's method, taking each frame's points in the order given: for frames already in
+/// their canonical order (the frame loop of [`crate::segment`] sorts them itself).
+pub(crate) fn segmenter_in_given_order(plan: &Plan, snapshot: Snapshot) -> Box<dyn FrameSegmenter> {
     let config = plan.config();
     let tracker = Tracker::resume(plan.tracker().clone(), snapshot.tracker);
     let dims = config.lle.selection().len();

@@ -8,7 +8,7 @@
 //! model (from `model.json`) are drawn over the voxels, not hidden by them.
 
 use crate::export::RunFrames;
-use crate::segment::{FrameModel, MODEL};
+use crate::run_dir::{FrameModel, MODEL, ModelFile};
 use protseg_render::{Animation, Camera, Image, View, Viewport, render};
 use protseg_voxel::fixture::Manifest;
 use protseg_voxel::{Error, palette, read_file, write_atomic};
@@ -119,7 +119,7 @@ pub(crate) type Trajectories = BTreeMap<u32, Vec<(usize, [f64; 3])>>;
 
 pub(crate) fn read_trajectories(path: &Path) -> Result<Trajectories, Error> {
     let mut out = Trajectories::new();
-    for r in crate::segment::read_trajectories(path)? {
+    for r in crate::run_dir::read_trajectories(path)? {
         out.entry(r.cluster)
             .or_default()
             .push((r.frame, r.centroid));
@@ -128,15 +128,7 @@ pub(crate) fn read_trajectories(path: &Path) -> Result<Trajectories, Error> {
 }
 
 pub(crate) fn read_models(path: &Path) -> Result<Vec<FrameModel>, Error> {
-    if !path.is_file() {
-        return Err(Error::content(
-            path,
-            "no stick model: segment with --model to draw one",
-        ));
-    }
-    let value: serde_json::Value = serde_json::from_slice(&read_file(path)?)
-        .map_err(|e| Error::content(path, e.to_string()))?;
-    serde_json::from_value(value["frames"].clone()).map_err(|e| Error::content(path, e.to_string()))
+    Ok(ModelFile::read(path)?.frames)
 }
 
 /// A colour darkened by `factor` (0 black, 1 unchanged).

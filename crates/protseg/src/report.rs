@@ -94,21 +94,21 @@ pub fn score_meshes(
     truth: &Path,
     bones: Option<&Path>,
 ) -> Result<(Vec<MeshFrameScores>, MeshMeanScores), Error> {
-    let run = crate::segment::recorded(pred)?;
-    let voxel_size = run.voxel_size.ok_or_else(|| {
+    let run = crate::run_dir::Summary::read(pred)?;
+    let voxel_size = run.parameters.config.voxel_size.ok_or_else(|| {
         Error::Mismatch(format!(
             "{}: the run has no --voxel-size, so it was not made from meshes",
             pred.display()
         ))
     })?;
     let sequence = Sequence::open(truth)?;
-    if sequence.stems != run.stems {
+    if sequence.stems != run.stems() {
         return Err(Error::Mismatch(format!(
             "{}: {} frames, the run in {} has {}",
             truth.display(),
             sequence.len(),
             pred.display(),
-            run.stems.len()
+            run.frames.len()
         )));
     }
     let bone_labels = bones.map(read_bone_labels).transpose()?;

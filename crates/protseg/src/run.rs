@@ -8,7 +8,7 @@ use protseg::cli::{
 };
 use protseg::config::{Config, Extra, Plan};
 use protseg::eval::FrameScores;
-use protseg::segment::FrameSummary;
+use protseg::run_dir::FrameSummary;
 use protseg::voxel::{npy, write_atomic};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -94,7 +94,7 @@ pub fn segment(args: &SegmentArgs, given: &clap::ArgMatches) -> Result<(), Failu
         return Err(Failure::usage("segment needs an INPUT and --out DIR"));
     };
     if !args.resume {
-        protseg::target::folder_besides(out, args.force, "--out", &protseg::segment::is_run_entry)?;
+        protseg::target::folder_besides(out, args.force, "--out", &protseg::run_dir::is_run_entry)?;
     }
     if let Some(ply) = &args.ply {
         protseg::target::folder(ply, args.force, "--ply")?;
@@ -106,7 +106,7 @@ pub fn segment(args: &SegmentArgs, given: &clap::ArgMatches) -> Result<(), Failu
         warn_left_out(input, &sequence);
     }
     if args.force && !args.resume {
-        protseg::segment::clear(out)?;
+        protseg::run_dir::clear(out)?;
     }
     let bar = progress_bar(0, quiet || args.verbose, "segment");
     let outcome = protseg::segment::segment(
@@ -213,14 +213,9 @@ fn warn_left_out(input: &Path, sequence: &protseg::voxel::sequence::Sequence) {
 /// A segmentation's name in plots: its method (from its summary), or its directory's name
 /// when several share a method.
 fn run_name(pred: &Path) -> String {
-    let method = std::fs::read(pred.join("summary.json"))
+    let method = protseg::run_dir::Summary::read(pred)
         .ok()
-        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
-        .and_then(|v| {
-            v["parameters"]["config"]["method"]
-                .as_str()
-                .map(String::from)
-        });
+        .map(|s| s.parameters.config.method.to_string());
     method.unwrap_or_else(|| {
         pred.file_name()
             .map_or("segmentation".into(), |n| n.to_string_lossy().into_owned())
@@ -345,7 +340,7 @@ pub fn demo(out: &Path, force: bool, quiet: bool) -> Result<(), Failure> {
     protseg::voxel::fixture::write_fixture(&input, &walk.manifest, &walk.frames)?;
     let segmentation = out.join("segmentation");
     if force {
-        protseg::segment::clear(&segmentation)?;
+        protseg::run_dir::clear(&segmentation)?;
     }
     let plan = Config::default().check().map_err(|e| Failure::other(e.0))?;
     let bar = progress_bar(walk.frames.len(), quiet, "segment");

@@ -9,7 +9,7 @@
 
 use crate::export::RunFrames;
 use crate::pictures::{read_models, read_trajectories, up_axis};
-use crate::segment::MODEL;
+use crate::run_dir::MODEL;
 use base64::Engine as _;
 use protseg_voxel::{Error, palette, read_file, write_atomic};
 use serde_json::{Value, json};
