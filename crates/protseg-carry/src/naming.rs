@@ -73,6 +73,121 @@ fn offsets(points: &[[f64; 3]], labels: &[i32]) -> Vec<(u32, [f64; 3])> {
         .collect()
 }
 
+/// One frame as the naming reads it.
+struct Frame<'a> {
+    points: &'a [[f64; 3]],
+    found: &'a [i32],
+    carried: &'a [i32],
+    tipped: &'a [u32],
+}
+
+/// How the found parts overlap the carried ones.
+struct Overlaps {
+    /// Voxels of each (found part, carried id).
+    overlap: BTreeMap<(u32, u32), usize>,
+    /// Voxels of each found part.
+    sizes: BTreeMap<u32, usize>,
+    /// Voxels of each carried id.
+    carried_sizes: BTreeMap<u32, usize>,
+    /// The body's core: the largest carried part.
+    core: Option<u32>,
+    /// The largest carried part but the core: a new protrusion is no larger (a found part
+    /// bigger than that is a piece of the core the embedding cut off).
+    largest_limb: Option<usize>,
+}
+
+impl Overlaps {
+    fn of(found: &[i32], carried: &[i32]) -> Overlaps {
+        let mut overlap: BTreeMap<(u32, u32), usize> = BTreeMap::new();
+        let mut sizes: BTreeMap<u32, usize> = BTreeMap::new();
+        for (&f, &c) in found.iter().zip(carried) {
+            let Ok(f) = u32::try_from(f) else { continue };
+            *sizes.entry(f).or_insert(0) += 1;
+            if let Ok(c) = u32::try_from(c) {
+                *overlap.entry((f, c)).or_insert(0) += 1;
+            }
+        }
+        let mut carried_sizes: BTreeMap<u32, usize> = BTreeMap::new();
+        for c in carried.iter().filter_map(|&c| u32::try_from(c).ok()) {
+            *carried_sizes.entry(c).or_insert(0) += 1;
+        }
+        let core = carried_sizes
+            .iter()
+            .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
+            .map(|(c, _)| *c);
+        let largest_limb = carried_sizes
+            .iter()
+            .filter(|(c, _)| Some(**c) != core)
+            .map(|(_, &n)| n)
+            .max();
+        Overlaps {
+            overlap,
+            sizes,
+            carried_sizes,
+            core,
+            largest_limb,
+        }
+    }
+
+    /// The carried id the found part `f` overlaps most.
+    fn parent(&self, f: u32) -> Option<u32> {
+        self.overlap
+            .iter()
+            .filter(|((g, _), _)| *g == f)
+            .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
+            .map(|((_, c), _)| *c)
+    }
+}
+
+/// The names given so far on a frame.
+struct Names {
+    /// Each named found part's id.
+    name_of: BTreeMap<u32, u32>,
+    /// The ids given, in order.
+    named: Vec<u32>,
+    /// The ids of the parts born on this frame.
+    new: Vec<u32>,
+}
+
+impl Names {
+    /// Each found part named by the carried id it overlaps most, one found part per id, the
+    /// largest overlaps first (ties by found part, then carried id).
+    fn matched(o: &Overlaps) -> Names {
+        let mut pairs: Vec<((u32, u32), usize)> = o.overlap.iter().map(|(k, v)| (*k, *v)).collect();
+        pairs.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        let mut names = Names {
+            name_of: BTreeMap::new(),
+            named: Vec::new(),
+            new: Vec::new(),
+        };
+        for ((f, c), _) in pairs {
+            if !names.name_of.contains_key(&f) && !names.named.contains(&c) {
+                names.name_of.insert(f, c);
+                names.named.push(c);
+            }
+        }
+        names
+    }
+
+    /// Each voxel's label: its carried one, but for a new part's voxels (and a voxel with no
+    /// carried label), which take its found part's name; `-1` off the embedding.
+    fn labels(&self, found: &[i32], carried: &[i32]) -> Vec<i32> {
+        found
+            .iter()
+            .zip(carried)
+            .map(|(&f, &c)| {
+                let Ok(f) = u32::try_from(f) else { return -1 };
+                match self.name_of.get(&f) {
+                    Some(&id) if c < 0 || self.new.contains(&id) => id as i32,
+                    // A remnant's voxels outside the part that took its id back.
+                    Some(&id) if self.new.contains(&(c as u32)) => id as i32,
+                    _ => c,
+                }
+            })
+            .collect()
+    }
+}
+
 impl Naming {
     /// A naming whose new parts take their ids from `ids`.
     pub fn new(ids: NextId, persistence: usize) -> Self {
@@ -94,93 +209,65 @@ impl Naming {
         carried: &[i32],
         tipped: &[u32],
     ) -> (Vec<i32>, Vec<Event>) {
-        let mut overlap: BTreeMap<(u32, u32), usize> = BTreeMap::new();
-        let mut sizes: BTreeMap<u32, usize> = BTreeMap::new();
-        for (&f, &c) in found.iter().zip(carried) {
-            let Ok(f) = u32::try_from(f) else { continue };
-            *sizes.entry(f).or_insert(0) += 1;
-            if let Ok(c) = u32::try_from(c) {
-                *overlap.entry((f, c)).or_insert(0) += 1;
-            }
-        }
-        // Largest overlaps first; ties by (found, carried).
-        let mut pairs: Vec<((u32, u32), usize)> = overlap.iter().map(|(k, v)| (*k, *v)).collect();
-        pairs.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
-        let mut name_of: BTreeMap<u32, u32> = BTreeMap::new();
-        let mut named: Vec<u32> = Vec::new();
-        for ((f, c), _) in pairs {
-            if !name_of.contains_key(&f) && !named.contains(&c) {
-                name_of.insert(f, c);
-                named.push(c);
-            }
-        }
-        // Found parts no carried id names: new parts once they persist.
+        let overlaps = Overlaps::of(found, carried);
+        let mut names = Names::matched(&overlaps);
+        let frame = Frame {
+            points,
+            found,
+            carried,
+            tipped,
+        };
+        let events = self.births(&frame, &overlaps, &mut names);
+        let labels = names.labels(found, carried);
+        let now = offsets(points, &labels);
+        let gone = self
+            .last
+            .iter()
+            .filter(|(id, _)| !now.iter().any(|n| n.0 == *id));
+        self.lost.extend(gone);
+        self.lost.retain(|(id, _)| !now.iter().any(|n| n.0 == *id));
+        self.last = now;
+        (labels, events)
+    }
+
+    /// The found parts no carried id names that become new parts on this frame (named in
+    /// `names`), and their split events; the others are pending.
+    fn births(&mut self, frame: &Frame<'_>, o: &Overlaps, names: &mut Names) -> Vec<Event> {
         let mut events = Vec::new();
         let mut unnamed = Vec::new();
-        let mut new = Vec::new();
-        let mut carried_sizes: BTreeMap<u32, usize> = BTreeMap::new();
-        for c in carried.iter().filter_map(|&c| u32::try_from(c).ok()) {
-            *carried_sizes.entry(c).or_insert(0) += 1;
-        }
-        let core = carried_sizes
-            .iter()
-            .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
-            .map(|(c, _)| *c);
-        let lost: Vec<u32> = sizes
+        let lost: Vec<u32> = o
+            .sizes
             .keys()
             .copied()
-            .filter(|f| !name_of.contains_key(f))
+            .filter(|f| !names.name_of.contains_key(f))
             .collect();
-        // The largest protrusion carried (any part but the core): a new protrusion is no
-        // larger. A found part bigger than that is a piece of the core the embedding cut off.
-        let largest_limb = carried_sizes
-            .iter()
-            .filter(|(c, _)| Some(**c) != core)
-            .map(|(_, &n)| n)
-            .max();
         for f in lost {
             let streak = self.unnamed.seen(&f);
-            let too_large = largest_limb.is_some_and(|n| sizes[&f] > n);
-            let parent = overlap
-                .iter()
-                .filter(|((g, _), _)| *g == f)
-                .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
-                .map(|((_, c), _)| *c);
+            let too_large = o.largest_limb.is_some_and(|n| o.sizes[&f] > n);
+            let parent = o.parent(f);
             // Only the body's core (the largest carried part) grows new protrusions, and a
             // protrusion ends in a tip: a limb found in two pieces is still one limb, and the
             // core found in two pieces is still the core. A part that vanished into another
             // (a swung arm carried onto the leg) may come back from it, with its own id.
             if !persists(streak, self.persistence)
-                || (parent != core && self.lost.is_empty())
-                || !tipped.contains(&f)
+                || (parent != o.core && self.lost.is_empty())
+                || !frame.tipped.contains(&f)
                 || too_large
             {
                 unnamed.push((f, streak));
                 continue;
             }
-            // Carried ids no found part names, with fewer voxels than a [`REMNANT`] share of
-            // this part's: what is left of a part that vanished into the core (a fast-swung
-            // arm carried onto the body but for its shoulder end), which this part, coming off
-            // the core, may be.
-            let remnants: Vec<(u32, [f64; 3])> = if parent == core {
-                let small = |c: &u32| {
-                    carried_sizes
-                        .get(c)
-                        .is_some_and(|&n| (n as f64) < REMNANT * sizes[&f] as f64)
-                };
-                self.last
-                    .iter()
-                    .filter(|(c, _)| !named.contains(c) && small(c))
-                    .copied()
-                    .collect()
+            let remnants = if parent == o.core {
+                self.remnants(o, names, o.sizes[&f])
             } else {
                 Vec::new()
             };
-            let restored =
-                core.and_then(|core| self.restore(points, found, carried, f, core, &remnants));
+            let restored = o
+                .core
+                .and_then(|core| self.restore(frame, f, core, &remnants));
             let id = match restored {
                 Some(id) => id,
-                None if parent != core => {
+                None if parent != o.core => {
                     unnamed.push((f, streak));
                     continue;
                 }
@@ -193,33 +280,29 @@ impl Naming {
                     into: id,
                 });
             }
-            name_of.insert(f, id);
-            named.push(id);
-            new.push(id);
+            names.name_of.insert(f, id);
+            names.named.push(id);
+            names.new.push(id);
         }
         self.unnamed = Pending(unnamed);
-        let labels: Vec<i32> = found
+        events
+    }
+
+    /// Carried ids no found part names, with fewer voxels than a [`REMNANT`] share of a new
+    /// part's `size`, each with its mean less the core's on the last frame: what is left of a
+    /// part that vanished into the core (a fast-swung arm carried onto the body but for its
+    /// shoulder end), which a new part coming off the core may be.
+    fn remnants(&self, o: &Overlaps, names: &Names, size: usize) -> Vec<(u32, [f64; 3])> {
+        let small = |c: &u32| {
+            o.carried_sizes
+                .get(c)
+                .is_some_and(|&n| (n as f64) < REMNANT * size as f64)
+        };
+        self.last
             .iter()
-            .zip(carried)
-            .map(|(&f, &c)| {
-                let Ok(f) = u32::try_from(f) else { return -1 };
-                match name_of.get(&f) {
-                    Some(&id) if c < 0 || new.contains(&id) => id as i32,
-                    // A remnant's voxels outside the part that took its id back.
-                    Some(&id) if new.contains(&(c as u32)) => id as i32,
-                    _ => c,
-                }
-            })
-            .collect();
-        let now = offsets(points, &labels);
-        let gone = self
-            .last
-            .iter()
-            .filter(|(id, _)| !now.iter().any(|n| n.0 == *id));
-        self.lost.extend(gone);
-        self.lost.retain(|(id, _)| !now.iter().any(|n| n.0 == *id));
-        self.last = now;
-        (labels, events)
+            .filter(|(c, _)| !names.named.contains(c) && small(c))
+            .copied()
+            .collect()
     }
 
     /// The vanished part whose mean, relative to the core's, was nearest to where the found
@@ -228,13 +311,17 @@ impl Naming {
     /// too.
     fn restore(
         &mut self,
-        points: &[[f64; 3]],
-        found: &[i32],
-        carried: &[i32],
+        frame: &Frame<'_>,
         f: u32,
         core: u32,
         remnants: &[(u32, [f64; 3])],
     ) -> Option<u32> {
+        let Frame {
+            points,
+            found,
+            carried,
+            ..
+        } = *frame;
         if self.lost.is_empty() && remnants.is_empty() {
             return None;
         }

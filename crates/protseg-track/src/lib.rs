@@ -94,7 +94,9 @@
 
 use ids::Seed;
 use protseg_graph::{Geometry, choose_k_from_data, label_means};
-use protseg_kwise::{Cloud, ClusterOptions, Clustering, TipOptions, find_tips, torso_seed};
+use protseg_kwise::{
+    Branches, Cloud, ClusterOptions, Clustering, TipOptions, find_tips, torso_seed,
+};
 use protseg_lle::Params;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -316,6 +318,52 @@ impl Warning {
     }
 }
 
+/// A frame as the embedding found it: what the merge and split decisions read.
+struct Found<'a> {
+    frame: &'a Geometry<'a>,
+    cloud: &'a Cloud<'a>,
+    branches: &'a Branches,
+    input_of_row: &'a [usize],
+    torso_row: usize,
+    cluster_options: &'a ClusterOptions,
+}
+
+/// What merges and splits make of a later frame's clustering.
+struct Topology {
+    /// Each embedded row's group (a cluster, or the clusters merged into one).
+    row_labels: Vec<u32>,
+    /// The seeds, with those of new parts.
+    seeds: Vec<Seed>,
+    /// The merges (splits get theirs when their ids are given).
+    events: Vec<Event>,
+    /// Fallbacks of the second clustering.
+    warnings: Vec<Warning>,
+}
+
+/// Refuses an empty frame or one with a coordinate that is not finite.
+fn check_points(points: &[[f64; 3]]) -> Result<(), Error> {
+    if points.is_empty() {
+        return Err(Error::Input("the frame has no points".into()));
+    }
+    if let Some(i) = points.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
+        return Err(Error::Input(format!("point {i} is not finite")));
+    }
+    Ok(())
+}
+
+/// The ids of the clusters that hold a tip, ascending.
+fn tipped(branches: &Branches, input_of_row: &[usize], labels: &[i32]) -> Vec<u32> {
+    let mut ids: Vec<u32> = branches
+        .tips
+        .iter()
+        .filter_map(|t| input_of_row.get(t.point).filter(|&&i| i != usize::MAX))
+        .filter_map(|&i| u32::try_from(labels[i]).ok())
+        .collect();
+    ids.sort_unstable();
+    ids.dedup();
+    ids
+}
+
 pub mod birth;
 mod cluster;
 pub mod contacts;
@@ -414,12 +462,7 @@ impl Tracker {
 
     fn segment_frame(&mut self, frame: &Geometry) -> Result<FrameResult, Error> {
         let points = frame.points();
-        if points.is_empty() {
-            return Err(Error::Input("the frame has no points".into()));
-        }
-        if let Some(i) = points.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
-            return Err(Error::Input(format!("point {i} is not finite")));
-        }
+        check_points(points)?;
         let mut timings = Timings::default();
         let clock = Instant::now();
         let k = match self.options.k.or(self.state.k) {
@@ -445,50 +488,18 @@ impl Tracker {
 
         let cloud = Cloud::new(&embedding.coords, embedding.dims)?;
         let clock = Instant::now();
-        let mut branches = find_tips(&cloud, &self.options.tips)?;
-        if self.options.extremity_reach > 0.0 {
-            let ends = topology::extremities(
-                frame,
-                &branches,
-                &input_of_row,
-                self.options.extremity_reach,
-            )?;
-            let mut keep = ends.into_iter();
-            branches.tips.retain(|_| keep.next().unwrap_or(true));
-        }
+        let branches = self.branches(frame, &cloud, &input_of_row)?;
         let torso_row = torso_seed(&cloud);
         timings.tips = clock.elapsed().as_secs_f64();
 
         let clock = Instant::now();
-        let mut events = Vec::new();
-        let seeds: Vec<Seed> = if propagated.is_empty() {
-            // Frame 0 (or nothing survived): the torso seed, then the tips.
-            std::iter::once(torso_row)
-                .chain(branches.tips.iter().map(|t| t.point))
-                .map(|row| Seed {
-                    id: None,
-                    parent: None,
-                    position: cloud.point(row).to_vec(),
-                })
-                .collect()
-        } else {
-            self.state
-                .live
-                .iter()
-                .zip(&propagated)
-                .map(|((id, _), position)| Seed {
-                    id: Some(*id),
-                    parent: None,
-                    position: position.clone(),
-                })
-                .collect()
-        };
+        let seeds = self.seeds(&cloud, &branches, torso_row, &propagated);
         // Propagated seeds are last frame's 3-D centroids, which a large motion can carry off
         // their part: k-wise then starts its spectral k-means from their seeded k-means
         // partition rather than from the rows of the points nearest them.
         let mut cluster_options = self.options.cluster;
         cluster_options.start_from_kmeans = !propagated.is_empty();
-        let (mut parts, mut seeds) = cluster::first_pass(
+        let (parts, seeds) = cluster::first_pass(
             &cloud,
             &branches,
             seeds,
@@ -499,37 +510,21 @@ impl Tracker {
         timings.cluster = clock.elapsed().as_secs_f64();
         let mut warnings: Vec<Warning> = Warning::of_clustering(&parts).into_iter().collect();
 
-        let clock = Instant::now();
-        let mut group_of_part: Vec<usize> = (0..seeds.len()).collect();
-        let mut recluster = 0.0;
-        if !propagated.is_empty() {
-            let torso_part = parts.labels[torso_row] as usize;
-            let splits = self.find_splits(&cloud, &branches, &parts.labels, &seeds, torso_part);
-            if !splits.is_empty() {
-                seeds.extend(splits);
-                let again = Instant::now();
-                (parts, seeds) = cluster::from_seeds(&cloud, seeds, &cluster_options)?;
-                warnings.extend(Warning::of_clustering(&parts));
-                recluster = again.elapsed().as_secs_f64();
-                timings.cluster += recluster;
-            }
-            let torso_part = parts.labels[torso_row] as usize;
-            group_of_part = self.find_merges(
+        let (row_labels, seeds, mut events) = if propagated.is_empty() {
+            (parts.labels, seeds, Vec::new())
+        } else {
+            let found = Found {
                 frame,
-                &input_of_row,
-                &parts.labels,
-                &branches,
-                &seeds,
-                torso_part,
-                &mut events,
-            )?;
-        }
-        let row_labels: Vec<u32> = parts
-            .labels
-            .iter()
-            .map(|&l| group_of_part[l as usize] as u32)
-            .collect();
-        timings.merge_split = clock.elapsed().as_secs_f64() - recluster;
+                cloud: &cloud,
+                branches: &branches,
+                input_of_row: &input_of_row,
+                torso_row,
+                cluster_options: &cluster_options,
+            };
+            let t = self.merge_and_split(&found, parts, seeds, &mut timings)?;
+            warnings.extend(t.warnings);
+            (t.row_labels, t.seeds, t.events)
+        };
         let mut result = self.summarise(
             points,
             &embedding,
@@ -541,14 +536,7 @@ impl Tracker {
         self.record_ends(points, &branches, &input_of_row, &result);
         result.events = events;
         result.tips = branches.tips.len();
-        result.tipped = branches
-            .tips
-            .iter()
-            .filter_map(|t| input_of_row.get(t.point).filter(|&&i| i != usize::MAX))
-            .filter_map(|&i| u32::try_from(result.labels[i]).ok())
-            .collect();
-        result.tipped.sort_unstable();
-        result.tipped.dedup();
+        result.tipped = tipped(&branches, &input_of_row, &result.labels);
         result.k = k;
         result.components = embedding.components;
         result.timings = timings;
@@ -556,6 +544,112 @@ impl Tracker {
         result.warnings = warnings;
         self.state.k = Some(k);
         Ok(result)
+    }
+
+    /// The embedding's branches and their tips, less those that do not end a protrusion in
+    /// 3-D when [`Options::extremity_reach`] asks for the check.
+    fn branches(
+        &self,
+        frame: &Geometry,
+        cloud: &Cloud,
+        input_of_row: &[usize],
+    ) -> Result<Branches, Error> {
+        let mut branches = find_tips(cloud, &self.options.tips)?;
+        if self.options.extremity_reach > 0.0 {
+            let ends = topology::extremities(
+                frame,
+                &branches,
+                input_of_row,
+                self.options.extremity_reach,
+            )?;
+            let mut keep = ends.into_iter();
+            branches.tips.retain(|_| keep.next().unwrap_or(true));
+        }
+        Ok(branches)
+    }
+
+    /// The seeds of the frame's clusters: on the first frame (or when nothing survived) the
+    /// torso's row and the tips, new parts all; afterwards the live clusters' propagated
+    /// positions, with their ids.
+    fn seeds(
+        &self,
+        cloud: &Cloud,
+        branches: &Branches,
+        torso_row: usize,
+        propagated: &[Vec<f64>],
+    ) -> Vec<Seed> {
+        if propagated.is_empty() {
+            return std::iter::once(torso_row)
+                .chain(branches.tips.iter().map(|t| t.point))
+                .map(|row| Seed {
+                    id: None,
+                    parent: None,
+                    position: cloud.point(row).to_vec(),
+                })
+                .collect();
+        }
+        self.state
+            .live
+            .iter()
+            .zip(propagated)
+            .map(|((id, _), position)| Seed {
+                id: Some(*id),
+                parent: None,
+                position: position.clone(),
+            })
+            .collect()
+    }
+
+    /// Splits (new seeds, then clustered again) and merges (groups of parts) of a later frame
+    /// (docs/method.md 4).
+    fn merge_and_split(
+        &mut self,
+        found: &Found<'_>,
+        mut parts: protseg_kwise::Partition,
+        mut seeds: Vec<Seed>,
+        timings: &mut Timings,
+    ) -> Result<Topology, Error> {
+        let clock = Instant::now();
+        let (mut events, mut warnings) = (Vec::new(), Vec::new());
+        let mut recluster = 0.0;
+        let torso_part = parts.labels[found.torso_row] as usize;
+        let splits = self.find_splits(
+            found.cloud,
+            found.branches,
+            &parts.labels,
+            &seeds,
+            torso_part,
+        );
+        if !splits.is_empty() {
+            seeds.extend(splits);
+            let again = Instant::now();
+            (parts, seeds) = cluster::from_seeds(found.cloud, seeds, found.cluster_options)?;
+            warnings.extend(Warning::of_clustering(&parts));
+            recluster = again.elapsed().as_secs_f64();
+            timings.cluster += recluster;
+        }
+        let torso_part = parts.labels[found.torso_row] as usize;
+        let group_of_part = self.find_merges(
+            found.frame,
+            found.input_of_row,
+            &parts.labels,
+            found.branches,
+            &seeds,
+            torso_part,
+            &mut events,
+        )?;
+        let row_labels = parts
+            .labels
+            .iter()
+            .map(|&l| group_of_part[l as usize] as u32)
+            .collect();
+        timings.merge_split = clock.elapsed().as_secs_f64() - recluster;
+        Ok(Topology {
+            row_labels,
+            seeds,
+            events,
+            warnings,
+        })
     }
 }
 

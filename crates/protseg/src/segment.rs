@@ -10,13 +10,14 @@
 //! with `resume`; the final files are written at the end.
 
 use crate::config::Plan;
-use crate::method::{Seconds, segmenter_in_given_order};
+use crate::method::{FrameSegmenter, Seconds, segmenter_in_given_order};
 use crate::run_dir::{
     FrameEvent, FrameLines, FrameModel, FrameSummary, InputFile, JOURNAL, PROGRESS, TrajectoryRow,
     append_line, finish, json_bytes, read_journal, remove_if_there, remove_leftovers, start,
 };
 use protseg_graph::Geometry;
 use protseg_model::Model;
+use protseg_track::Contacts;
 use protseg_voxel::frame::{Frame, ReadOptions};
 use protseg_voxel::mesh::Fill;
 use protseg_voxel::sequence::Sequence;
@@ -242,97 +243,16 @@ fn run(
     let mut method = segmenter_in_given_order(plan, progress.snapshot.clone());
     let total = source.len();
     for index in resumed_from..total {
-        let stem = source.stem(index).to_string();
-        let clock = Instant::now();
-        let mut frame = source.read(index, &read_options)?;
-        // Segmented in the order of its coordinates, so that the labels follow the voxels
-        // whatever order the file lists them in; written back in the file's order.
-        let order = protseg_graph::canonical_order(&frame.points);
-        if let Some(order) = &order {
-            frame.points = order.iter().map(|&i| frame.points[i]).collect();
-        }
-        let mut seconds = Seconds {
-            read: clock.elapsed().as_secs_f64(),
-            ..Seconds::default()
-        };
-        let mut summary = FrameSummary {
+        let lines = segment_frame(
+            source,
             index,
-            frame: stem.clone(),
-            voxels: frame.points.len(),
-            sampled: 0,
-            clusters: 0,
-            unassigned: frame.points.len(),
-            tips: 0,
-            k: 0,
-            components: 0,
-            seconds,
-            error: None,
-            warnings: Vec::new(),
-        };
-        let geometry = Geometry::new(&frame.points);
-        let (mut events, mut trajectories, mut model) = (Vec::new(), Vec::new(), None);
-        let labels = method.step(&geometry).map(|r| {
-            seconds = Seconds {
-                read: seconds.read,
-                ..r.seconds
-            };
-            summary.tips = r.tips;
-            summary.k = r.k;
-            summary.sampled = r.sampled;
-            summary.components = r.components;
-            summary.warnings = r.warnings;
-            events.extend(r.events.into_iter().map(|event| FrameEvent {
-                frame: index,
-                event,
-            }));
-            r.labels
-        });
-        let labels = match labels {
-            Ok(labels) => {
-                let clusters = protseg_graph::label_means(&frame.points, &labels);
-                summary.clusters = clusters.len();
-                summary.unassigned = labels.iter().filter(|&&l| l < 0).count();
-                trajectories.extend(clusters.into_iter().map(|(cluster, centroid, voxels)| {
-                    TrajectoryRow {
-                        frame: index,
-                        cluster,
-                        centroid,
-                        voxels,
-                    }
-                }));
-                // A frame too small for its touching voxels has no contact to report.
-                let _ = progress.contacts.observe(index, &geometry, &labels);
-                labels
-            }
-            Err(e) => {
-                summary.error = Some(e);
-                vec![-1; frame.points.len()]
-            }
-        };
-        let clock = Instant::now();
-        let written = order
-            .as_ref()
-            .map(|order| crate::method::in_input_order(order, &labels));
-        let path = out.join("labels").join(format!("{stem}.npy"));
-        npy::write_labels(&path, written.as_deref().unwrap_or(&labels))?;
-        if config.model {
-            let m = frame_model(index, &stem, &geometry, &labels, summary.error.is_some());
-            if m.error.is_none() {
-                write_ellipsoids(&out.join("ellipsoids"), &stem, &m.model)?;
-            }
-            model = Some(m);
-        }
-        seconds.write = clock.elapsed().as_secs_f64();
-        summary.seconds = seconds;
-        on_frame(index + 1, total, &summary);
-        // The frame's lines first, then the record that counts them: a run killed between the
-        // two has one line too many, which the resume drops.
-        let lines = FrameLines {
-            summary,
-            trajectories,
-            events,
-            model,
-        };
+            &read_options,
+            method.as_mut(),
+            &mut progress.contacts,
+            out,
+            config.model,
+        )?;
+        on_frame(index + 1, total, &lines.summary);
         append_line(&out.join(JOURNAL), &lines)?;
         progress.done = index + 1;
         progress.snapshot = method.snapshot();
@@ -354,6 +274,109 @@ fn run(
         events: lines.into_iter().flat_map(|l| l.events).collect(),
         frames,
         resumed_from,
+    })
+}
+
+/// Frame `index` of `source` read, segmented by `method` and its labels written into `out`
+/// (with its stick model when the configuration asks for one): its lines of the final files.
+/// A frame the method fails on is labelled `-1` and its error recorded; a frame that cannot be
+/// read or written stops the run.
+fn segment_frame(
+    source: &dyn Source,
+    index: usize,
+    read_options: &ReadOptions,
+    method: &mut dyn FrameSegmenter,
+    contacts: &mut Contacts,
+    out: &Path,
+    with_model: bool,
+) -> Result<FrameLines, Error> {
+    let stem = source.stem(index).to_string();
+    let clock = Instant::now();
+    let mut frame = source.read(index, read_options)?;
+    // Segmented in the order of its coordinates, so that the labels follow the voxels
+    // whatever order the file lists them in; written back in the file's order.
+    let order = protseg_graph::canonical_order(&frame.points);
+    if let Some(order) = &order {
+        frame.points = order.iter().map(|&i| frame.points[i]).collect();
+    }
+    let mut seconds = Seconds {
+        read: clock.elapsed().as_secs_f64(),
+        ..Seconds::default()
+    };
+    let mut summary = FrameSummary {
+        index,
+        frame: stem.clone(),
+        voxels: frame.points.len(),
+        sampled: 0,
+        clusters: 0,
+        unassigned: frame.points.len(),
+        tips: 0,
+        k: 0,
+        components: 0,
+        seconds,
+        error: None,
+        warnings: Vec::new(),
+    };
+    let geometry = Geometry::new(&frame.points);
+    let (mut events, mut trajectories, mut model) = (Vec::new(), Vec::new(), None);
+    let labels = method.step(&geometry).map(|r| {
+        seconds = Seconds {
+            read: seconds.read,
+            ..r.seconds
+        };
+        summary.tips = r.tips;
+        summary.k = r.k;
+        summary.sampled = r.sampled;
+        summary.components = r.components;
+        summary.warnings = r.warnings;
+        events.extend(r.events.into_iter().map(|event| FrameEvent {
+            frame: index,
+            event,
+        }));
+        r.labels
+    });
+    let labels = match labels {
+        Ok(labels) => {
+            let clusters = protseg_graph::label_means(&frame.points, &labels);
+            summary.clusters = clusters.len();
+            summary.unassigned = labels.iter().filter(|&&l| l < 0).count();
+            trajectories.extend(clusters.into_iter().map(|(cluster, centroid, voxels)| {
+                TrajectoryRow {
+                    frame: index,
+                    cluster,
+                    centroid,
+                    voxels,
+                }
+            }));
+            // A frame too small for its touching voxels has no contact to report.
+            let _ = contacts.observe(index, &geometry, &labels);
+            labels
+        }
+        Err(e) => {
+            summary.error = Some(e);
+            vec![-1; frame.points.len()]
+        }
+    };
+    let clock = Instant::now();
+    let written = order
+        .as_ref()
+        .map(|order| crate::method::in_input_order(order, &labels));
+    let path = out.join("labels").join(format!("{stem}.npy"));
+    npy::write_labels(&path, written.as_deref().unwrap_or(&labels))?;
+    if with_model {
+        let m = frame_model(index, &stem, &geometry, &labels, summary.error.is_some());
+        if m.error.is_none() {
+            write_ellipsoids(&out.join("ellipsoids"), &stem, &m.model)?;
+        }
+        model = Some(m);
+    }
+    seconds.write = clock.elapsed().as_secs_f64();
+    summary.seconds = seconds;
+    Ok(FrameLines {
+        summary,
+        trajectories,
+        events,
+        model,
     })
 }
 
