@@ -1,5 +1,5 @@
 //! Births: the one rule by which every method that finds new parts makes one (the tracker's
-//! splits in [`crate::topology`], the default's new parts in `protseg-carry`'s naming).
+//! splits in the `topology` module, the default's new parts in `protseg-carry`'s naming).
 //!
 //! - Evidence for a change (a branch without a seed, a found part no carried id names, a
 //!   merge) is acted on only once it has been seen for `persistence` consecutive frames

@@ -39,7 +39,7 @@
 //! Mean (minimum) consistency of the tracker's own ids on the committed fixtures (64 voxels
 //! of height, 20 frames, k from the data, eigenvectors 1..4; measured by a table test since
 //! replaced by the quality floors of `tests/tests/floors.rs`, which guard the default,
-//! `lle-transfer`, whose ids come from [`dense`] naming):
+//! `lle-transfer`, whose ids come from `protseg-carry`'s naming):
 //!
 //! | fixture | k-means, persistence 2 | k-means, 1 | k-means, 3 | k-wise, 2 | k-means, 2, tips checked in 3-D |
 //! | --- | --- | --- | --- | --- | --- |

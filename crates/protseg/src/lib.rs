@@ -38,15 +38,8 @@ pub use protseg_voxel as voxel;
 
 pub mod actions;
 pub mod cli;
-pub mod config;
-pub mod export;
 pub mod method;
-pub mod pictures;
-pub mod report;
-pub mod run_dir;
 pub mod segment;
-pub mod target;
-pub mod viewer;
 
-/// The version of the tool, written into every summary.
-pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+pub use protseg_report::{export, pictures, report, viewer};
+pub use protseg_run::{VERSION, config, run_dir, target};

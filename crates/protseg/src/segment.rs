@@ -25,22 +25,7 @@ use protseg_voxel::{npy, palette, write, write_atomic};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// What can go wrong with a run.
-#[derive(Debug, thiserror::Error)]
-pub enum Error {
-    /// Unusable options or an output directory that holds something else.
-    #[error("{0}")]
-    Usage(String),
-    /// A configuration the checks refuse.
-    #[error(transparent)]
-    Config(#[from] crate::config::Error),
-    /// A file could not be read or written.
-    #[error(transparent)]
-    Voxel(#[from] protseg_voxel::Error),
-    /// Every frame failed.
-    #[error("no frame could be segmented; the first failure: {0}")]
-    AllFailed(String),
-}
+pub use protseg_run::Error;
 
 /// Where a run's frames come from: files ([`Sequence`]) or points in memory (`Points`).
 trait Source {
@@ -203,16 +188,13 @@ pub fn segment_points(
     let source = Points::new(frames);
     run(
         &source,
-        PathBuf::from(IN_MEMORY),
+        PathBuf::from(crate::run_dir::IN_MEMORY),
         out,
         plan,
         false,
         on_frame,
     )
 }
-
-/// The recorded input of a run on points in memory.
-pub const IN_MEMORY: &str = "(points in memory)";
 
 /// The run itself, on any [`Source`].
 fn run(

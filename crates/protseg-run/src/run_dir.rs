@@ -12,11 +12,11 @@
 //! Guarantees: every file but the journal is replaced atomically; a resumed run continues only
 //! on the same frames (sizes and FNV-1a hashes, [`InputFile`]) with the same options, and only
 //! a run of this [`FORMAT`]; [`Summary::read`] reads formats 1 to [`FORMAT`]. Deliberately
-//! segments nothing: the frame loop is [`crate::segment`]'s.
+//! segments nothing: the frame loop is the driver's (`protseg::segment`).
 
+use crate::Error;
 use crate::config::Config;
-use crate::method::{Seconds, Snapshot};
-use crate::segment::Error;
+use crate::snapshot::{Seconds, Snapshot};
 use protseg_model::Model;
 use protseg_track::{Contact, Contacts, Event, Warning};
 use protseg_voxel::write_atomic;
@@ -147,7 +147,7 @@ pub struct InputFile {
 /// with the frames done: their lines of the final files are in [`JOURNAL`], one line each.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(crate) struct Progress {
+pub struct Progress {
     /// [`FORMAT`].
     pub format: u64,
     /// The effective configuration.
@@ -168,10 +168,14 @@ pub(crate) struct Progress {
 /// line of [`JOURNAL`], appended once the frame is done.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(crate) struct FrameLines {
+pub struct FrameLines {
+    /// Its line of [`Summary::frames`].
     pub summary: FrameSummary,
+    /// Its rows of [`TRAJECTORIES`].
     pub trajectories: Vec<TrajectoryRow>,
+    /// Its events.
     pub events: Vec<FrameEvent>,
+    /// Its stick model, when the run makes them.
     pub model: Option<FrameModel>,
 }
 
@@ -179,6 +183,9 @@ pub(crate) struct FrameLines {
 pub const PROGRESS: &str = "progress.json";
 /// The frames done by an unfinished run, a JSON line each ([`FrameLines`]).
 pub const JOURNAL: &str = "progress-frames.jsonl";
+/// The recorded input of a run on points in memory.
+pub const IN_MEMORY: &str = "(points in memory)";
+
 /// A finished run's record ([`Summary`]).
 pub const SUMMARY: &str = "summary.json";
 /// The contacts between parts ([`Contact`]s).
@@ -191,7 +198,7 @@ pub const TRAJECTORIES: &str = "trajectories.csv";
 pub const EVENTS: &str = "events.json";
 
 /// A value as the run directory's JSON: pretty, with a final newline.
-pub(crate) fn json_bytes<T: Serialize>(value: &T, path: &Path) -> Result<Vec<u8>, Error> {
+pub fn json_bytes<T: Serialize>(value: &T, path: &Path) -> Result<Vec<u8>, Error> {
     let mut bytes = serde_json::to_vec_pretty(value)
         .map_err(|e| protseg_voxel::Error::content(path, e.to_string()))?;
     bytes.push(b'\n');
@@ -199,7 +206,7 @@ pub(crate) fn json_bytes<T: Serialize>(value: &T, path: &Path) -> Result<Vec<u8>
 }
 
 /// Whether `name` is one of the entries a run writes in its folder (a previous run's, which
-/// [`crate::segment::segment`] refuses unless resumed, and [`clear`] removes).
+/// `protseg segment` refuses unless resumed, and [`clear`] removes).
 pub fn is_run_entry(name: &str) -> bool {
     RUN_FILES.contains(&name)
         || ["labels", "ellipsoids"].contains(&name)
@@ -250,7 +257,7 @@ fn remove_files_where(dir: &Path, remove: &dyn Fn(&Path) -> bool) -> Result<(), 
 }
 
 /// Removes the file at `path` if there is one.
-pub(crate) fn remove_if_there(path: &Path) -> Result<(), Error> {
+pub fn remove_if_there(path: &Path) -> Result<(), Error> {
     match std::fs::remove_file(path) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
             Err(protseg_voxel::Error::write(path, e).into())
@@ -260,7 +267,7 @@ pub(crate) fn remove_if_there(path: &Path) -> Result<(), Error> {
 }
 
 /// Appends a frame's lines to the journal at `path`.
-pub(crate) fn append_line(path: &Path, lines: &FrameLines) -> Result<(), Error> {
+pub fn append_line(path: &Path, lines: &FrameLines) -> Result<(), Error> {
     use std::io::Write;
     let mut text = serde_json::to_vec(lines)
         .map_err(|e| protseg_voxel::Error::content(path, e.to_string()))?;
@@ -276,7 +283,7 @@ pub(crate) fn append_line(path: &Path, lines: &FrameLines) -> Result<(), Error> 
 
 /// The first `done` lines of the journal at `path`, and the bytes they take (a line after
 /// them, whole or cut short, is a frame the run was killed in).
-pub(crate) fn read_journal(path: &Path, done: usize) -> Result<(Vec<FrameLines>, u64), Error> {
+pub fn read_journal(path: &Path, done: usize) -> Result<(Vec<FrameLines>, u64), Error> {
     if done == 0 {
         return Ok((Vec::new(), 0));
     }
@@ -310,7 +317,7 @@ pub(crate) fn read_journal(path: &Path, done: usize) -> Result<(Vec<FrameLines>,
 
 /// The progress to continue from: empty for a new run on `files` (refusing a directory that
 /// holds another run), or the recorded one with `resume`.
-pub(crate) fn start(
+pub fn start(
     input: PathBuf,
     out: &Path,
     config: &Config,
@@ -431,7 +438,7 @@ fn input_difference(saved: &[InputFile], now: &[InputFile]) -> Option<String> {
 
 /// Removes the temporary files of a run that was killed while writing
 /// ([`protseg_voxel::is_atomic_leftover`]) from `out` and its per-frame folders.
-pub(crate) fn remove_leftovers(out: &Path) -> Result<(), Error> {
+pub fn remove_leftovers(out: &Path) -> Result<(), Error> {
     for dir in [
         out.to_path_buf(),
         out.join("labels"),
@@ -582,7 +589,7 @@ fn trajectories_csv<'a>(rows: impl Iterator<Item = &'a TrajectoryRow>) -> String
 }
 
 /// Writes the final files from the frames' `lines` and removes the progress record.
-pub(crate) fn finish(out: &Path, progress: &Progress, lines: &[FrameLines]) -> Result<(), Error> {
+pub fn finish(out: &Path, progress: &Progress, lines: &[FrameLines]) -> Result<(), Error> {
     let frames: Vec<FrameSummary> = lines.iter().map(|l| l.summary.clone()).collect();
     let events: Vec<&FrameEvent> = lines.iter().flat_map(|l| &l.events).collect();
     let csv = trajectories_csv(lines.iter().flat_map(|l| &l.trajectories));

@@ -24,8 +24,8 @@ impl RunFrames {
     /// Opens the run in `dir`; its frames are read from `input`, or from where the run read
     /// them.
     pub fn open(dir: &Path, input: Option<&Path>) -> Result<RunFrames, Error> {
-        let run = crate::run_dir::Summary::read(dir)?;
-        if input.is_none() && run.input == Path::new(crate::segment::IN_MEMORY) {
+        let run = protseg_run::run_dir::Summary::read(dir)?;
+        if input.is_none() && run.input == Path::new(protseg_run::run_dir::IN_MEMORY) {
             return Err(Error::content(
                 dir,
                 "the run was made from points in memory: give its frames as files with --input",
@@ -118,7 +118,7 @@ pub fn ply(
     force: bool,
     on_frame: &mut dyn FnMut(usize, usize),
 ) -> Result<Vec<PathBuf>, Error> {
-    crate::target::folder(out, force, "--ply")?;
+    protseg_run::target::folder(out, force, "--ply")?;
     let run = RunFrames::open(dir, input)?;
     std::fs::create_dir_all(out).map_err(|e| Error::write(out, e))?;
     let mut written = Vec::with_capacity(run.len());

@@ -13,9 +13,9 @@
 //! Precedence: the defaults, then the file, then the flags given on the command line
 //! ([`Config::overlay`]).
 
-use crate::track::{Options, Propagation};
 use protseg_kwise::Clustering;
 use protseg_lle::Params;
+use protseg_track::{Options, Propagation};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;

@@ -9,8 +9,8 @@
 
 use crate::export::RunFrames;
 use crate::pictures::{read_models, read_trajectories, up_axis};
-use crate::run_dir::MODEL;
 use base64::Engine as _;
+use protseg_run::run_dir::MODEL;
 use protseg_voxel::{Error, palette, read_file, write_atomic};
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
@@ -28,7 +28,7 @@ pub struct Options {
     pub max_points: usize,
     /// The world axis that points up (0, 1, 2); `None` chooses with [`up_axis`].
     pub up: Option<usize>,
-    /// Replace the page if it exists ([`crate::target`]).
+    /// Replace the page if it exists ([`protseg_run::target`]).
     pub force: bool,
 }
 
@@ -69,7 +69,7 @@ pub fn write_page(
     options: &Options,
     on_frame: &mut dyn FnMut(usize, usize),
 ) -> Result<Written, Error> {
-    crate::target::file(out, options.force, "--out")?;
+    protseg_run::target::file(out, options.force, "--out")?;
     if options.max_points == 0 {
         return Err(Error::content(out, "--max-points must be at least 1"));
     }
@@ -153,7 +153,7 @@ pub fn write_page(
         .map_or("run".into(), |n| n.to_string_lossy().into_owned());
     let data = json!({
         "tool": "protseg",
-        "version": crate::VERSION,
+        "version": protseg_run::VERSION,
         "name": name,
         "up": up,
         "lo": lo,

@@ -94,7 +94,7 @@ pub fn score_meshes(
     truth: &Path,
     bones: Option<&Path>,
 ) -> Result<(Vec<MeshFrameScores>, MeshMeanScores), Error> {
-    let run = crate::run_dir::Summary::read(pred)?;
+    let run = protseg_run::run_dir::Summary::read(pred)?;
     let voxel_size = run.parameters.config.voxel_size.ok_or_else(|| {
         Error::Mismatch(format!(
             "{}: the run has no --voxel-size, so it was not made from meshes",

@@ -8,8 +8,8 @@
 //! model (from `model.json`) are drawn over the voxels, not hidden by them.
 
 use crate::export::RunFrames;
-use crate::run_dir::{FrameModel, MODEL, ModelFile};
 use protseg_render::{Animation, Camera, Image, View, Viewport, render};
+use protseg_run::run_dir::{FrameModel, MODEL, ModelFile};
 use protseg_voxel::fixture::Manifest;
 use protseg_voxel::{Error, palette, read_file, write_atomic};
 use std::collections::BTreeMap;
@@ -38,7 +38,7 @@ pub struct Options {
     pub gif: Option<PathBuf>,
     /// Frames per second of the GIF.
     pub fps: f64,
-    /// Write into a non-empty PNG folder and over an existing GIF ([`crate::target`]).
+    /// Write into a non-empty PNG folder and over an existing GIF ([`protseg_run::target`]).
     pub force: bool,
 }
 
@@ -119,7 +119,7 @@ pub(crate) type Trajectories = BTreeMap<u32, Vec<(usize, [f64; 3])>>;
 
 pub(crate) fn read_trajectories(path: &Path) -> Result<Trajectories, Error> {
     let mut out = Trajectories::new();
-    for r in crate::run_dir::read_trajectories(path)? {
+    for r in protseg_run::run_dir::read_trajectories(path)? {
         out.entry(r.cluster)
             .or_default()
             .push((r.frame, r.centroid));
@@ -260,10 +260,10 @@ pub fn render_run(
     }
     let scene = Scene::open(dir, options)?;
     if let Some(png) = &options.png {
-        crate::target::folder(png, options.force, "--out")?;
+        protseg_run::target::folder(png, options.force, "--out")?;
     }
     if let Some(gif) = &options.gif {
-        crate::target::file(gif, options.force, "--gif")?;
+        protseg_run::target::file(gif, options.force, "--gif")?;
     }
     if let Some(png) = &options.png {
         std::fs::create_dir_all(png).map_err(|e| Error::write(png, e))?;
