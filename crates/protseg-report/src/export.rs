@@ -42,7 +42,7 @@ impl RunFrames {
         let frames: Vec<(String, usize)> = run
             .frames
             .iter()
-            .map(|f| &f.frame)
+            .map(|f| &f.stem)
             .map(|s| {
                 let i = index_of.get(s.as_str()).copied().ok_or_else(|| {
                     Error::content(

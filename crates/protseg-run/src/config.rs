@@ -285,7 +285,7 @@ impl Default for LleOptions {
     fn default() -> Self {
         let options = Options::default();
         LleOptions {
-            neighbors: Neighbors::from_count(options.k),
+            neighbors: Neighbors::from_count(options.fixed_k),
             dims: options.lle.eigenvectors.len(),
             eigenvectors: None,
             reg: options.lle.reg,
@@ -406,7 +406,7 @@ impl Config {
     /// from).
     fn tracker_options(&self) -> Options {
         let mut o = Options {
-            k: self.lle.neighbors.fixed(),
+            fixed_k: self.lle.neighbors.fixed(),
             lle: Params {
                 eigenvectors: self.lle.selection(),
                 reg: self.lle.reg,

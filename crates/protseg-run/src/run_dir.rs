@@ -26,10 +26,11 @@ use std::path::{Path, PathBuf};
 /// One frame's line of `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FrameSummary {
-    /// Position in the sequence.
+    /// Position in the sequence (the `frame` of [`FrameEvent`] and [`TrajectoryRow`]).
     pub index: usize,
-    /// File stem.
-    pub frame: String,
+    /// File stem, which names its labels file (`"frame"` in the file).
+    #[serde(rename = "frame")]
+    pub stem: String,
     /// Input voxels.
     pub voxels: usize,
     /// Voxels segmented: all of them, or the grid sub-sample of `max-points` (each voxel
@@ -116,8 +117,9 @@ pub struct FrameEvent {
 pub struct FrameModel {
     /// Frame index.
     pub index: usize,
-    /// File stem.
-    pub frame: String,
+    /// File stem (`"frame"` in the file).
+    #[serde(rename = "frame")]
+    pub stem: String,
     /// The voxel edge the contacts were found with (the median nearest-neighbour distance).
     pub pitch: Option<f64>,
     /// Parts, joints and contacts.
@@ -548,7 +550,7 @@ impl Summary {
 
     /// The frame stems, in order.
     pub fn stems(&self) -> Vec<String> {
-        self.frames.iter().map(|f| f.frame.clone()).collect()
+        self.frames.iter().map(|f| f.stem.clone()).collect()
     }
 }
 

@@ -18,7 +18,7 @@ pub struct Seconds {
     pub method: f64,
     /// The default's carrying stage: the last frame's labels carried, refitted and naming
     /// the parts ([`Carrier::step`]).
-    #[serde(default, rename = "transfer")]
+    #[serde(default, alias = "transfer")]
     pub carry: f64,
     /// Writing the labels.
     pub write: f64,

@@ -133,10 +133,10 @@ pub enum Propagation {
 /// Options of the tracker.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Options {
-    /// Neighbours per point; `None` chooses k on the first frame from the data (docs/method.md 7)
-    /// and keeps it for the sequence.
-    pub k: Option<usize>,
-    /// LLE parameters (`k` is overridden by the field above).
+    /// Neighbours per point, fixed; `None` chooses k on the first frame from the data
+    /// (docs/method.md 7) and keeps it for the sequence.
+    pub fixed_k: Option<usize>,
+    /// LLE parameters (their `k` is the one fixed or chosen).
     pub lle: Params,
     /// Branch detection.
     pub tips: TipOptions,
@@ -187,7 +187,7 @@ impl Default for Options {
     /// contact than the two frames a user would accept.
     fn default() -> Self {
         Options {
-            k: None,
+            fixed_k: None,
             lle: Params {
                 eigenvectors: vec![1, 2, 3, 4],
                 ..Params::default()
@@ -261,7 +261,8 @@ pub struct Timings {
     pub tips: f64,
     /// Merge and split.
     pub merge_split: f64,
-    /// k-wise clustering.
+    /// Clustering from the seeds (k-means, k-wise or k-lines, as `Options::cluster` says), both
+    /// passes.
     pub cluster: f64,
 }
 
@@ -465,7 +466,7 @@ impl Tracker {
         check_points(points)?;
         let mut timings = Timings::default();
         let clock = Instant::now();
-        let k = match self.options.k.or(self.state.k) {
+        let k = match self.options.fixed_k.or(self.state.k) {
             Some(k) => k,
             None => choose_k_from_data(points)?.k,
         };

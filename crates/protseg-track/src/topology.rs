@@ -92,7 +92,7 @@ pub(crate) fn extremities(
 
 /// Touching voxel pairs between parts: `(a, b)` with `a < b` to the number of pairs of input
 /// points, one in each, that touch ([`Geometry::touching`]: the 26-neighbourhood on a grid).
-pub(crate) fn contacts(
+pub(crate) fn touching_pairs(
     frame: &Geometry,
     input_of_row: &[usize],
     part_of_row: &[u32],
@@ -199,9 +199,9 @@ impl Tracker {
         let n_parts = seeds.len();
         let persistence = self.options.persistence;
         let points = frame.points();
-        let contacts = contacts(frame, input_of_row, part_of_row, n_parts)?;
+        let touching = touching_pairs(frame, input_of_row, part_of_row, n_parts)?;
         let id_of = |p: usize| seeds[p].id;
-        let count = |a: usize, b: usize| contacts.get(&(a.min(b), a.max(b))).copied().unwrap_or(0);
+        let count = |a: usize, b: usize| touching.get(&(a.min(b), a.max(b))).copied().unwrap_or(0);
         let least = |a: u32, b: u32| {
             self.state
                 .least_contact

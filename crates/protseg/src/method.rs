@@ -48,12 +48,27 @@ pub struct Segmented {
     pub warnings: Vec<Warning>,
 }
 
+/// Why a method could not segment a frame (the frame is then labelled `-1`, and the next one
+/// is seeded from the last good one).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// The tracker: the frame, its embedding or its clustering.
+    #[error(transparent)]
+    Track(#[from] protseg_track::Error),
+    /// The default's carrying stage.
+    #[error(transparent)]
+    Carry(#[from] protseg_carry::Error),
+    /// A competing method.
+    #[error(transparent)]
+    Competitor(#[from] protseg_baselines::Error),
+}
+
 /// A method that segments a sequence frame by frame with stable cluster ids.
 pub trait FrameSegmenter {
     /// Segments the next frame, whose [`Geometry`] the caller may share with later stages (the
     /// stick model). On error the segmenter is unchanged as far as the next frame is
     /// concerned: it is seeded from the last good frame.
-    fn step(&mut self, frame: &Geometry) -> Result<Segmented, String>;
+    fn step(&mut self, frame: &Geometry) -> Result<Segmented, Error>;
 
     /// What the next frame will start from.
     fn snapshot(&self) -> Snapshot;
@@ -71,7 +86,7 @@ pub fn segmenter(plan: &Plan, snapshot: Snapshot) -> Box<dyn FrameSegmenter> {
 struct InOrder(Box<dyn FrameSegmenter>);
 
 impl FrameSegmenter for InOrder {
-    fn step(&mut self, frame: &Geometry) -> Result<Segmented, String> {
+    fn step(&mut self, frame: &Geometry) -> Result<Segmented, Error> {
         let Some(order) = protseg_graph::canonical_order(frame.points()) else {
             return self.0.step(frame);
         };
@@ -151,19 +166,16 @@ struct LleTransfer {
 }
 
 impl FrameSegmenter for LleTransfer {
-    fn step(&mut self, frame: &Geometry) -> Result<Segmented, String> {
-        let r = self.tracker.step_in(frame).map_err(|e| e.to_string())?;
+    fn step(&mut self, frame: &Geometry) -> Result<Segmented, Error> {
+        let r = self.tracker.step_in(frame)?;
         let Some(carrier) = self.carrier.as_mut() else {
             let ids = NextId::after(&r.labels);
-            let (carrier, labels) = Carrier::start(frame, r.labels.clone(), ids, self.persistence)
-                .map_err(|e| e.to_string())?;
+            let (carrier, labels) = Carrier::start(frame, r.labels.clone(), ids, self.persistence)?;
             self.carrier = Some(carrier);
             return Ok(ours(r, labels, Vec::new()));
         };
         let clock = Instant::now();
-        let (labels, events) = carrier
-            .step(frame, &r.labels, &r.tipped)
-            .map_err(|e| e.to_string())?;
+        let (labels, events) = carrier.step(frame, &r.labels, &r.tipped)?;
         let mut out = ours(r, labels, events);
         out.seconds.carry = clock.elapsed().as_secs_f64();
         Ok(out)
@@ -179,8 +191,8 @@ impl FrameSegmenter for LleTransfer {
 }
 
 impl FrameSegmenter for Ours {
-    fn step(&mut self, frame: &Geometry) -> Result<Segmented, String> {
-        let r = self.tracker.step_in(frame).map_err(|e| e.to_string())?;
+    fn step(&mut self, frame: &Geometry) -> Result<Segmented, Error> {
+        let r = self.tracker.step_in(frame)?;
         let (labels, events) = (r.labels.clone(), r.events.clone());
         Ok(ours(r, labels, events))
     }
@@ -203,13 +215,13 @@ struct Competing {
 }
 
 impl FrameSegmenter for Competing {
-    fn step(&mut self, frame: &Geometry) -> Result<Segmented, String> {
+    fn step(&mut self, frame: &Geometry) -> Result<Segmented, Error> {
         let points = frame.points();
         let clock = Instant::now();
         let mut out = Segmented::default();
         out.labels = match self.state.as_mut() {
             Some(Competitor::Em(em)) => {
-                let (labels, unsettled) = em.step(points).map_err(|e| e.to_string())?;
+                let (labels, unsettled) = em.step(points)?;
                 out.warnings.extend(unsettled.map(|what| Warning {
                     stage: "em".into(),
                     what,
@@ -217,14 +229,14 @@ impl FrameSegmenter for Competing {
                 }));
                 labels
             }
-            Some(Competitor::Isomap(iso)) => iso.step(points).map_err(|e| e.to_string())?,
-            Some(Competitor::Transfer(t)) => t.step(frame).map_err(|e| e.to_string())?,
+            Some(Competitor::Isomap(iso)) => iso.step(points)?,
+            Some(Competitor::Transfer(t)) => t.step(frame)?,
             None => {
-                let r = self.first.step_in(frame).map_err(|e| e.to_string())?;
+                let r = self.first.step_in(frame)?;
                 out.k = r.k;
                 out.sampled = r.sampled;
                 out.warnings.clone_from(&r.warnings);
-                let (state, labels) = self.start(frame, &r).map_err(|e| e.to_string())?;
+                let (state, labels) = self.start(frame, &r)?;
                 self.state = Some(state);
                 labels
             }

@@ -70,8 +70,8 @@ fn progress_bar(total: usize, quiet: bool, what: &str) -> ProgressBar {
 
 fn frame_message(s: &FrameSummary) -> String {
     match &s.error {
-        None => format!("frame {}: {} clusters", s.frame, s.clusters),
-        Some(e) => format!("frame {} failed: {e}", s.frame),
+        None => format!("frame {}: {} clusters", s.stem, s.clusters),
+        Some(e) => format!("frame {} failed: {e}", s.stem),
     }
 }
 
@@ -140,7 +140,7 @@ pub fn segment(args: &SegmentArgs, given: &clap::ArgMatches) -> Result<(), Failu
         for f in &failed {
             note!(
                 "protseg segment: frame {} skipped: {}",
-                f.frame,
+                f.stem,
                 f.error.as_deref().unwrap_or("")
             );
         }
@@ -153,7 +153,7 @@ pub fn segment(args: &SegmentArgs, given: &clap::ArgMatches) -> Result<(), Failu
             for w in &f.warnings {
                 note!(
                     "protseg segment: frame {} ({}): {}; instead: {}",
-                    f.frame,
+                    f.stem,
                     w.stage,
                     w.what,
                     w.instead

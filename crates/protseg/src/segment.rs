@@ -287,7 +287,7 @@ fn segment_frame(
     };
     let mut summary = FrameSummary {
         index,
-        frame: stem.clone(),
+        stem: stem.clone(),
         voxels: frame.points.len(),
         sampled: 0,
         clusters: 0,
@@ -335,7 +335,7 @@ fn segment_frame(
             labels
         }
         Err(e) => {
-            summary.error = Some(e);
+            summary.error = Some(e.to_string());
             vec![-1; frame.points.len()]
         }
     };
@@ -383,7 +383,7 @@ fn frame_model(
 ) -> FrameModel {
     let mut out = FrameModel {
         index,
-        frame: stem.to_string(),
+        stem: stem.to_string(),
         pitch: None,
         model: Model::default(),
         error: failed.then(|| "the frame was not segmented".to_string()),
