@@ -86,6 +86,29 @@ pub struct MeshMeanScores {
     pub bones: Option<MeanScores>,
 }
 
+/// Each voxel's bone: that of largest weight at its nearest vertex of `mesh` (the frame at
+/// `path`).
+fn voxel_bones(
+    b: &protseg_voxel::ssd::BoneLabels,
+    mesh: &protseg_voxel::frame::MeshFrame,
+    points: &[[f64; 3]],
+    path: &Path,
+) -> Result<Vec<i32>, Error> {
+    if b.labels.len() != mesh.mesh.vertices.len() {
+        return Err(Error::Mismatch(format!(
+            "bone weights for {} vertices, {} has {}",
+            b.labels.len(),
+            path.display(),
+            mesh.mesh.vertices.len()
+        )));
+    }
+    let nearest = protseg_graph::knn_between(&mesh.mesh.vertices, points, 1)
+        .map_err(|e| Error::Mismatch(e.to_string()))?;
+    Ok((0..points.len())
+        .map(|i| b.labels[nearest.of(i)[0] as usize])
+        .collect())
+}
+
 /// Scores the labels in `pred/labels` against the mesh sequence `truth` (the meshes the run
 /// voxelised, vertex `i` the same point of the body in every frame), and with `bones` (an
 /// SSD weights file) against the bone of largest weight of each voxel's nearest vertex.
@@ -161,19 +184,7 @@ pub fn score_meshes(
             .map_err(|e| Error::Mismatch(format!("{}: {e}", path.display())))?;
         let mut scores = None;
         if let (Some(e), Some(b)) = (evaluator.as_mut(), &bone_labels) {
-            if b.labels.len() != mesh.mesh.vertices.len() {
-                return Err(Error::Mismatch(format!(
-                    "bone weights for {} vertices, {} has {}",
-                    b.labels.len(),
-                    sequence.paths[t].display(),
-                    mesh.mesh.vertices.len()
-                )));
-            }
-            let nearest = protseg_graph::knn_between(&mesh.mesh.vertices, &frame.points, 1)
-                .map_err(|e| Error::Mismatch(e.to_string()))?;
-            let truth: Vec<i32> = (0..frame.points.len())
-                .map(|i| b.labels[nearest.of(i)[0] as usize])
-                .collect();
+            let truth = voxel_bones(b, mesh, &frame.points, &sequence.paths[t])?;
             e.frame(stem, &labels, &truth, None)
                 .map_err(|e| Error::Mismatch(format!("{}: {e}", path.display())))?;
             scores = e.frames().last().cloned();

@@ -10,7 +10,7 @@
 use crate::export::RunFrames;
 use crate::pictures::{read_models, read_trajectories, up_axis};
 use base64::Engine as _;
-use protseg_run::run_dir::MODEL;
+use protseg_run::run_dir::{EVENTS, MODEL, TRAJECTORIES};
 use protseg_voxel::{Error, palette, read_file, write_atomic};
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
@@ -62,46 +62,60 @@ fn thinned(n: usize, max: usize) -> Vec<usize> {
     (0..n).step_by(stride).collect()
 }
 
-/// Writes the page for the run in `dir` to `out`; `on_frame(done, total)` after each frame.
-pub fn write_page(
-    dir: &Path,
-    out: &Path,
-    options: &Options,
-    on_frame: &mut dyn FnMut(usize, usize),
-) -> Result<Written, Error> {
-    protseg_run::target::file(out, options.force, "--out")?;
-    if options.max_points == 0 {
-        return Err(Error::content(out, "--max-points must be at least 1"));
-    }
-    let run = RunFrames::open(dir, options.input.as_deref())?;
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    let mut first_mesh = false;
-    let mut frames = Vec::with_capacity(run.len());
-    for t in 0..run.len() {
-        let (frame, labels) = run.labelled(t)?;
-        if t == 0 {
-            first_mesh = frame.format.is_mesh();
-        }
-        let keep = thinned(frame.points.len(), options.max_points);
-        let points: Vec<[f64; 3]> = keep.iter().map(|&i| frame.points[i]).collect();
-        let labels: Vec<i32> = keep.iter().map(|&i| labels[i]).collect();
-        for p in &points {
-            for a in 0..3 {
-                lo[a] = lo[a].min(p[a]);
-                hi[a] = hi[a].max(p[a]);
+/// A run's frames as drawn: each frame's voxels, the points drawn of them and their labels;
+/// the box of all drawn points; whether the first frame was a mesh.
+struct Drawn {
+    lo: [f64; 3],
+    hi: [f64; 3],
+    first_mesh: bool,
+    frames: Vec<(usize, Vec<[f64; 3]>, Vec<i32>)>,
+}
+
+impl Drawn {
+    /// Every frame of `run` read and thinned to at most `max_points` points.
+    fn read(
+        run: &RunFrames,
+        max_points: usize,
+        on_frame: &mut dyn FnMut(usize, usize),
+    ) -> Result<Drawn, Error> {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        let mut first_mesh = false;
+        let mut frames = Vec::with_capacity(run.len());
+        for t in 0..run.len() {
+            let (frame, labels) = run.labelled(t)?;
+            if t == 0 {
+                first_mesh = frame.format.is_mesh();
             }
+            let keep = thinned(frame.points.len(), max_points);
+            let points: Vec<[f64; 3]> = keep.iter().map(|&i| frame.points[i]).collect();
+            let labels: Vec<i32> = keep.iter().map(|&i| labels[i]).collect();
+            for p in &points {
+                for a in 0..3 {
+                    lo[a] = lo[a].min(p[a]);
+                    hi[a] = hi[a].max(p[a]);
+                }
+            }
+            frames.push((frame.points.len(), points, labels));
+            on_frame(t + 1, run.len());
         }
-        frames.push((frame.points.len(), points, labels));
-        on_frame(t + 1, run.len());
+        Ok(Drawn {
+            lo,
+            hi,
+            first_mesh,
+            frames,
+        })
     }
-    let up = match options.up {
-        Some(a) => a,
-        None => up_axis(&run.input, &frames[0].1, first_mesh),
-    };
-    // The drawn points' spacing, which sets their size on screen.
-    let pitch = protseg_model::pitch(&frames[0].1).unwrap_or(0.0);
-    let span: Vec<f64> = (0..3).map(|a| (hi[a] - lo[a]).max(1e-12)).collect();
+}
+
+/// Each drawn frame as the page's JSON (points quantised to 16 bits over the box `lo`,
+/// `span`; labels as 16-bit integers; both base64), and the points of each label.
+fn encode(
+    run: &RunFrames,
+    frames: &[(usize, Vec<[f64; 3]>, Vec<i32>)],
+    lo: &[f64; 3],
+    span: &[f64],
+) -> (Vec<Value>, BTreeMap<i32, usize>) {
     let b64 = base64::engine::general_purpose::STANDARD;
     let mut counts: BTreeMap<i32, usize> = BTreeMap::new();
     let mut encoded = Vec::with_capacity(frames.len());
@@ -128,17 +142,46 @@ pub fn write_page(
             "labels": b64.encode(&ids),
         }));
     }
+    (encoded, counts)
+}
+
+/// Writes the page for the run in `dir` to `out`; `on_frame(done, total)` after each frame.
+pub fn write_page(
+    dir: &Path,
+    out: &Path,
+    options: &Options,
+    on_frame: &mut dyn FnMut(usize, usize),
+) -> Result<Written, Error> {
+    protseg_run::target::file(out, options.force, "--out")?;
+    if options.max_points == 0 {
+        return Err(Error::content(out, "--max-points must be at least 1"));
+    }
+    let run = RunFrames::open(dir, options.input.as_deref())?;
+    let Drawn {
+        lo,
+        hi,
+        first_mesh,
+        frames,
+    } = Drawn::read(&run, options.max_points, on_frame)?;
+    let up = match options.up {
+        Some(a) => a,
+        None => up_axis(&run.input, &frames[0].1, first_mesh),
+    };
+    // The drawn points' spacing, which sets their size on screen.
+    let pitch = protseg_model::pitch(&frames[0].1).unwrap_or(0.0);
+    let span: Vec<f64> = (0..3).map(|a| (hi[a] - lo[a]).max(1e-12)).collect();
+    let (encoded, counts) = encode(&run, &frames, &lo, &span);
     let colours: BTreeMap<String, [u8; 3]> = counts
         .keys()
         .map(|&l| (l.to_string(), palette::colour(l)))
         .collect();
-    let events: Value = match read_file(&dir.join("events.json")) {
+    let events: Value = match read_file(&dir.join(EVENTS)) {
         Ok(bytes) => serde_json::from_slice(&bytes)
-            .map_err(|e| Error::content(&dir.join("events.json"), e.to_string()))?,
+            .map_err(|e| Error::content(&dir.join(EVENTS), e.to_string()))?,
         Err(_) => json!([]),
     };
     let trajectories: BTreeMap<String, Vec<(usize, [f64; 3])>> =
-        read_trajectories(&dir.join("trajectories.csv"))?
+        read_trajectories(&dir.join(TRAJECTORIES))?
             .into_iter()
             .map(|(id, path)| (id.to_string(), path))
             .collect();

@@ -81,19 +81,62 @@ pub(crate) fn part_of_seeds(cloud: &Cloud, part_of_row: &[u32], seeds: &[Seed]) 
         .collect()
 }
 
-impl Tracker {
-    /// Labels, clusters and the next state from the clustering of this frame: `group_of_row`
-    /// is the group (a part index) of each embedded row.
-    pub(crate) fn summarise(
-        &mut self,
+/// Merge events for the propagated seeds that won no voxel and were not merged: each
+/// cluster ends, absorbed by the part whose mean in the embedding is nearest its seed.
+fn absorb_empty_seeds(
+    seeds: &[Seed],
+    sizes: &[usize],
+    in_group: &[bool],
+    centres: &[Vec<f64>],
+    id_by_part: &[Option<u32>],
+    events: &mut Vec<Event>,
+) {
+    let n_parts = seeds.len();
+    let merged: Vec<u32> = events
+        .iter()
+        .filter(|e| e.kind == EventKind::Merge)
+        .flat_map(|e| e.clusters.clone())
+        .collect();
+    for (j, seed) in seeds.iter().enumerate() {
+        let Some(id) = seed
+            .id
+            .filter(|id| sizes[j] == 0 && !in_group[j] && !merged.contains(id))
+        else {
+            continue;
+        };
+        let into = (0..n_parts).filter(|&o| sizes[o] > 0).min_by(|&a, &b| {
+            distance2(&seed.position, &centres[a])
+                .total_cmp(&distance2(&seed.position, &centres[b]))
+        });
+        if let Some(into) = into.and_then(|o| id_by_part[o]) {
+            let mut ids = vec![id, into];
+            ids.sort_unstable();
+            events.push(Event {
+                kind: EventKind::Merge,
+                clusters: ids,
+                into,
+            });
+        }
+    }
+}
+
+/// Per group of embedded rows: the sum of its input points, its size, its mean in the
+/// embedding, and its input point nearest that mean (with the squared distance).
+struct GroupStats {
+    sums: Vec<[f64; 3]>,
+    sizes: Vec<usize>,
+    centres: Vec<Vec<f64>>,
+    best: Vec<(f64, usize)>,
+}
+
+impl GroupStats {
+    fn of(
         points: &[[f64; 3]],
         embedding: &Embedding,
         input_of_row: &[usize],
         group_of_row: &[u32],
-        seeds: &[Seed],
-        events: &mut Vec<Event>,
-    ) -> FrameResult {
-        let n_parts = seeds.len();
+        n_parts: usize,
+    ) -> GroupStats {
         let dims = embedding.dims;
         let mut sums = vec![[0.0f64; 3]; n_parts];
         let mut sizes = vec![0usize; n_parts];
@@ -125,6 +168,34 @@ impl Tracker {
                 best[j] = (d, input);
             }
         }
+        GroupStats {
+            sums,
+            sizes,
+            centres,
+            best,
+        }
+    }
+}
+
+impl Tracker {
+    /// Labels, clusters and the next state from the clustering of this frame: `group_of_row`
+    /// is the group (a part index) of each embedded row.
+    pub(crate) fn summarise(
+        &mut self,
+        points: &[[f64; 3]],
+        embedding: &Embedding,
+        input_of_row: &[usize],
+        group_of_row: &[u32],
+        seeds: &[Seed],
+        events: &mut Vec<Event>,
+    ) -> FrameResult {
+        let n_parts = seeds.len();
+        let GroupStats {
+            sums,
+            sizes,
+            centres,
+            best,
+        } = GroupStats::of(points, embedding, input_of_row, group_of_row, n_parts);
         let in_group: Vec<bool> = {
             let mut seen = vec![false; n_parts];
             group_of_row.iter().for_each(|&g| seen[g as usize] = true);
@@ -159,34 +230,7 @@ impl Tracker {
                 voxels: sizes[j],
             });
         }
-        // A propagated seed that won no voxel (and was not merged): its cluster ends, absorbed
-        // by the nearest one.
-        let merged: Vec<u32> = events
-            .iter()
-            .filter(|e| e.kind == EventKind::Merge)
-            .flat_map(|e| e.clusters.clone())
-            .collect();
-        for (j, seed) in seeds.iter().enumerate() {
-            let Some(id) = seed
-                .id
-                .filter(|id| sizes[j] == 0 && !in_group[j] && !merged.contains(id))
-            else {
-                continue;
-            };
-            let into = (0..n_parts).filter(|&o| sizes[o] > 0).min_by(|&a, &b| {
-                distance2(&seed.position, &centres[a])
-                    .total_cmp(&distance2(&seed.position, &centres[b]))
-            });
-            if let Some(into) = into.and_then(|o| id_by_part[o]) {
-                let mut ids = vec![id, into];
-                ids.sort_unstable();
-                events.push(Event {
-                    kind: EventKind::Merge,
-                    clusters: ids,
-                    into,
-                });
-            }
-        }
+        absorb_empty_seeds(seeds, &sizes, &in_group, &centres, &id_by_part, events);
         let mut labels = vec![-1i32; points.len()];
         for (row, &input) in input_of_row.iter().enumerate() {
             if input != usize::MAX {

@@ -90,6 +90,45 @@ pub(crate) fn extremities(
         .collect())
 }
 
+/// For each part, the distance from `end` to its nearest input point (infinite for a part
+/// with none).
+fn nearest_to(
+    end: &[f64; 3],
+    points: &[[f64; 3]],
+    input_of_row: &[usize],
+    part_of_row: &[u32],
+    n_parts: usize,
+) -> Vec<f64> {
+    let mut nearest = vec![f64::INFINITY; n_parts];
+    for (row, &input) in input_of_row.iter().enumerate() {
+        if input != usize::MAX {
+            let q = part_of_row[row] as usize;
+            nearest[q] = nearest[q].min(distance2(&points[input], end).sqrt());
+        }
+    }
+    nearest
+}
+
+/// A merge event for each group (`roots`: each part's group) of two clusters or more; the
+/// oldest (lowest) id is kept.
+fn merge_events(roots: &[usize], seeds: &[Seed], events: &mut Vec<Event>) {
+    let n_parts = seeds.len();
+    for r in 0..n_parts {
+        let mut ids: Vec<u32> = (0..n_parts)
+            .filter(|&p| roots[p] == r)
+            .filter_map(|p| seeds[p].id)
+            .collect();
+        if ids.len() >= 2 {
+            ids.sort_unstable();
+            events.push(Event {
+                kind: EventKind::Merge,
+                clusters: ids.clone(),
+                into: ids[0],
+            });
+        }
+    }
+}
+
 /// Touching voxel pairs between parts: `(a, b)` with `a < b` to the number of pairs of input
 /// points, one in each, that touch ([`Geometry::touching`]: the 26-neighbourhood on a grid).
 pub(crate) fn touching_pairs(
@@ -240,13 +279,7 @@ impl Tracker {
                 })
                 .collect();
             if let Some(end) = self.state.ends.iter().find(|e| e.0 == id).map(|e| e.1) {
-                let mut nearest = vec![f64::INFINITY; n_parts];
-                for (row, &input) in input_of_row.iter().enumerate() {
-                    if input != usize::MAX {
-                        let q = part_of_row[row] as usize;
-                        nearest[q] = nearest[q].min(distance2(&points[input], &end).sqrt());
-                    }
-                }
+                let nearest = nearest_to(&end, points, input_of_row, part_of_row, n_parts);
                 let reach = 2.0
                     * touched
                         .iter()
@@ -270,21 +303,16 @@ impl Tracker {
         }
         self.state.pending_merges = Pending(pending);
         let roots: Vec<usize> = (0..n_parts).map(|p| groups.find(p)).collect();
-        for r in 0..n_parts {
-            let mut ids: Vec<u32> = (0..n_parts)
-                .filter(|&p| roots[p] == r)
-                .filter_map(id_of)
-                .collect();
-            if ids.len() >= 2 {
-                ids.sort_unstable();
-                events.push(Event {
-                    kind: EventKind::Merge,
-                    clusters: ids.clone(),
-                    into: ids[0],
-                });
-            }
-        }
-        // The least contact of every pair of clusters that exist in this frame.
+        merge_events(&roots, seeds, events);
+        self.update_least_contact(seeds, &count);
+        Ok(roots)
+    }
+
+    /// The least contact of every pair of clusters that exist in this frame, with `count` the
+    /// touching voxel pairs between two parts.
+    fn update_least_contact(&mut self, seeds: &[Seed], count: &dyn Fn(usize, usize) -> usize) {
+        let n_parts = seeds.len();
+        let id_of = |p: usize| seeds[p].id;
         let mut least_contact = std::mem::take(&mut self.state.least_contact);
         for a in 0..n_parts {
             for b in a + 1..n_parts {
@@ -301,6 +329,5 @@ impl Tracker {
         }
         least_contact.sort_unstable();
         self.state.least_contact = least_contact;
-        Ok(roots)
     }
 }
