@@ -68,8 +68,11 @@ struct Drawn {
     lo: [f64; 3],
     hi: [f64; 3],
     first_mesh: bool,
-    frames: Vec<(usize, Vec<[f64; 3]>, Vec<i32>)>,
+    frames: Vec<DrawnFrame>,
 }
+
+/// A frame's voxels, the points drawn of them and their labels.
+type DrawnFrame = (usize, Vec<[f64; 3]>, Vec<i32>);
 
 impl Drawn {
     /// Every frame of `run` read and thinned to at most `max_points` points.
@@ -112,7 +115,7 @@ impl Drawn {
 /// `span`; labels as 16-bit integers; both base64), and the points of each label.
 fn encode(
     run: &RunFrames,
-    frames: &[(usize, Vec<[f64; 3]>, Vec<i32>)],
+    frames: &[DrawnFrame],
     lo: &[f64; 3],
     span: &[f64],
 ) -> (Vec<Value>, BTreeMap<i32, usize>) {
