@@ -209,6 +209,86 @@ fn row(name: &str, method: &str, m: &MeanScores) -> String {
 
 const HEADER: &str = "| sequence | method | consistency | min | coarsening | segmentation (limbs) | segmentation (extremities) | purity (limbs) | ARI (limbs) | clusters | clusters = visible + 1 |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
 
+/// The validation set (`cargo xtask fixtures --validation`) under every method, then side by
+/// side with the tuning set's tally `tuned` (of `tuning` sequences).
+fn validation_section(
+    md: &mut String,
+    tuned: &Tally,
+    tuning: usize,
+    started: Instant,
+) -> Result<()> {
+    writeln!(
+        md,
+        "## The validation set\n\nSequences nobody tunes on (`cargo xtask fixtures --validation`): \
+         other heights (48 to 160 voxels), y or z up, every 2nd to 4th frame of the motion, \
+         corruptions with seeds of their own, and one motion played backwards (`-reversed`: \
+         the arm starts on the torso and lifts off, a part that appears after frame 0). A change is kept only when it does not help the \
+         tuning set at the validation set's expense.\n"
+    )?;
+    let dir = scratch().join("validation");
+    let mut validation = Vec::new();
+    for (name, spec) in protseg_body::validation_set() {
+        let seq = generate(&spec)?;
+        let at = dir.join(&name);
+        if at.exists() {
+            std::fs::remove_dir_all(&at)?;
+        }
+        write_fixture(&at, &seq.manifest, &seq.frames)?;
+        validation.push((name, at));
+    }
+    let validated = compare(md, &validation, started)?;
+    *md += &validated.lines(validation.len());
+    writeln!(
+        md,
+        "\nSide by side, sequences on which each method has the highest mean consistency \
+         (coarsening):\n\n| method | tuning set ({}) | validation set ({}) |\n| --- | --- | --- |",
+        tuning,
+        validation.len()
+    )?;
+    for method in METHODS {
+        writeln!(
+            md,
+            "| {method} | {} ({}) | {} ({}) |",
+            tuned.consistency_wins(method),
+            tuned.coarsening_wins(method),
+            validated.consistency_wins(method),
+            validated.coarsening_wins(method)
+        )?;
+    }
+    *md += "\n";
+    Ok(())
+}
+
+/// Topology changes (the paper's section 4.5): every method's scores over time on the
+/// sequences whose parts touch and separate.
+fn topology_section(md: &mut String, plots: &Path, fixtures: &Path, quick: bool) -> Result<()> {
+    let topology: Vec<&str> = if quick {
+        vec!["clap"]
+    } else {
+        vec!["clap", "wake-up", "arm-to-torso"]
+    };
+    writeln!(md, "## Topology changes\n")?;
+    for name in &topology {
+        let mut series = Vec::new();
+        for method in METHODS {
+            let label = method.name();
+            let config = Config {
+                method,
+                ..Config::default()
+            };
+            let (frames, _) = run(&fixtures.join(name), &config, &format!("{name}-{label}"))?;
+            series.push((label.to_string(), frames));
+        }
+        let png = plots.join(format!("topology-{name}.png"));
+        plot_scores(&series, &png)?;
+        writeln!(
+            md,
+            "![{name}: scores over time, all methods](results/topology-{name}.png)\n"
+        )?;
+    }
+    Ok(())
+}
+
 pub fn run_all(args: &Args) -> Result<()> {
     let started = Instant::now();
     let root = crate::workspace_root();
@@ -275,75 +355,14 @@ pub fn run_all(args: &Args) -> Result<()> {
     let wins = tuned.consistency_wins(Method::default());
 
     if !args.quick {
-        writeln!(
-            md,
-            "## The validation set\n\nSequences nobody tunes on (`cargo xtask fixtures --validation`): \
-             other heights (48 to 160 voxels), y or z up, every 2nd to 4th frame of the motion, \
-             corruptions with seeds of their own, and one motion played backwards (`-reversed`: \
-             the arm starts on the torso and lifts off, a part that appears after frame 0). A change is kept only when it does not help the \
-             tuning set at the validation set's expense.\n"
-        )?;
-        let dir = scratch().join("validation");
-        let mut validation = Vec::new();
-        for (name, spec) in protseg_body::validation_set() {
-            let seq = generate(&spec)?;
-            let at = dir.join(&name);
-            if at.exists() {
-                std::fs::remove_dir_all(&at)?;
-            }
-            write_fixture(&at, &seq.manifest, &seq.frames)?;
-            validation.push((name, at));
-        }
-        let validated = compare(&mut md, &validation, started)?;
-        md += &validated.lines(validation.len());
-        writeln!(
-            md,
-            "\nSide by side, sequences on which each method has the highest mean consistency \
-             (coarsening):\n\n| method | tuning set ({}) | validation set ({}) |\n| --- | --- | --- |",
-            tuning.len(),
-            validation.len()
-        )?;
-        for method in METHODS {
-            writeln!(
-                md,
-                "| {method} | {} ({}) | {} ({}) |",
-                tuned.consistency_wins(method),
-                tuned.coarsening_wins(method),
-                validated.consistency_wins(method),
-                validated.coarsening_wins(method)
-            )?;
-        }
-        md += "\n";
+        validation_section(&mut md, &tuned, tuning.len(), started)?;
     }
 
     // Real data (section 4.1).
     real_data(&mut md, &plots, args.quick)?;
 
     // Topology changes (section 4.5): scores over time.
-    let topology: Vec<&str> = if args.quick {
-        vec!["clap"]
-    } else {
-        vec!["clap", "wake-up", "arm-to-torso"]
-    };
-    writeln!(md, "## Topology changes\n")?;
-    for name in &topology {
-        let mut series = Vec::new();
-        for method in METHODS {
-            let label = method.name();
-            let config = Config {
-                method,
-                ..Config::default()
-            };
-            let (frames, _) = run(&fixtures.join(name), &config, &format!("{name}-{label}"))?;
-            series.push((label.to_string(), frames));
-        }
-        let png = plots.join(format!("topology-{name}.png"));
-        plot_scores(&series, &png)?;
-        writeln!(
-            md,
-            "![{name}: scores over time, all methods](results/topology-{name}.png)\n"
-        )?;
-    }
+    topology_section(&mut md, &plots, &fixtures, args.quick)?;
 
     if !args.quick {
         let (large_wins, large_total) = large_motion(&mut md)?;
