@@ -8,16 +8,18 @@
 //! frame to frame ([`protseg_carry::Carrier`]); the competing ones ([`Method::Em`],
 //! [`Method::Isomap`], [`Method::Transfer`], in `protseg-baselines`) start from the tracker's
 //! segmentation of their first good frame, so that every method has the same clusters at the
-//! start (docs/method.md 7). [`segmenter`] builds any of them from a checked configuration ([`Plan`]); the driver,
-//! `cargo xtask experiments` and `cargo xtask bench` hold nothing method-specific.
+//! start (docs/method.md 7). [`segmenter`] builds any of them from a checked configuration
+//! ([`Plan`]); the driver, `cargo xtask experiments` and `cargo xtask bench` hold nothing
+//! method-specific.
 //!
 //! [`Snapshot`] is what a segmenter carries between frames, in a documented form that
 //! `progress.json` stores so that an interrupted run can be resumed; its layout is part of the
 //! run directory's format ([`protseg_run::run_dir::FORMAT`]).
 //!
 //! To add a method: a variant of [`Method`] (its name, and the clustering of the frame it
-//! starts from), a type implementing [`FrameSegmenter`] here, and its arm in
-//! `segmenter_in_given_order`, which [`segmenter`] wraps.
+//! starts from), a type implementing [`FrameSegmenter`] here, its arm in
+//! `segmenter_in_given_order`, which [`segmenter`] wraps, and a [`Competitor`] variant if it
+//! carries a state of its own.
 
 use crate::config::{Method, Plan};
 use protseg_baselines::{EmTracker, IsomapTracker, TransferTracker};
