@@ -298,35 +298,76 @@ fn query(
     for r in 0..=max_r {
         let lo = [0, 1, 2].map(|a| home[a].saturating_sub(r));
         let hi = [0, 1, 2].map(|a| (home[a] + r).min(b.dims[a] - 1));
+        let mut visit = |x: usize, y: usize, z: usize| {
+            let c = (x * b.dims[1] + y) * b.dims[2] + z;
+            for &j in &b.order[b.start[c] as usize..b.start[c + 1] as usize] {
+                if Some(j) == skip {
+                    continue;
+                }
+                let q = points[j as usize];
+                let d = (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2);
+                insert(idx, dist, &mut found, k, d, j);
+            }
+        };
+        // The cells of ring r (at Chebyshev distance r from the home cell), in (x, y, z)
+        // order: whole columns where x or y is on the ring, else its two z ends.
         for x in lo[0]..=hi[0] {
             for y in lo[1]..=hi[1] {
-                for z in lo[2]..=hi[2] {
-                    let shell = x
-                        .abs_diff(home[0])
-                        .max(y.abs_diff(home[1]))
-                        .max(z.abs_diff(home[2]));
-                    if shell != r {
-                        continue;
+                if x.abs_diff(home[0]) == r || y.abs_diff(home[1]) == r {
+                    (lo[2]..=hi[2]).for_each(|z| visit(x, y, z));
+                } else {
+                    if let Some(z) = home[2].checked_sub(r).filter(|_| r > 0) {
+                        visit(x, y, z);
                     }
-                    let c = (x * b.dims[1] + y) * b.dims[2] + z;
-                    for &j in &b.order[b.start[c] as usize..b.start[c + 1] as usize] {
-                        if Some(j) == skip {
-                            continue;
-                        }
-                        let q = points[j as usize];
-                        let d =
-                            (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2);
-                        insert(idx, dist, &mut found, k, d, j);
+                    if home[2] + r < b.dims[2] {
+                        visit(x, y, home[2] + r);
                     }
                 }
             }
         }
-        // Every point of an unvisited cell is at least r cell edges away.
-        let reach = r as f64 * b.edge;
-        if found == k && dist[k - 1] <= reach * reach {
+        if found == k && settled(b, &p, r, &lo, &hi, dist[k - 1]) {
             return;
         }
     }
+}
+
+/// Whether no point of a cell beyond rings `0..=r` (the box of cells `lo..=hi`) can be nearer
+/// to `p` than `worst`. Every point of an unvisited cell is at least `r` cell edges away from
+/// `p`'s cell; and beyond a face of the box (one with cells past it: none once the box is the
+/// whole grid) it is at least the distance to that face away along its axis and, along each
+/// other axis, at least as far as `p` lies outside the grid. The second bound is strict, so
+/// that ties are settled as by the first alone.
+fn settled(
+    b: &Buckets,
+    p: &[f64; 3],
+    r: usize,
+    lo: &[usize; 3],
+    hi: &[usize; 3],
+    worst: f64,
+) -> bool {
+    let reach = r as f64 * b.edge;
+    if worst <= reach * reach {
+        return true;
+    }
+    let outside = [0, 1, 2].map(|a| {
+        let (start, end) = (b.lo[a], b.lo[a] + b.dims[a] as f64 * b.edge);
+        (start - p[a]).max(p[a] - end).max(0.0)
+    });
+    let mut bound = f64::INFINITY;
+    for a in 0..3 {
+        let across: f64 = (0..3).filter(|&o| o != a).map(|o| outside[o].powi(2)).sum();
+        let mut gaps = Vec::with_capacity(2);
+        if lo[a] > 0 {
+            gaps.push(p[a] - (b.lo[a] + lo[a] as f64 * b.edge));
+        }
+        if hi[a] + 1 < b.dims[a] {
+            gaps.push(b.lo[a] + (hi[a] + 1) as f64 * b.edge - p[a]);
+        }
+        for gap in gaps {
+            bound = bound.min(if gap > 0.0 { gap * gap + across } else { 0.0 });
+        }
+    }
+    worst < bound
 }
 
 /// Inserts `(d, j)` into the sorted top-k lists, ordered by distance then index.
@@ -386,6 +427,43 @@ mod tests {
                 c.into_iter().take(k).map(|x| x.1).collect()
             })
             .collect()
+    }
+
+    #[test]
+    fn queries_far_outside_the_points_find_their_nearest() {
+        // A body moved far between frames puts ICP's queries well outside the grid of the
+        // next frame's voxels: the nearest is still exact (distance, then index).
+        let mut points = Vec::new();
+        for x in 0..30 {
+            for y in 0..12 {
+                for z in 0..8 {
+                    if (x * 7 + y * 3 + z) % 5 != 0 {
+                        points.push([x as f64, y as f64, z as f64]);
+                    }
+                }
+            }
+        }
+        let index = NearestIndex::new(&points, 1).unwrap();
+        let queries: Vec<[f64; 3]> = (0..200)
+            .map(|i| {
+                let t = i as f64;
+                [
+                    (t * 0.37).sin() * 90.0 + 15.0,
+                    (t * 0.91).cos() * 60.0,
+                    (t * 0.53).sin() * 40.0 + (i % 3) as f64 * 0.5,
+                ]
+            })
+            .collect();
+        let found = index.nearest(&queries).unwrap();
+        for (q, (j, d)) in queries.iter().zip(found) {
+            let best = points
+                .iter()
+                .enumerate()
+                .map(|(i, p)| ((0..3).map(|a| (p[a] - q[a]).powi(2)).sum::<f64>(), i as u32))
+                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+                .unwrap();
+            assert_eq!((j, d), (best.1, best.0), "query {q:?}");
+        }
     }
 
     #[test]
