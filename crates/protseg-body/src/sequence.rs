@@ -7,6 +7,7 @@ use crate::grid::LabelGrid;
 use crate::model::{Body, Pose};
 use crate::motion::{FRAME_RATE, Motion, Style};
 use crate::rng::Rng;
+use crate::shape::Transform;
 use crate::{Error, hand, human, quadruped};
 use nalgebra::Vector3;
 use protseg_voxel::fixture::{LabelledFrame, Manifest};
@@ -279,6 +280,67 @@ pub fn placed_pose(model: &Body, motion: &Motion, frame: usize) -> Pose {
 
 /// Generates a whole sequence.
 pub fn generate(spec: &Spec) -> Result<Generated, Error> {
+    check_size(spec)?;
+    let (model, motion) = model_and_motion(&spec.fixture)?;
+    let v = &spec.variation;
+    let mut motion = chosen_motion(&model, motion, v)?;
+    check_variation(v)?;
+    let st = &v.style;
+    let model = varied(model, v.limbs, v.girth);
+    if *st != Style::default() {
+        motion = motion.styled(&model, st, spec.seed);
+    }
+    let start = if motion.cyclic {
+        (st.phase * motion.frames as f64).round() as usize
+    } else {
+        0
+    };
+    let frames = spec.frames.unwrap_or(motion.frames.div_ceil(spec.every));
+    if frames == 0 {
+        return Err(Error::Spec("a sequence needs at least one frame".into()));
+    }
+    let voxel_size = model.extent() / spec.height as f64;
+    let c = &spec.corruptions;
+    let missing_run = c.missing.map(|m| {
+        let len = ((m.strength.clamp(0.0, 1.0) * frames as f64).round() as usize).min(frames);
+        let start = Rng::keyed(seed_of(spec, &m), &[4]).below((frames - len + 1) as u64) as usize;
+        start..start + len
+    });
+    let margin = if c.clutter.is_some() {
+        (spec.height / 8) as i32
+    } else {
+        2
+    };
+    let drawing = Drawing {
+        spec,
+        model: &model,
+        motion: &motion,
+        start,
+        frames,
+        voxel_size,
+        margin,
+        missing_run,
+    };
+
+    let mut out = Vec::with_capacity(frames);
+    let mut visible = Vec::with_capacity(frames);
+    let mut joints = Vec::with_capacity(frames);
+    for f in 0..frames {
+        let drawn = drawing.frame(f)?;
+        visible.push(drawn.visible);
+        joints.push(drawn.joints);
+        out.push(drawn.frame);
+    }
+
+    let manifest = manifest(&drawing, visible, joints);
+    Ok(Generated {
+        manifest,
+        frames: out,
+    })
+}
+
+/// The checks of `spec`'s height and frame step: an error if either is out of range.
+fn check_size(spec: &Spec) -> Result<(), Error> {
     if spec.height < 8 {
         return Err(Error::Spec(format!(
             "height {} is too small: at least 8 voxels are needed to draw a body",
@@ -294,27 +356,33 @@ pub fn generate(spec: &Spec) -> Result<Generated, Error> {
     if spec.every == 0 {
         return Err(Error::Spec("every must be at least 1".into()));
     }
-    let (model, mut motion) = model_and_motion(&spec.fixture)?;
-    let v = &spec.variation;
-    if let Some(name) = &v.motion {
-        let all = match model.name {
-            "human" => human::motions(&model),
-            "hand" => hand::motions(&model),
-            _ => quadruped::motions(&model),
-        };
-        let known: Vec<&str> = all.iter().map(|m| m.name).collect();
-        motion = all
-            .iter()
-            .find(|m| m.name == name)
-            .cloned()
-            .ok_or_else(|| {
-                Error::Spec(format!(
-                    "no motion '{name}' for the {} (motions: {})",
-                    model.name,
-                    known.join(", ")
-                ))
-            })?;
-    }
+    Ok(())
+}
+
+/// The motion a variation asks for: `motion` (the fixture's own) unless `v` names another of
+/// `model`'s motions; an error for a name the model has no motion of.
+fn chosen_motion(model: &Body, motion: Motion, v: &Variation) -> Result<Motion, Error> {
+    let Some(name) = &v.motion else {
+        return Ok(motion);
+    };
+    let all = match model.name {
+        "human" => human::motions(model),
+        "hand" => hand::motions(model),
+        _ => quadruped::motions(model),
+    };
+    let known: Vec<&str> = all.iter().map(|m| m.name).collect();
+    all.iter().find(|m| m.name == name).cloned().ok_or_else(|| {
+        Error::Spec(format!(
+            "no motion '{name}' for the {} (motions: {})",
+            model.name,
+            known.join(", ")
+        ))
+    })
+}
+
+/// The checks of a variation's body (limbs, girth, facing) and style: an error if any is out
+/// of range.
+fn check_variation(v: &Variation) -> Result<(), Error> {
     if !(v.limbs > 0.2 && v.limbs < 5.0 && v.girth > 0.2 && v.girth < 5.0 && v.facing.is_finite()) {
         return Err(Error::Spec(format!(
             "limbs {} and girth {} must lie between 0.2 and 5, facing {} must be finite",
@@ -333,92 +401,56 @@ pub fn generate(spec: &Spec) -> Result<Generated, Error> {
             st.amplitude, st.tempo, st.jitter, st.phase
         )));
     }
-    let model = varied(model, v.limbs, v.girth);
-    if *st != Style::default() {
-        motion = motion.styled(&model, st, spec.seed);
-    }
-    let start = if motion.cyclic {
-        (st.phase * motion.frames as f64).round() as usize
-    } else {
-        0
-    };
-    let frames = spec.frames.unwrap_or(motion.frames.div_ceil(spec.every));
-    if frames == 0 {
-        return Err(Error::Spec("a sequence needs at least one frame".into()));
-    }
-    let voxel_size = model.extent() / spec.height as f64;
-    let c = &spec.corruptions;
-    let seed_of = |c: &corrupt::Corruption| c.seed.unwrap_or(spec.seed);
-    let missing_run = c.missing.map(|m| {
-        let len = ((m.strength.clamp(0.0, 1.0) * frames as f64).round() as usize).min(frames);
-        let start = Rng::keyed(seed_of(&m), &[4]).below((frames - len + 1) as u64) as usize;
-        start..start + len
-    });
-    let margin = if c.clutter.is_some() {
-        (spec.height / 8) as i32
-    } else {
-        2
-    };
+    Ok(())
+}
 
-    let mut out = Vec::with_capacity(frames);
-    let mut visible = Vec::with_capacity(frames);
-    let mut joints = Vec::with_capacity(frames);
-    for f in 0..frames {
-        let at = if spec.reverse { frames - 1 - f } else { f };
-        let mut pose = placed_pose(&model, &motion, start + at * spec.every);
-        if v.facing != 0.0 {
-            let (sin, cos) = v.facing.to_radians().sin_cos();
-            let r = pose.root_shift;
-            pose.root_shift.x = cos * r.x - sin * r.y;
-            pose.root_shift.y = sin * r.x + cos * r.y;
-            pose.root_rotation[2] += v.facing;
-        }
+/// The seed of corruption `c`: its own, or the sequence's.
+fn seed_of(spec: &Spec, c: &Corruption) -> u64 {
+    c.seed.unwrap_or(spec.seed)
+}
+
+/// What every frame of a sequence is drawn from: the (varied) model and (styled) motion, and
+/// what [`generate`] worked out from the spec.
+struct Drawing<'a> {
+    spec: &'a Spec,
+    model: &'a Body,
+    motion: &'a Motion,
+    /// The motion's frame the sequence starts at (its phase).
+    start: usize,
+    /// Number of frames.
+    frames: usize,
+    voxel_size: f64,
+    /// Empty voxels around the body's bounds in each grid.
+    margin: i32,
+    /// The frames the missing part is absent from.
+    missing_run: Option<std::ops::Range<usize>>,
+}
+
+/// One drawn frame.
+struct Drawn {
+    /// Its voxels, in the output's axes.
+    frame: LabelledFrame,
+    /// How many protrusions are visible.
+    visible: u32,
+    /// Each link's joint, in voxels and the output's axes.
+    joints: Vec<[f64; 3]>,
+}
+
+impl Drawing<'_> {
+    /// Frame `f` of the sequence: posed, voxelised and corrupted; an error if the corruptions
+    /// left no voxels.
+    fn frame(&self, f: usize) -> Result<Drawn, Error> {
+        let (spec, model) = (self.spec, self.model);
+        let pose = self.pose(f);
         let world = model.forward(&pose);
         let prims = model.posed_primitives(&world);
         let (lo, hi) = model.bounds(&pose);
-        let mut grid = LabelGrid::covering(lo, hi, voxel_size, margin);
+        let mut grid = LabelGrid::covering(lo, hi, self.voxel_size, self.margin);
         for (link, shape) in &prims {
             grid.rasterise(*link, shape);
         }
-        let frame_key = f as u64;
-        if let (Some(fu), Some(chains)) = (c.fuse, &model.sites.fuse) {
-            corrupt::fuse(&mut grid, &model, &world, chains, fu.strength);
-        }
-        if spec.surface {
-            grid.keep_surface();
-        }
-        if let Some(h) = c.holes {
-            let mut rng = Rng::keyed(seed_of(&h), &[3, frame_key]);
-            for &(link, u) in &model.sites.holes {
-                let jitter = 0.1 * (rng.uniform() - 0.5);
-                corrupt::cut_hole(&mut grid, &model, &world, link, u + jitter, h.strength);
-            }
-        }
-        if missing_run.as_ref().is_some_and(|r| r.contains(&f)) {
-            corrupt::remove_links(&mut grid, &model.sites.missing);
-        }
-        if let Some(d) = c.dropout {
-            corrupt::dropout(
-                &mut grid,
-                d.strength,
-                &mut Rng::keyed(seed_of(&d), &[1, frame_key]),
-            );
-        }
-        if let Some(n) = c.noise {
-            corrupt::surface_noise(
-                &mut grid,
-                n.strength,
-                &mut Rng::keyed(seed_of(&n), &[2, frame_key]),
-            );
-        }
-        if let Some(cl) = c.clutter {
-            corrupt::clutter(
-                &mut grid,
-                cl.strength,
-                &mut Rng::keyed(seed_of(&cl), &[5, frame_key]),
-            );
-        }
-        visible.push(visible_protrusions(&grid, &model, &world));
+        self.corrupt(&mut grid, &world, f);
+        let visible = visible_protrusions(&grid, model, &world);
         let mut frame = grid.to_frame();
         if frame.points.is_empty() {
             return Err(Error::Spec(format!(
@@ -428,18 +460,87 @@ pub fn generate(spec: &Spec) -> Result<Generated, Error> {
         for p in &mut frame.points {
             *p = spec.up.map(*p);
         }
-        joints.push(
-            world
-                .iter()
-                .map(|t| spec.up.map_f(t.translation / voxel_size).map(round3))
-                .collect(),
-        );
-        out.push(frame);
+        let joints = world
+            .iter()
+            .map(|t| spec.up.map_f(t.translation / self.voxel_size).map(round3))
+            .collect();
+        Ok(Drawn {
+            frame,
+            visible,
+            joints,
+        })
     }
 
-    let manifest = Manifest {
-        voxel_size,
-        frames: (0..frames).map(|f| format!("{f:04}")).collect(),
+    /// The pose of frame `f`: the motion's (played backwards for a reversed spec), turned to
+    /// the variation's facing.
+    fn pose(&self, f: usize) -> Pose {
+        let (spec, frames) = (self.spec, self.frames);
+        let v = &spec.variation;
+        let at = if spec.reverse { frames - 1 - f } else { f };
+        let mut pose = placed_pose(self.model, self.motion, self.start + at * spec.every);
+        if v.facing != 0.0 {
+            let (sin, cos) = v.facing.to_radians().sin_cos();
+            let r = pose.root_shift;
+            pose.root_shift.x = cos * r.x - sin * r.y;
+            pose.root_shift.y = sin * r.x + cos * r.y;
+            pose.root_rotation[2] += v.facing;
+        }
+        pose
+    }
+
+    /// Applies to frame `f`'s `grid` (posed by `world`) the fusing, the shell (for a surface
+    /// spec) and the other corruptions, in that order.
+    fn corrupt(&self, grid: &mut LabelGrid, world: &[Transform], f: usize) {
+        let (spec, model) = (self.spec, self.model);
+        let c = &spec.corruptions;
+        let frame_key = f as u64;
+        if let (Some(fu), Some(chains)) = (c.fuse, &model.sites.fuse) {
+            corrupt::fuse(grid, model, world, chains, fu.strength);
+        }
+        if spec.surface {
+            grid.keep_surface();
+        }
+        if let Some(h) = c.holes {
+            let mut rng = Rng::keyed(seed_of(spec, &h), &[3, frame_key]);
+            for &(link, u) in &model.sites.holes {
+                let jitter = 0.1 * (rng.uniform() - 0.5);
+                corrupt::cut_hole(grid, model, world, link, u + jitter, h.strength);
+            }
+        }
+        if self.missing_run.as_ref().is_some_and(|r| r.contains(&f)) {
+            corrupt::remove_links(grid, &model.sites.missing);
+        }
+        if let Some(d) = c.dropout {
+            corrupt::dropout(
+                grid,
+                d.strength,
+                &mut Rng::keyed(seed_of(spec, &d), &[1, frame_key]),
+            );
+        }
+        if let Some(n) = c.noise {
+            corrupt::surface_noise(
+                grid,
+                n.strength,
+                &mut Rng::keyed(seed_of(spec, &n), &[2, frame_key]),
+            );
+        }
+        if let Some(cl) = c.clutter {
+            corrupt::clutter(
+                grid,
+                cl.strength,
+                &mut Rng::keyed(seed_of(spec, &cl), &[5, frame_key]),
+            );
+        }
+    }
+}
+
+/// The manifest of a sequence drawn by `d`, with each frame's visible protrusions and joint
+/// positions.
+fn manifest(d: &Drawing<'_>, visible: Vec<u32>, joints: Vec<Vec<[f64; 3]>>) -> Manifest {
+    let (spec, model) = (d.spec, d.model);
+    Manifest {
+        voxel_size: d.voxel_size,
+        frames: (0..d.frames).map(|f| format!("{f:04}")).collect(),
         links: model.links.iter().map(|l| l.name.clone()).collect(),
         apriori: model
             .apriori
@@ -453,7 +554,7 @@ pub fn generate(spec: &Spec) -> Result<Generated, Error> {
             })
             .collect(),
         visible_protrusions: visible,
-        generator: Some(generator_json(spec, &model, &motion, frames)),
+        generator: Some(generator_json(spec, model, d.motion, d.frames)),
         up: Some(spec.up.name().to_string()),
         frame_rate: Some(FRAME_RATE),
         parents: model.links.iter().map(|l| l.parent).collect(),
@@ -471,11 +572,7 @@ pub fn generate(spec: &Spec) -> Result<Generated, Error> {
             .collect(),
         joints: model.links.iter().map(|l| l.name.clone()).collect(),
         joint_positions: joints,
-    };
-    Ok(Generated {
-        manifest,
-        frames: out,
-    })
+    }
 }
 
 fn round3(v: f64) -> f64 {
