@@ -10,6 +10,62 @@ use nalgebra::Vector3;
 
 /// The human model at rest: standing, arms hanging 10 degrees away from the body.
 pub fn model() -> Body {
+    let mut model = Body {
+        name: "human",
+        links: links(),
+        protrusions: Vec::new(),
+        apriori: Vec::new(),
+        sites: CorruptionSites::default(),
+        rest: Pose::zero(15),
+    };
+    let ids = |names: &[&str]| names.iter().map(|n| model.link(n)).collect::<Vec<_>>();
+    let protrusions = vec![
+        Protrusion {
+            name: "head".into(),
+            links: ids(&["head"]),
+        },
+        Protrusion {
+            name: "l_arm".into(),
+            links: ids(&["l_upper_arm", "l_forearm", "l_hand"]),
+        },
+        Protrusion {
+            name: "r_arm".into(),
+            links: ids(&["r_upper_arm", "r_forearm", "r_hand"]),
+        },
+        Protrusion {
+            name: "l_leg".into(),
+            links: ids(&["l_thigh", "l_shin", "l_foot"]),
+        },
+        Protrusion {
+            name: "r_leg".into(),
+            links: ids(&["r_thigh", "r_shin", "r_foot"]),
+        },
+    ];
+    let sites = CorruptionSites {
+        holes: vec![
+            (model.link("l_forearm"), 0.85),
+            (model.link("r_forearm"), 0.85),
+        ],
+        missing: ids(&["head"]),
+        fuse: Some((ids(&["l_thigh", "l_shin"]), ids(&["r_thigh", "r_shin"]))),
+    };
+    let mut rest = Pose::zero(15);
+    for arm in ["l_upper_arm", "r_upper_arm"] {
+        rest.joints[model.link(arm)] = [0.0, 10.0, 0.0];
+    }
+    for leg in ["l_thigh", "r_thigh"] {
+        rest.joints[model.link(leg)] = [0.0, 2.0, 0.0];
+    }
+    model.protrusions = protrusions;
+    model.sites = sites;
+    model.rest = rest;
+    model.apriori = apriori();
+    model
+}
+
+/// The model's 15 links, their joints and shapes: pelvis, chest and head, then each arm
+/// (upper arm, forearm, hand) and each leg (thigh, shin, foot), left before right.
+fn links() -> Vec<Link> {
     let mut links = vec![
         Link::new(
             "pelvis",
@@ -95,57 +151,7 @@ pub fn model() -> Body {
             )],
         ));
     }
-    let mut model = Body {
-        name: "human",
-        links,
-        protrusions: Vec::new(),
-        apriori: Vec::new(),
-        sites: CorruptionSites::default(),
-        rest: Pose::zero(15),
-    };
-    let ids = |names: &[&str]| names.iter().map(|n| model.link(n)).collect::<Vec<_>>();
-    let protrusions = vec![
-        Protrusion {
-            name: "head".into(),
-            links: ids(&["head"]),
-        },
-        Protrusion {
-            name: "l_arm".into(),
-            links: ids(&["l_upper_arm", "l_forearm", "l_hand"]),
-        },
-        Protrusion {
-            name: "r_arm".into(),
-            links: ids(&["r_upper_arm", "r_forearm", "r_hand"]),
-        },
-        Protrusion {
-            name: "l_leg".into(),
-            links: ids(&["l_thigh", "l_shin", "l_foot"]),
-        },
-        Protrusion {
-            name: "r_leg".into(),
-            links: ids(&["r_thigh", "r_shin", "r_foot"]),
-        },
-    ];
-    let sites = CorruptionSites {
-        holes: vec![
-            (model.link("l_forearm"), 0.85),
-            (model.link("r_forearm"), 0.85),
-        ],
-        missing: ids(&["head"]),
-        fuse: Some((ids(&["l_thigh", "l_shin"]), ids(&["r_thigh", "r_shin"]))),
-    };
-    let mut rest = Pose::zero(15);
-    for arm in ["l_upper_arm", "r_upper_arm"] {
-        rest.joints[model.link(arm)] = [0.0, 10.0, 0.0];
-    }
-    for leg in ["l_thigh", "r_thigh"] {
-        rest.joints[model.link(leg)] = [0.0, 2.0, 0.0];
-    }
-    model.protrusions = protrusions;
-    model.sites = sites;
-    model.rest = rest;
-    model.apriori = apriori();
-    model
+    links
 }
 
 fn apriori() -> Vec<(&'static str, Vec<(&'static str, &'static str)>)> {
