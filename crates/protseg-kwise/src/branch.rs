@@ -169,6 +169,8 @@ pub fn find_tips(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error>
     })
 }
 
+/// The terminations and tips of a cloud of at least `scale_neighbour + 2` points (an error
+/// for fewer): [`find_tips`] on the whole cloud.
 fn tips_of(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error> {
     let n = cloud.len();
     if n < options.scale_neighbour + 2 {
@@ -182,62 +184,90 @@ fn tips_of(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error> {
     let (radius, near) = (joined.radius, joined.near);
     let termination: Vec<bool> = (0..n)
         .into_par_iter()
-        .map(|i| {
-            let members: Vec<usize> = std::iter::once(i)
-                .chain(near[i].iter().map(|&j| j as usize))
-                .collect();
-            if members.len() < 4 {
-                return false;
-            }
-            let u = principal_direction(cloud, &members);
-            let at = |j: usize| {
-                cloud
-                    .point(j)
-                    .iter()
-                    .zip(u.iter())
-                    .map(|(a, b)| a * b)
-                    .sum::<f64>()
-            };
-            let here = at(i);
-            let margin = options.side_margin * radius;
-            let (mut before, mut after) = (0, 0);
-            for &j in &near[i] {
-                let t = at(j as usize) - here;
-                if t < -margin {
-                    before += 1;
-                } else if t > margin {
-                    after += 1;
-                }
-            }
-            if before == 0 || after == 0 {
-                return true;
-            }
-            // A blunt end wider than the radius: the best line lies across it, but the
-            // neighbours' mean lies well inward (a half-ball's mean is 3/8 of the radius from
-            // its centre, a half-segment's 1/2; a point inside a thin branch has it within the
-            // branch's thickness), and every neighbour is on that side.
-            let p = cloud.point(i);
-            let mut inward = vec![0.0; cloud.dims];
-            for &j in &near[i] {
-                for (v, (a, b)) in inward.iter_mut().zip(cloud.point(j as usize).iter().zip(p)) {
-                    *v += a - b;
-                }
-            }
-            let norm = inward.iter().map(|v| v * v).sum::<f64>().sqrt();
-            norm > 0.25 * radius * near[i].len() as f64
-                && near[i].iter().all(|&j| {
-                    let t: f64 = cloud
-                        .point(j as usize)
-                        .iter()
-                        .zip(p)
-                        .zip(&inward)
-                        .map(|((a, b), v)| (a - b) * v)
-                        .sum();
-                    t >= -margin * norm
-                })
-        })
+        .map(|i| is_termination(cloud, &near, i, radius, options.side_margin))
         .collect();
-    // Group terminations: connected components of the terminations' radius graph.
+    let groups = termination_groups(&termination, &near);
+    let tips = ranked_tips(cloud, &near, groups, radius, options);
+    Ok(Branches {
+        radius,
+        termination,
+        tips,
+    })
+}
+
+/// Whether point `i` of `cloud`, with its neighbours `near[i]` within `radius`, is a
+/// termination: its neighbours all on one side of it along their best-fitting line (beyond
+/// `side_margin` of the radius), or a blunt end.
+fn is_termination(
+    cloud: &Cloud,
+    near: &[Vec<u32>],
+    i: usize,
+    radius: f64,
+    side_margin: f64,
+) -> bool {
+    let members: Vec<usize> = std::iter::once(i)
+        .chain(near[i].iter().map(|&j| j as usize))
+        .collect();
+    if members.len() < 4 {
+        return false;
+    }
+    let u = principal_direction(cloud, &members);
+    let at = |j: usize| {
+        cloud
+            .point(j)
+            .iter()
+            .zip(u.iter())
+            .map(|(a, b)| a * b)
+            .sum::<f64>()
+    };
+    let here = at(i);
+    let margin = side_margin * radius;
+    let (mut before, mut after) = (0, 0);
+    for &j in &near[i] {
+        let t = at(j as usize) - here;
+        if t < -margin {
+            before += 1;
+        } else if t > margin {
+            after += 1;
+        }
+    }
+    if before == 0 || after == 0 {
+        return true;
+    }
+    is_blunt_end(cloud, &near[i], i, radius, margin)
+}
+
+/// Whether point `i` of `cloud`, with its neighbours `near_i` within `radius`, is a blunt end
+/// wider than the radius: the best line lies across it, but the neighbours' mean lies well
+/// inward (a half-ball's mean is 3/8 of the radius from its centre, a half-segment's 1/2; a
+/// point inside a thin branch has it within the branch's thickness), and every neighbour is
+/// on that side (to within `margin`).
+fn is_blunt_end(cloud: &Cloud, near_i: &[u32], i: usize, radius: f64, margin: f64) -> bool {
+    let p = cloud.point(i);
+    let mut inward = vec![0.0; cloud.dims];
+    for &j in near_i {
+        for (v, (a, b)) in inward.iter_mut().zip(cloud.point(j as usize).iter().zip(p)) {
+            *v += a - b;
+        }
+    }
+    let norm = inward.iter().map(|v| v * v).sum::<f64>().sqrt();
+    norm > 0.25 * radius * near_i.len() as f64
+        && near_i.iter().all(|&j| {
+            let t: f64 = cloud
+                .point(j as usize)
+                .iter()
+                .zip(p)
+                .zip(&inward)
+                .map(|((a, b), v)| (a - b) * v)
+                .sum();
+            t >= -margin * norm
+        })
+}
+
+/// The groups of terminations: the connected components of the terminations' radius graph
+/// `near`, each in the order of its breadth-first search from its lowest point, lowest first.
+fn termination_groups(termination: &[bool], near: &[Vec<u32>]) -> Vec<Vec<usize>> {
+    let n = termination.len();
     let mut group = vec![usize::MAX; n];
     let mut groups: Vec<Vec<usize>> = Vec::new();
     for start in 0..n {
@@ -261,6 +291,21 @@ fn tips_of(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error> {
         }
         groups.push(members);
     }
+    groups
+}
+
+/// The tips of the termination `groups` of `cloud` (radius graph `near` of `radius`): the
+/// groups of at least `min_group` terminations, each with its members sorted and its point
+/// farthest from the centroid as its seed, whose seed is the outermost point around it; the
+/// farthest from the centroid first.
+fn ranked_tips(
+    cloud: &Cloud,
+    near: &[Vec<u32>],
+    groups: Vec<Vec<usize>>,
+    radius: f64,
+    options: &TipOptions,
+) -> Vec<Tip> {
+    let n = cloud.len();
     let centroid: Vec<f64> = (0..cloud.dims)
         .map(|a| (0..n).map(|i| cloud.point(i)[a]).sum::<f64>() / n as f64)
         .collect();
@@ -277,7 +322,7 @@ fn tips_of(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error> {
     let outermost = |p: usize| {
         let bound = (from_centre(p).sqrt() + options.outward_margin * radius).powi(2);
         (0..n).all(|j| cloud.distance2(p, j) > reach2 || from_centre(j) <= bound)
-            && within_geodesic(cloud, &near, p, geodesic)
+            && within_geodesic(cloud, near, p, geodesic)
                 .into_iter()
                 .all(|j| from_centre(j) <= bound)
     };
@@ -299,11 +344,7 @@ fn tips_of(cloud: &Cloud, options: &TipOptions) -> Result<Branches, Error> {
             .total_cmp(&from_centre(a.point))
             .then(a.point.cmp(&b.point))
     });
-    Ok(Branches {
-        radius,
-        termination,
-        tips,
-    })
+    tips
 }
 
 /// The torso seed (docs/method.md 4): the embedded point nearest to the origin of the embedding

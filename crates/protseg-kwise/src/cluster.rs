@@ -512,7 +512,48 @@ fn spectral(
     // ARI 0.95).
     let size = d.max(3);
     // 1. Sample tuples inside neighbourhoods and measure their simplex volumes.
-    let tuples: Vec<Vec<(Vec<usize>, f64)>> = (0..n)
+    let tuples = sampled_tuples(cloud, near, size, options);
+    let mut volumes: Vec<f64> = tuples.iter().flatten().map(|t| t.1).collect();
+    if volumes.is_empty() {
+        *fallback = Some(format!(
+            "no {size}-tuple fits in the neighbourhoods of the {n} points"
+        ));
+        return Ok(lloyd(cloud.coords, d, seeds.to_vec(), options.max_iter));
+    }
+    let mid = volumes.len() / 2;
+    let sigma = *volumes.select_nth_unstable_by(mid, f64::total_cmp).1;
+    let sigma = sigma.max(f64::MIN_POSITIVE);
+    // 2. Clique averaging: w_ij = mean affinity of the sampled tuples holding both i and j.
+    let merged = clique_averages(&tuples, sigma, n);
+    // 3. The normalised Laplacian L = I - D^-1/2 W D^-1/2 and its smallest eigenvectors
+    //    (the leading ones of the normalised affinity, Ng-Jordan-Weiss).
+    let laplacian = normalised_laplacian(&merged);
+    let k = seeds.len();
+    let e = k;
+    let spectral = spectral_rows(&laplacian, e)?;
+    // 4. k-means in the spectral space, started from the mean row of the neighbourhood of the
+    //    point nearest each seed (a single row can be an outlier: on a 5,000-point sample of
+    //    a 50k-voxel walk, the row of a tip's point held its cluster to that one point, ARI
+    //    against the limbs 0.767 against 0.862 from the mean), or from the mean rows of the
+    //    seeded k-means partition's clusters (an empty one keeps its seed's row).
+    let mut centres = neighbourhood_centres(cloud, near, seeds, &spectral, e);
+    if options.start_from_kmeans {
+        let start = lloyd(cloud.coords, d, seeds.to_vec(), options.max_iter);
+        kmeans_centres(&mut centres, &start, &spectral, e);
+    }
+    Ok(lloyd(&spectral, e, centres, options.max_iter))
+}
+
+/// `options.tuples_per_point` tuples of `size` points for each point of `cloud`, the point
+/// and others drawn from its neighbourhood in `near` (none for a point with too few
+/// neighbours), each with its simplex volume: per point, in the points' order.
+fn sampled_tuples(
+    cloud: &Cloud,
+    near: &[Vec<u32>],
+    size: usize,
+    options: &ClusterOptions,
+) -> Vec<Vec<(Vec<usize>, f64)>> {
+    (0..cloud.len())
         .into_par_iter()
         .map(|i| {
             let nb = &near[i];
@@ -538,18 +579,17 @@ fn spectral(
             }
             out
         })
-        .collect();
-    let mut volumes: Vec<f64> = tuples.iter().flatten().map(|t| t.1).collect();
-    if volumes.is_empty() {
-        *fallback = Some(format!(
-            "no {size}-tuple fits in the neighbourhoods of the {n} points"
-        ));
-        return Ok(lloyd(cloud.coords, d, seeds.to_vec(), options.max_iter));
-    }
-    let mid = volumes.len() / 2;
-    let sigma = *volumes.select_nth_unstable_by(mid, f64::total_cmp).1;
-    let sigma = sigma.max(f64::MIN_POSITIVE);
-    // 2. Clique averaging: w_ij = mean affinity of the sampled tuples holding both i and j.
+        .collect()
+}
+
+/// The clique-averaged affinities of `n` points from their sampled `tuples` (a tuple of
+/// volume `v` has the affinity `exp(-v / sigma)`): for each point, the points it shares a
+/// tuple with, in increasing order, and the mean affinity of those tuples.
+fn clique_averages(
+    tuples: &[Vec<(Vec<usize>, f64)>],
+    sigma: f64,
+    n: usize,
+) -> Vec<(Vec<u32>, Vec<f64>)> {
     let mut rows: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
     for (t, v) in tuples.iter().flatten() {
         let h = (-v / sigma).exp();
@@ -561,8 +601,7 @@ fn spectral(
             }
         }
     }
-    let merged: Vec<(Vec<u32>, Vec<f64>)> = rows
-        .into_par_iter()
+    rows.into_par_iter()
         .map(|mut r| {
             r.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
             let mut cols = Vec::new();
@@ -583,9 +622,12 @@ fn spectral(
             }
             (cols, vals)
         })
-        .collect();
-    // 3. The normalised Laplacian L = I - D^-1/2 W D^-1/2 and its smallest eigenvectors
-    //    (the leading ones of the normalised affinity, Ng-Jordan-Weiss).
+        .collect()
+}
+
+/// The normalised Laplacian `I - D^-1/2 W D^-1/2` of the affinities `merged` (each row's
+/// columns in increasing order, as [`clique_averages`] gives them).
+fn normalised_laplacian(merged: &[(Vec<u32>, Vec<f64>)]) -> SymMatrix {
     let degree: Vec<f64> = merged.iter().map(|(_, v)| v.iter().sum::<f64>()).collect();
     let inv_sqrt: Vec<f64> = degree
         .iter()
@@ -611,18 +653,21 @@ fn spectral(
         }
         row_ptr.push(cols.len());
     }
-    let laplacian = SymMatrix {
-        n,
+    SymMatrix {
+        n: merged.len(),
         row_ptr,
         cols,
         vals,
-    };
-    let k = seeds.len();
-    let e = k;
+    }
+}
+
+/// The rows (`n x e`, row-major) of the matrix of the `e` smallest eigenvectors of
+/// `laplacian`, each normalised to unit length (a zero row stays zero).
+fn spectral_rows(laplacian: &SymMatrix, e: usize) -> Result<Vec<f64>, Error> {
+    let n = laplacian.n;
     let eigen_options = EigenOptions::default();
-    let factor = Factor::new(&laplacian, 1e-10)?;
-    let pairs = smallest(&laplacian, &factor, e, &[], None, &eigen_options)?;
-    // Rows of the eigenvector matrix, normalised to unit length.
+    let factor = Factor::new(laplacian, 1e-10)?;
+    let pairs = smallest(laplacian, &factor, e, &[], None, &eigen_options)?;
     let mut spectral = vec![0.0; n * e];
     for i in 0..n {
         let norm = pairs
@@ -635,12 +680,20 @@ fn spectral(
             spectral[i * e + c] = if norm > 0.0 { v[i] / norm } else { 0.0 };
         }
     }
-    // 4. k-means in the spectral space, started from the mean row of the neighbourhood of the
-    //    point nearest each seed (a single row can be an outlier: on a 5,000-point sample of
-    //    a 50k-voxel walk, the row of a tip's point held its cluster to that one point, ARI
-    //    against the limbs 0.767 against 0.862 from the mean), or from the mean rows of the
-    //    seeded k-means partition's clusters (an empty one keeps its seed's row).
-    let mut centres: Vec<Vec<f64>> = seeds
+    Ok(spectral)
+}
+
+/// For each seed, the mean of the `spectral` rows (`e` wide) of the point of `cloud` nearest
+/// it (lowest index on ties) and of that point's neighbours in `near`.
+fn neighbourhood_centres(
+    cloud: &Cloud,
+    near: &[Vec<u32>],
+    seeds: &[Vec<f64>],
+    spectral: &[f64],
+    e: usize,
+) -> Vec<Vec<f64>> {
+    let n = cloud.len();
+    seeds
         .iter()
         .map(|s| {
             let i = (0..n)
@@ -660,25 +713,27 @@ fn spectral(
             let count = (1 + near[i].len()) as f64;
             centre.iter().map(|c| c / count).collect()
         })
-        .collect();
-    if options.start_from_kmeans {
-        let start = lloyd(cloud.coords, d, seeds.to_vec(), options.max_iter);
-        let mut sums = vec![vec![0.0; e]; k];
-        let mut counts = vec![0usize; k];
-        for (i, &j) in start.iter().enumerate() {
-            counts[j as usize] += 1;
-            for (sum, x) in sums[j as usize]
-                .iter_mut()
-                .zip(&spectral[i * e..(i + 1) * e])
-            {
-                *sum += x;
-            }
-        }
-        for ((centre, sum), &count) in centres.iter_mut().zip(sums).zip(&counts) {
-            if count > 0 {
-                *centre = sum.iter().map(|x| x / count as f64).collect();
-            }
+        .collect()
+}
+
+/// Replaces each of `centres` by the mean `spectral` row (`e` wide) of its cluster in the
+/// partition `start`; the centre of an empty cluster stays as it is.
+fn kmeans_centres(centres: &mut [Vec<f64>], start: &[u32], spectral: &[f64], e: usize) {
+    let k = centres.len();
+    let mut sums = vec![vec![0.0; e]; k];
+    let mut counts = vec![0usize; k];
+    for (i, &j) in start.iter().enumerate() {
+        counts[j as usize] += 1;
+        for (sum, x) in sums[j as usize]
+            .iter_mut()
+            .zip(&spectral[i * e..(i + 1) * e])
+        {
+            *sum += x;
         }
     }
-    Ok(lloyd(&spectral, e, centres, options.max_iter))
+    for ((centre, sum), &count) in centres.iter_mut().zip(sums).zip(&counts) {
+        if count > 0 {
+            *centre = sum.iter().map(|x| x / count as f64).collect();
+        }
+    }
 }
