@@ -391,6 +391,60 @@ pub fn smallest(
         )));
     }
     let floor = residual_floor(m, options);
+    let mut space = Krylov {
+        basis: vec![first_vector(n, deflate, start)],
+        m_basis: Vec::new(),
+        h: Vec::new(),
+    };
+    let max_iter = options.max_iter.min(available);
+    let mut best: Vec<(f64, f64)> = Vec::new();
+    let mut restarts = 0u64;
+    for j in 0..max_iter {
+        let mut mq = vec![0.0; n];
+        m.mul(&space.basis[j], &mut mq);
+        space
+            .h
+            .push(space.basis.iter().map(|q| dot(q, &mq)).collect());
+        space.m_basis.push(mq);
+        let dim = j + 1;
+        let last = dim == max_iter;
+        // Rayleigh-Ritz costs `count * dim` vector updates: at every step while the space
+        // is small, where a voxel body's eigenpairs converge, then every fourth.
+        if dim >= count && (dim <= 16 || dim % 4 == 0 || last) {
+            let ritz = space.ritz_pairs(count, n);
+            let ok = ritz
+                .values
+                .iter()
+                .zip(&ritz.residuals)
+                .all(|(&l, &r)| accepted(l, r, floor));
+            if ok {
+                return Ok(Eigenpairs {
+                    values: ritz.values,
+                    vectors: ritz.vectors,
+                    residuals: ritz.residuals,
+                    // The first vector of the space takes no solve.
+                    iterations: dim - 1,
+                });
+            }
+            best = ritz.values.into_iter().zip(ritz.residuals).collect();
+        }
+        if last {
+            break;
+        }
+        let w = space.next_vector(j, factor, deflate, &mut restarts);
+        space.basis.push(w);
+    }
+    Err(Error::NotConverged {
+        iterations: max_iter,
+        pairs: best,
+        tolerance: floor,
+    })
+}
+
+/// The Lanczos start of a space of order `n`: a pseudo-random vector plus the `start` guess
+/// (each guessed vector weighted less than the one before), orthogonal to `deflate`, of unit
+/// length.
+fn first_vector(n: usize, deflate: &[Vec<f64>], start: Option<&[Vec<f64>]>) -> Vec<f64> {
     let mut q0 = random_vector(n, 1);
     if let Some(guess) = start {
         for (i, v) in guess.iter().enumerate() {
@@ -400,84 +454,89 @@ pub fn smallest(
     }
     orthogonalise(&mut q0, deflate);
     normalise(&mut q0);
-    let mut basis: Vec<Vec<f64>> = vec![q0];
-    let mut m_basis: Vec<Vec<f64>> = Vec::new();
-    // h[j][i] = q_i^T M q_j for i <= j.
-    let mut h: Vec<Vec<f64>> = Vec::new();
-    let max_iter = options.max_iter.min(available);
-    let mut best: Vec<(f64, f64)> = Vec::new();
-    let mut restarts = 0u64;
-    for j in 0..max_iter {
-        let mut mq = vec![0.0; n];
-        m.mul(&basis[j], &mut mq);
-        h.push(basis.iter().map(|q| dot(q, &mq)).collect());
-        m_basis.push(mq);
-        let dim = j + 1;
-        let last = dim == max_iter;
-        // Rayleigh-Ritz costs `count * dim` vector updates: at every step while the space
-        // is small, where a voxel body's eigenpairs converge, then every fourth.
-        if dim >= count && (dim <= 16 || dim % 4 == 0 || last) {
-            let hm = DMatrix::from_fn(dim, dim, |r, c| if r <= c { h[c][r] } else { h[r][c] });
-            let eig = SymmetricEigen::new(hm);
-            let mut order: Vec<usize> = (0..dim).collect();
-            order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-            let mut values = Vec::with_capacity(count);
-            let mut vectors = Vec::with_capacity(count);
-            let mut residuals = Vec::with_capacity(count);
-            for &c in &order[..count] {
-                let mut v = vec![0.0; n];
-                let mut mv = vec![0.0; n];
-                for r in 0..dim {
-                    let s = eig.eigenvectors[(r, c)];
-                    axpy(s, &basis[r], &mut v);
-                    axpy(s, &m_basis[r], &mut mv);
-                }
-                let norm = normalise(&mut v);
-                mv.iter_mut().for_each(|x| *x /= norm);
-                let lambda = dot(&v, &mv);
-                axpy(-lambda, &v, &mut mv);
-                residuals.push(dot(&mv, &mv).sqrt());
-                values.push(lambda);
-                vectors.push(v);
+    q0
+}
+
+/// The Krylov space built so far.
+struct Krylov {
+    /// Its orthonormal basis `q_j`.
+    basis: Vec<Vec<f64>>,
+    /// `M q_j` for each basis vector whose column of `h` is made.
+    m_basis: Vec<Vec<f64>>,
+    /// `h[j][i] = q_i^T M q_j` for `i <= j`.
+    h: Vec<Vec<f64>>,
+}
+
+/// Ritz pairs, ascending.
+struct Ritz {
+    values: Vec<f64>,
+    vectors: Vec<Vec<f64>>,
+    /// `|M v - lambda v|` for each pair.
+    residuals: Vec<f64>,
+}
+
+impl Krylov {
+    /// The `count` smallest Ritz pairs of `M` (of order `n`) over the space, by
+    /// Rayleigh-Ritz on its `h`.
+    fn ritz_pairs(&self, count: usize, n: usize) -> Ritz {
+        let (h, basis, m_basis) = (&self.h, &self.basis, &self.m_basis);
+        let dim = h.len();
+        let hm = DMatrix::from_fn(dim, dim, |r, c| if r <= c { h[c][r] } else { h[r][c] });
+        let eig = SymmetricEigen::new(hm);
+        let mut order: Vec<usize> = (0..dim).collect();
+        order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+        let mut values = Vec::with_capacity(count);
+        let mut vectors = Vec::with_capacity(count);
+        let mut residuals = Vec::with_capacity(count);
+        for &c in &order[..count] {
+            let mut v = vec![0.0; n];
+            let mut mv = vec![0.0; n];
+            for r in 0..dim {
+                let s = eig.eigenvectors[(r, c)];
+                axpy(s, &basis[r], &mut v);
+                axpy(s, &m_basis[r], &mut mv);
             }
-            let ok = values
-                .iter()
-                .zip(&residuals)
-                .all(|(&l, &r)| accepted(l, r, floor));
-            if ok {
-                return Ok(Eigenpairs {
-                    values,
-                    vectors,
-                    residuals,
-                    // The first vector of the space takes no solve.
-                    iterations: dim - 1,
-                });
-            }
-            best = values.into_iter().zip(residuals).collect();
+            let norm = normalise(&mut v);
+            mv.iter_mut().for_each(|x| *x /= norm);
+            let lambda = dot(&v, &mv);
+            axpy(-lambda, &v, &mut mv);
+            residuals.push(dot(&mv, &mv).sqrt());
+            values.push(lambda);
+            vectors.push(v);
         }
-        if last {
-            break;
+        Ritz {
+            values,
+            vectors,
+            residuals,
         }
+    }
+
+    /// The next basis vector: `(M + shift I)^-1 q_j` by `factor`, orthogonal to `deflate` and
+    /// to the basis, of unit length; a fresh pseudo-random direction (the `restarts`-th,
+    /// counted up) when the space is invariant.
+    fn next_vector(
+        &self,
+        j: usize,
+        factor: &Factor,
+        deflate: &[Vec<f64>],
+        restarts: &mut u64,
+    ) -> Vec<f64> {
+        let basis = &self.basis;
         let mut w = basis[j].clone();
         factor.solve(&mut w);
         orthogonalise(&mut w, deflate);
-        orthogonalise(&mut w, &basis);
+        orthogonalise(&mut w, basis);
         let norm = dot(&w, &w).sqrt();
         if norm < 1e-12 * (1.0 / factor.shift.max(f64::MIN_POSITIVE)).min(1e12) {
             // An invariant subspace: continue from a fresh direction.
-            restarts += 1;
-            w = random_vector(n, 1 + restarts);
+            *restarts += 1;
+            w = random_vector(w.len(), 1 + *restarts);
             orthogonalise(&mut w, deflate);
-            orthogonalise(&mut w, &basis);
+            orthogonalise(&mut w, basis);
         }
         normalise(&mut w);
-        basis.push(w);
+        w
     }
-    Err(Error::NotConverged {
-        iterations: max_iter,
-        pairs: best,
-        tolerance: floor,
-    })
 }
 
 #[cfg(test)]
