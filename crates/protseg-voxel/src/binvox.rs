@@ -31,26 +31,66 @@ impl Binvox {
 
 /// Parses a binvox file.
 pub fn parse(bytes: &[u8]) -> Result<Binvox, ParseError> {
-    let mut at = 0;
-    let mut line_no = 0;
-    let mut next_line = |at: &mut usize| -> Result<(usize, String), ParseError> {
-        let rest = &bytes[*at..];
+    let header = parse_header(bytes)?;
+    let [d, w, h] = header.dims;
+    let cells = decode_runs(bytes, header.data_start, header.dims)?;
+    Ok(Binvox {
+        dims: [d, h, w],
+        translate: header.translate,
+        scale: header.scale,
+        cells,
+    })
+}
+
+/// The lines of a binvox header, one after the other.
+struct Lines<'a> {
+    bytes: &'a [u8],
+    /// Where the next line starts.
+    at: usize,
+    /// The number of the last line read (1 for the first).
+    line_no: usize,
+}
+
+impl Lines<'_> {
+    /// The next line, trimmed, with its number; an error if the file ends before its newline.
+    fn next_line(&mut self) -> Result<(usize, String), ParseError> {
+        let rest = &self.bytes[self.at..];
         let end = rest
             .iter()
             .position(|&b| b == b'\n')
-            .ok_or_else(|| ParseError::byte(*at, "file ends inside the header"))?;
+            .ok_or_else(|| ParseError::byte(self.at, "file ends inside the header"))?;
         let line = String::from_utf8_lossy(&rest[..end]).trim().to_string();
-        *at += end + 1;
-        line_no += 1;
-        Ok((line_no, line))
+        self.at += end + 1;
+        self.line_no += 1;
+        Ok((self.line_no, line))
+    }
+}
+
+/// What a binvox header tells.
+struct Header {
+    /// The dimensions as the file gives them: `x` (slowest in the data), `z`, then `y`.
+    dims: [usize; 3],
+    translate: [f64; 3],
+    scale: f64,
+    /// Where the run-length data starts: after the `data` line.
+    data_start: usize,
+}
+
+/// The header of the binvox file `bytes`, up to its `data` line; an error for a missing
+/// `#binvox` line, a bad or unknown line or no `dim` line.
+fn parse_header(bytes: &[u8]) -> Result<Header, ParseError> {
+    let mut lines = Lines {
+        bytes,
+        at: 0,
+        line_no: 0,
     };
-    let (_, magic) = next_line(&mut at)?;
+    let (_, magic) = lines.next_line()?;
     if !magic.starts_with("#binvox") {
         return Err(ParseError::line(1, "not a binvox file (no '#binvox' line)"));
     }
     let (mut dims, mut translate, mut scale) = (None, [0.0; 3], 1.0);
     loop {
-        let (n, line) = next_line(&mut at)?;
+        let (n, line) = lines.next_line()?;
         let t: Vec<&str> = line.split_whitespace().collect();
         let numbers = |what: &str, count: usize| -> Result<Vec<f64>, ParseError> {
             if t.len() != count + 1 {
@@ -95,7 +135,25 @@ pub fn parse(bytes: &[u8]) -> Result<Binvox, ParseError> {
             }
         }
     }
-    let [d, w, h] = dims.ok_or_else(|| ParseError::line(line_no, "no 'dim' line before 'data'"))?;
+    let dims =
+        dims.ok_or_else(|| ParseError::line(lines.line_no, "no 'dim' line before 'data'"))?;
+    Ok(Header {
+        dims,
+        translate,
+        scale,
+        data_start: lines.at,
+    })
+}
+
+/// The occupied cells, as `(x, y, z)` indices in file order, of the run-length data that
+/// starts at byte `at` of `bytes`, for a grid of the file's dimensions `[d, w, h]`; an error
+/// for an odd number of bytes, a value other than 0 or 1, or runs that cover more or fewer
+/// cells than the grid's.
+fn decode_runs(
+    bytes: &[u8],
+    at: usize,
+    [d, w, h]: [usize; 3],
+) -> Result<Vec<[u32; 3]>, ParseError> {
     // Raw order: x slowest (size d), then z (size w), then y fastest (size h).
     let total = (d as u128) * (w as u128) * (h as u128);
     let data = &bytes[at..];
@@ -137,12 +195,7 @@ pub fn parse(bytes: &[u8]) -> Result<Binvox, ParseError> {
             format!("runs cover {index} of the {total} cells: truncated file"),
         ));
     }
-    Ok(Binvox {
-        dims: [d, h, w],
-        translate,
-        scale,
-        cells,
-    })
+    Ok(cells)
 }
 
 /// Encodes grid cells as a cubic binvox grid that holds them all; `pitch` is the world size of

@@ -283,8 +283,47 @@ fn fixed_layout(element: &Element) -> Option<FixedLayout> {
 /// Parses a PLY file.
 pub fn parse(bytes: &[u8]) -> Result<Ply, ParseError> {
     let (encoding, elements, data_start, header_lines) = parse_header(bytes)?;
+    let mut cursor = data_cursor(bytes, encoding, data_start, header_lines)?;
+    let mut ply = Ply::default();
+    for element in &elements {
+        check_count(element, &cursor)?;
+        let is_vertex = element.name == "vertex";
+        let is_face = element.name == "face";
+        if is_vertex {
+            check_vertex(element)?;
+            ply.vertices.reserve(element.count);
+        }
+        if is_face && element.count > 0 {
+            ply.has_faces = true;
+        }
+        if let Cursor::Binary { bytes, at, big } = &mut cursor
+            && let Some(fixed) = fixed_layout(element)
+        {
+            // Records of fixed size: read the coordinates at their offsets, skip the rest.
+            let start = *at;
+            let end = start + element.count * fixed.size;
+            if is_vertex {
+                fixed.read_vertices(&bytes[start..end], start, *big, &mut ply.vertices)?;
+            }
+            *at = end;
+            continue;
+        }
+        read_records(&mut cursor, element, &mut ply)?;
+    }
+    Ok(ply)
+}
+
+/// The cursor over the data section of `bytes`, which starts at byte `data_start` (on the
+/// line after the header's `header_lines`) in `encoding`; an error for ASCII data that is
+/// not text.
+fn data_cursor(
+    bytes: &[u8],
+    encoding: Encoding,
+    data_start: usize,
+    header_lines: usize,
+) -> Result<Cursor<'_>, ParseError> {
     let data = &bytes[data_start..];
-    let mut cursor = match encoding {
+    Ok(match encoding {
         Encoding::Ascii => {
             let text = std::str::from_utf8(data).map_err(|e| {
                 ParseError::byte(data_start + e.valid_up_to(), "ASCII data is not text")
@@ -301,133 +340,163 @@ pub fn parse(bytes: &[u8]) -> Result<Ply, ParseError> {
             at: data_start,
             big: encoding == Encoding::Big,
         },
-    };
-    let mut ply = Ply::default();
-    for element in &elements {
-        // The smallest record: every scalar and every list count, in bytes (binary) or tokens.
-        let minimum: usize = element
-            .properties
-            .iter()
-            .map(|p| match (p, &cursor) {
-                (_, Cursor::Ascii { .. }) => 1,
-                (Property::Scalar(_, t), _) => t.size(),
-                (Property::List(_, c, _), _) => c.size(),
-            })
-            .sum();
-        if element.count.saturating_mul(minimum.max(1)) > cursor.remaining() {
-            return Err(cursor.error(format!(
-                "element '{}' declares {} records but the file holds at most {}",
-                element.name,
-                element.count,
-                cursor.remaining() / minimum.max(1)
-            )));
-        }
-        let is_vertex = element.name == "vertex";
-        let is_face = element.name == "face";
-        let axis = |name: &str| ["x", "y", "z"].iter().position(|a| *a == name);
-        if is_vertex {
-            let names: Vec<&str> = element
-                .properties
-                .iter()
-                .filter_map(|p| match p {
-                    Property::Scalar(n, _) => Some(n.as_str()),
-                    Property::List(..) => None,
-                })
-                .collect();
-            if !["x", "y", "z"].iter().all(|a| names.contains(a)) {
-                return Err(ParseError::line(1, "the vertex element lacks x, y or z"));
-            }
-            ply.vertices.reserve(element.count);
-        }
-        if is_face && element.count > 0 {
-            ply.has_faces = true;
-        }
-        if let Cursor::Binary { bytes, at, big } = &mut cursor
-            && let Some(fixed) = fixed_layout(element)
-        {
-            // Records of fixed size: read the coordinates at their offsets, skip the rest.
-            let start = *at;
-            let end = start + element.count * fixed.size;
-            if is_vertex {
-                for (r, record) in bytes[start..end].chunks_exact(fixed.size).enumerate() {
-                    let mut p = [0.0; 3];
-                    for (k, &(offset, ty)) in fixed.axes.iter().enumerate() {
-                        p[k] = ty.decode(&record[offset..offset + ty.size()], *big);
-                    }
-                    if p.iter().any(|c| !c.is_finite()) {
-                        return Err(ParseError::byte(
-                            start + r * fixed.size,
-                            format!("vertex {r} has a non-finite coordinate"),
-                        ));
-                    }
-                    ply.vertices.push(p);
-                }
-            }
-            *at = end;
-            continue;
-        }
-        let mut face = Vec::new();
-        for _ in 0..element.count {
+    })
+}
+
+/// An error if `element` declares more records than what is left at `cursor` can hold, each
+/// at least every scalar and every list count (in bytes, or tokens).
+fn check_count(element: &Element, cursor: &Cursor<'_>) -> Result<(), ParseError> {
+    let minimum: usize = element
+        .properties
+        .iter()
+        .map(|p| match (p, cursor) {
+            (_, Cursor::Ascii { .. }) => 1,
+            (Property::Scalar(_, t), _) => t.size(),
+            (Property::List(_, c, _), _) => c.size(),
+        })
+        .sum();
+    if element.count.saturating_mul(minimum.max(1)) > cursor.remaining() {
+        return Err(cursor.error(format!(
+            "element '{}' declares {} records but the file holds at most {}",
+            element.name,
+            element.count,
+            cursor.remaining() / minimum.max(1)
+        )));
+    }
+    Ok(())
+}
+
+/// An error if the vertex `element` lacks a scalar `x`, `y` or `z`.
+fn check_vertex(element: &Element) -> Result<(), ParseError> {
+    let names: Vec<&str> = element
+        .properties
+        .iter()
+        .filter_map(|p| match p {
+            Property::Scalar(n, _) => Some(n.as_str()),
+            Property::List(..) => None,
+        })
+        .collect();
+    if !["x", "y", "z"].iter().all(|a| names.contains(a)) {
+        return Err(ParseError::line(1, "the vertex element lacks x, y or z"));
+    }
+    Ok(())
+}
+
+impl FixedLayout {
+    /// Appends to `vertices` the coordinates of the vertex records `records` (binary, of this
+    /// layout, big-endian if `big`), which start at byte `start` of the file; an error for a
+    /// non-finite coordinate.
+    fn read_vertices(
+        &self,
+        records: &[u8],
+        start: usize,
+        big: bool,
+        vertices: &mut Vec<[f64; 3]>,
+    ) -> Result<(), ParseError> {
+        for (r, record) in records.chunks_exact(self.size).enumerate() {
             let mut p = [0.0; 3];
-            for property in &element.properties {
-                match property {
-                    Property::Scalar(name, ty) => {
-                        let v = cursor.read(*ty)?;
-                        if is_vertex && let Some(k) = axis(name) {
-                            if !v.is_finite() {
-                                return Err(cursor.error(format!(
-                                    "vertex {} has a non-finite {name}",
-                                    ply.vertices.len()
-                                )));
-                            }
-                            p[k] = v;
+            for (k, &(offset, ty)) in self.axes.iter().enumerate() {
+                p[k] = ty.decode(&record[offset..offset + ty.size()], big);
+            }
+            if p.iter().any(|c| !c.is_finite()) {
+                return Err(ParseError::byte(
+                    start + r * self.size,
+                    format!("vertex {r} has a non-finite coordinate"),
+                ));
+            }
+            vertices.push(p);
+        }
+        Ok(())
+    }
+}
+
+/// Reads `element`'s records one value at a time from `cursor` into `ply`: a vertex's
+/// coordinates and a face's vertex indices (as a fan of triangles), every other value read
+/// past; an error for a value that cannot be read, a non-finite coordinate or a bad list.
+fn read_records(
+    cursor: &mut Cursor<'_>,
+    element: &Element,
+    ply: &mut Ply,
+) -> Result<(), ParseError> {
+    let is_vertex = element.name == "vertex";
+    let is_face = element.name == "face";
+    let axis = |name: &str| ["x", "y", "z"].iter().position(|a| *a == name);
+    let mut face = Vec::new();
+    for _ in 0..element.count {
+        let mut p = [0.0; 3];
+        for property in &element.properties {
+            match property {
+                Property::Scalar(name, ty) => {
+                    let v = cursor.read(*ty)?;
+                    if is_vertex && let Some(k) = axis(name) {
+                        if !v.is_finite() {
+                            return Err(cursor.error(format!(
+                                "vertex {} has a non-finite {name}",
+                                ply.vertices.len()
+                            )));
                         }
+                        p[k] = v;
                     }
-                    Property::List(name, count_ty, item_ty) => {
-                        let n = cursor.read(*count_ty)?;
-                        if n < 0.0 {
-                            return Err(cursor.error(format!("negative list length {n}")));
-                        }
-                        let n = n as usize;
-                        let wanted =
-                            is_face && (name == "vertex_indices" || name == "vertex_index");
-                        face.clear();
-                        for _ in 0..n {
-                            let v = cursor.read(*item_ty)?;
-                            if wanted {
-                                face.push(v);
-                            }
-                        }
-                        if wanted {
-                            if face.len() < 3 {
-                                return Err(cursor.error(format!(
-                                    "a face needs at least three vertices, found {}",
-                                    face.len()
-                                )));
-                            }
-                            let nv = ply.vertices.len() as f64;
-                            if let Some(bad) = face.iter().find(|&&i| i < 0.0 || i >= nv) {
-                                return Err(cursor.error(format!(
-                                    "face index {bad} is outside the {nv} vertices"
-                                )));
-                            }
-                            for k in 1..face.len() - 1 {
-                                ply.triangles.push([
-                                    face[0] as u32,
-                                    face[k] as u32,
-                                    face[k + 1] as u32,
-                                ]);
-                            }
-                        }
+                }
+                Property::List(name, count_ty, item_ty) => {
+                    let wanted = is_face && (name == "vertex_indices" || name == "vertex_index");
+                    read_list(cursor, *count_ty, *item_ty, wanted, &mut face)?;
+                    if wanted {
+                        push_fan(cursor, &face, ply)?;
                     }
                 }
             }
-            if is_vertex {
-                ply.vertices.push(p);
-            }
+        }
+        if is_vertex {
+            ply.vertices.push(p);
         }
     }
-    Ok(ply)
+    Ok(())
+}
+
+/// Reads a list from `cursor`, its length as `count_ty` and its items as `item_ty`, the items
+/// into `items` (cleared first) if `wanted`; an error for a negative length or an item that
+/// cannot be read.
+fn read_list(
+    cursor: &mut Cursor<'_>,
+    count_ty: Scalar,
+    item_ty: Scalar,
+    wanted: bool,
+    items: &mut Vec<f64>,
+) -> Result<(), ParseError> {
+    let n = cursor.read(count_ty)?;
+    if n < 0.0 {
+        return Err(cursor.error(format!("negative list length {n}")));
+    }
+    let n = n as usize;
+    items.clear();
+    for _ in 0..n {
+        let v = cursor.read(item_ty)?;
+        if wanted {
+            items.push(v);
+        }
+    }
+    Ok(())
+}
+
+/// Appends the face `face` (vertex indices) to `ply`'s triangles as a fan; an error, told at
+/// `cursor`, for fewer than three vertices or an index outside the vertices read.
+fn push_fan(cursor: &Cursor<'_>, face: &[f64], ply: &mut Ply) -> Result<(), ParseError> {
+    if face.len() < 3 {
+        return Err(cursor.error(format!(
+            "a face needs at least three vertices, found {}",
+            face.len()
+        )));
+    }
+    let nv = ply.vertices.len() as f64;
+    if let Some(bad) = face.iter().find(|&&i| i < 0.0 || i >= nv) {
+        return Err(cursor.error(format!("face index {bad} is outside the {nv} vertices")));
+    }
+    for k in 1..face.len() - 1 {
+        ply.triangles
+            .push([face[0] as u32, face[k] as u32, face[k + 1] as u32]);
+    }
+    Ok(())
 }
 
 /// Encodes a labelled point cloud as binary little-endian PLY: `float x, y, z`, `int label`
