@@ -191,28 +191,7 @@ pub fn embed_warm(
     params: &Params,
     warm: Option<&[Vec<f64>]>,
 ) -> Result<Embedding, Error> {
-    let max_index = *params
-        .eigenvectors
-        .iter()
-        .max()
-        .ok_or_else(|| Error::Selection("no eigenvector selected".into()))?;
-    if params.eigenvectors.contains(&0) {
-        return Err(Error::Selection(
-            "eigenvector 0 is the constant one; indices start at 1".into(),
-        ));
-    }
-    let mut seen = params.eigenvectors.clone();
-    seen.sort_unstable();
-    seen.dedup();
-    if seen.len() != params.eigenvectors.len() {
-        return Err(Error::Selection("an eigenvector is selected twice".into()));
-    }
-    if !(params.reg.is_finite() && params.reg > 0.0) {
-        return Err(Error::Selection(format!(
-            "reg {} must be a positive number",
-            params.reg
-        )));
-    }
+    let max_index = check_selection(params)?;
     let nb_all = knn(points, params.k)?;
     check_spread(points)?;
     let (component, sizes) = components(&nb_all);
@@ -243,41 +222,11 @@ pub fn embed_warm(
     let m = matrix::assemble(&nb, &w);
     drop((w, nb, kept_points)); // only M is needed from here on
     let (factor, m) = eigen::Factor::new_dropping(m, params.eigen.relative_shift)?;
-    let constant = vec![1.0 / (n as f64).sqrt(); n];
-    let pairs = match params.solver {
-        Solver::Lanczos => {
-            eigen::smallest(&m, &factor, max_index, &[constant], warm, &params.eigen)?
-        }
-        #[cfg(feature = "arpack")]
-        Solver::Arpack => arpack::smallest(&m, &factor, max_index, &[constant], &params.eigen)?,
-        #[cfg(not(feature = "arpack"))]
-        Solver::Arpack => {
-            return Err(Error::Selection(
-                "this build has no ARPACK backend (feature `arpack`)".into(),
-            ));
-        }
-    };
+    let pairs = smallest_pairs(&m, &factor, max_index, warm, params)?;
     let dims = params.eigenvectors.len();
-    let scale = (n as f64).sqrt();
     let mut vectors = pairs.vectors;
-    for v in vectors.iter_mut() {
-        // The sign that makes the largest-magnitude entry positive (lowest index on ties).
-        let mut best = 0;
-        for (i, x) in v.iter().enumerate() {
-            if x.abs() > v[best].abs() {
-                best = i;
-            }
-        }
-        if v[best] < 0.0 {
-            v.iter_mut().for_each(|x| *x = -*x);
-        }
-    }
-    let mut coords = vec![0.0; n * dims];
-    for (c, &index) in params.eigenvectors.iter().enumerate() {
-        for (i, x) in vectors[index - 1].iter().enumerate() {
-            coords[i * dims + c] = x * scale;
-        }
-    }
+    vectors.iter_mut().for_each(|v| fix_sign(v));
+    let coords = scaled_coords(&vectors, &params.eigenvectors, n);
     let mut row_of = vec![None; points.len()];
     let mut next = 0u32;
     for (i, &k) in keep.iter().enumerate() {
@@ -304,6 +253,88 @@ pub fn embed_warm(
         components: sizes.len(),
         iterations: pairs.iterations,
     })
+}
+
+/// The largest index of `params`' eigenvector selection; an error for an empty selection,
+/// the constant eigenvector (0), an index selected twice or a `reg` that is not a positive
+/// number.
+fn check_selection(params: &Params) -> Result<usize, Error> {
+    let max_index = *params
+        .eigenvectors
+        .iter()
+        .max()
+        .ok_or_else(|| Error::Selection("no eigenvector selected".into()))?;
+    if params.eigenvectors.contains(&0) {
+        return Err(Error::Selection(
+            "eigenvector 0 is the constant one; indices start at 1".into(),
+        ));
+    }
+    let mut seen = params.eigenvectors.clone();
+    seen.sort_unstable();
+    seen.dedup();
+    if seen.len() != params.eigenvectors.len() {
+        return Err(Error::Selection("an eigenvector is selected twice".into()));
+    }
+    if !(params.reg.is_finite() && params.reg > 0.0) {
+        return Err(Error::Selection(format!(
+            "reg {} must be a positive number",
+            params.reg
+        )));
+    }
+    Ok(max_index)
+}
+
+/// The `max_index` smallest eigenpairs of `m` (factorised as `factor`) above its constant
+/// eigenvector, by `params.solver` (the Lanczos one started from `warm`, when given); an
+/// error if the solver fails or this build lacks it.
+fn smallest_pairs(
+    m: &protseg_linalg::SymMatrix,
+    factor: &eigen::Factor,
+    max_index: usize,
+    warm: Option<&[Vec<f64>]>,
+    params: &Params,
+) -> Result<protseg_linalg::Eigenpairs, Error> {
+    let n = m.n;
+    let constant = vec![1.0 / (n as f64).sqrt(); n];
+    Ok(match params.solver {
+        Solver::Lanczos => eigen::smallest(m, factor, max_index, &[constant], warm, &params.eigen)?,
+        #[cfg(feature = "arpack")]
+        Solver::Arpack => arpack::smallest(m, factor, max_index, &[constant], &params.eigen)?,
+        #[cfg(not(feature = "arpack"))]
+        Solver::Arpack => {
+            return Err(Error::Selection(
+                "this build has no ARPACK backend (feature `arpack`)".into(),
+            ));
+        }
+    })
+}
+
+/// Flips `v` to the sign that makes its largest-magnitude entry positive (lowest index on
+/// ties).
+fn fix_sign(v: &mut [f64]) {
+    let mut best = 0;
+    for (i, x) in v.iter().enumerate() {
+        if x.abs() > v[best].abs() {
+            best = i;
+        }
+    }
+    if v[best] < 0.0 {
+        v.iter_mut().for_each(|x| *x = -*x);
+    }
+}
+
+/// The embedding's coordinates (`n x selection.len()`, row-major): the selected `vectors`
+/// (index 1 is the first), over `n` points, scaled by `sqrt(n)` to unit covariance.
+fn scaled_coords(vectors: &[Vec<f64>], selection: &[usize], n: usize) -> Vec<f64> {
+    let dims = selection.len();
+    let scale = (n as f64).sqrt();
+    let mut coords = vec![0.0; n * dims];
+    for (c, &index) in selection.iter().enumerate() {
+        for (i, x) in vectors[index - 1].iter().enumerate() {
+            coords[i * dims + c] = x * scale;
+        }
+    }
+    coords
 }
 
 /// The out-of-sample extension (Bengio et al. 2003; docs/method.md 1.7): each new point's
