@@ -192,3 +192,98 @@ fn horse_keeps_its_vertices_and_bones_above_the_floor() {
         "horse's lowest frame against the bones {b_low}"
     );
 }
+
+/// Every third frame of the real sequence `name`, voxelised at 64 voxels along its longest extent,
+/// segmented with the defaults and scored against its bones: consistency, its lowest frame
+/// and coarsening (as `cargo xtask real --heights 64 --strides 3` reports them).
+#[allow(clippy::print_stdout)]
+fn every_third_frame(data: &std::path::Path, name: &str) -> protseg::eval::MeanScores {
+    let dir = data.join(name);
+    let mut meshes: Vec<std::path::PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "obj"))
+        .collect();
+    meshes.sort();
+    let scratch = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}-every3"));
+    let _ = std::fs::remove_dir_all(&scratch);
+    let frames = scratch.join("frames");
+    std::fs::create_dir_all(&frames).unwrap();
+    for mesh in meshes.iter().step_by(3) {
+        std::os::unix::fs::symlink(mesh, frames.join(mesh.file_name().unwrap())).unwrap();
+    }
+    let protseg_voxel::frame::Contents::Mesh(mesh, _) =
+        protseg_voxel::frame::read_contents(&meshes[0], &ReadOptions::default()).unwrap()
+    else {
+        panic!("{}: not a mesh", meshes[0].display());
+    };
+    let extent = (0..3)
+        .map(|a| {
+            let (lo, hi) = mesh
+                .vertices
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                    (lo.min(v[a]), hi.max(v[a]))
+                });
+            hi - lo
+        })
+        .fold(0.0, f64::max);
+    let config = protseg::config::Config {
+        voxel_size: Some(extent / 64.0),
+        ..Default::default()
+    };
+    let out = scratch.join("run");
+    protseg::segment::segment(
+        &frames,
+        &out,
+        &config.check().unwrap(),
+        false,
+        &mut |_, _, _| {},
+    )
+    .unwrap();
+    let bones = dir.join("ssd-10-bones.txt");
+    let (_, mean) = protseg::report::score_meshes(&out, &frames, Some(&bones)).unwrap();
+    let b = mean.bones.unwrap();
+    println!(
+        "{name}, every 3rd frame at 64 voxels: consistency {:.4} (lowest {:.4}), coarsening {:.4}",
+        b.consistency.unwrap(),
+        b.consistency_min.unwrap(),
+        b.coarsening.unwrap()
+    );
+    b
+}
+
+/// The cow turns far between frames: the floors of the default on every third frame
+/// (`cargo xtask real --heights 64 --strides 3`: consistency 0.454, lowest frame 0.314,
+/// coarsening 0.779 measured; the real-capture work is to raise them).
+#[test]
+fn cow_every_third_frame_above_the_floor() {
+    let Some(data) = shared_data("cow_every_third_frame_above_the_floor") else {
+        return;
+    };
+    let b = every_third_frame(&data, "cow");
+    assert!(b.consistency.unwrap() >= 0.44, "{:?}", b.consistency);
+    assert!(
+        b.consistency_min.unwrap() >= 0.30,
+        "{:?}",
+        b.consistency_min
+    );
+    assert!(b.coarsening.unwrap() >= 0.765, "{:?}", b.coarsening);
+}
+
+/// The collapsing horse (the validation set of the real sequences): measured consistency
+/// 0.826, lowest frame 0.630, coarsening 0.587 on every third frame.
+#[test]
+fn horse_collapse_every_third_frame_above_the_floor() {
+    let Some(data) = shared_data("horse_collapse_every_third_frame_above_the_floor") else {
+        return;
+    };
+    let b = every_third_frame(&data, "horse-collapse");
+    assert!(b.consistency.unwrap() >= 0.815, "{:?}", b.consistency);
+    assert!(
+        b.consistency_min.unwrap() >= 0.615,
+        "{:?}",
+        b.consistency_min
+    );
+    assert!(b.coarsening.unwrap() >= 0.575, "{:?}", b.coarsening);
+}

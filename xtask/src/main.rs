@@ -6,6 +6,7 @@ mod bench;
 mod experiments;
 mod fixtures;
 mod fuzz;
+mod real;
 mod samples;
 mod soak;
 
@@ -55,6 +56,9 @@ enum Task {
     /// sequences each), segmented, and the action classifiers cross-validated on unseen
     /// bodies: the "Action recognition" section of docs/results.md.
     Actions(actions::Args),
+    /// The real sequences of ../shared/data at several heights and frame strides, the default
+    /// beside EM and the transfer alone, tuning and validation sets apart: docs/real.md.
+    Real(real::Args),
     /// The man pages of the `protseg` command (protseg.1 and protseg-COMMAND.1) and its shell
     /// completions (bash, zsh, fish), from the same definitions the binary parses with.
     Man {
@@ -126,6 +130,7 @@ fn main() -> ExitCode {
         Task::Fuzz { minutes } => fuzz::run(minutes),
         Task::Man { out } => man(&out).map(|()| ExitCode::SUCCESS),
         Task::Actions(args) => actions::run(&args).map(|()| ExitCode::SUCCESS),
+        Task::Real(args) => real::run(&args).map(|()| ExitCode::SUCCESS),
     };
     match result {
         Ok(code) => code,
