@@ -217,19 +217,8 @@ fn every_third_frame(data: &std::path::Path, name: &str) -> protseg::eval::MeanS
     else {
         panic!("{}: not a mesh", meshes[0].display());
     };
-    let extent = (0..3)
-        .map(|a| {
-            let (lo, hi) = mesh
-                .vertices
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                    (lo.min(v[a]), hi.max(v[a]))
-                });
-            hi - lo
-        })
-        .fold(0.0, f64::max);
     let config = protseg::config::Config {
-        voxel_size: Some(extent / 64.0),
+        voxel_size: Some(mesh.longest_extent() / 64.0),
         ..Default::default()
     };
     let out = scratch.join("run");

@@ -175,18 +175,7 @@ fn pitch_for(path: &Path, height: u32) -> Result<f64> {
     let Contents::Mesh(mesh, _) = read_contents(path, &ReadOptions::default())? else {
         bail!("{}: not a mesh", path.display());
     };
-    let extent = (0..3)
-        .map(|a| {
-            let (lo, hi) = mesh
-                .vertices
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                    (lo.min(v[a]), hi.max(v[a]))
-                });
-            hi - lo
-        })
-        .fold(0.0, f64::max);
-    Ok(extent / f64::from(height))
+    Ok(mesh.longest_extent() / f64::from(height))
 }
 
 /// Values joined by commas.

@@ -55,6 +55,21 @@ pub struct Voxelised {
 pub const MAX_GRID_CELLS: usize = 1 << 30;
 
 impl Mesh {
+    /// The largest of the vertices' extents along x, y and z (0 without vertices).
+    pub fn longest_extent(&self) -> f64 {
+        (0..3)
+            .map(|a| {
+                let (lo, hi) = self
+                    .vertices
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                        (lo.min(v[a]), hi.max(v[a]))
+                    });
+                (hi - lo).max(0.0)
+            })
+            .fold(0.0, f64::max)
+    }
+
     /// Checks indices and coordinates; `path` names the mesh in errors.
     pub fn validate(&self, path: &Path) -> Result<(), Error> {
         if self.triangles.is_empty() {
