@@ -242,6 +242,17 @@ fn every_third_frame(data: &std::path::Path, name: &str) -> protseg::eval::MeanS
     b
 }
 
+/// Asserts the scores of [`every_third_frame`] on `name` are at least `floors` (consistency,
+/// its lowest frame, coarsening).
+fn every_third_frame_above(data: &std::path::Path, name: &str, floors: [f64; 3]) {
+    let b = every_third_frame(data, name);
+    let measured = [b.consistency, b.consistency_min, b.coarsening].map(|x| x.unwrap());
+    let what = ["consistency", "its lowest frame", "coarsening"];
+    for ((m, floor), what) in measured.iter().zip(floors).zip(what) {
+        assert!(*m >= floor, "{name}: {what} {m} below the floor {floor}");
+    }
+}
+
 /// The cow turns far between frames: the floors of the default on every third frame
 /// (`cargo xtask real --heights 64 --strides 3`: consistency 0.454, lowest frame 0.314,
 /// coarsening 0.779 measured; the real-capture work is to raise them).
@@ -250,14 +261,7 @@ fn cow_every_third_frame_above_the_floor() {
     let Some(data) = shared_data("cow_every_third_frame_above_the_floor") else {
         return;
     };
-    let b = every_third_frame(&data, "cow");
-    assert!(b.consistency.unwrap() >= 0.44, "{:?}", b.consistency);
-    assert!(
-        b.consistency_min.unwrap() >= 0.30,
-        "{:?}",
-        b.consistency_min
-    );
-    assert!(b.coarsening.unwrap() >= 0.765, "{:?}", b.coarsening);
+    every_third_frame_above(&data, "cow", [0.44, 0.30, 0.765]);
 }
 
 /// The collapsing horse (the validation set of the real sequences): measured consistency
@@ -267,12 +271,5 @@ fn horse_collapse_every_third_frame_above_the_floor() {
     let Some(data) = shared_data("horse_collapse_every_third_frame_above_the_floor") else {
         return;
     };
-    let b = every_third_frame(&data, "horse-collapse");
-    assert!(b.consistency.unwrap() >= 0.815, "{:?}", b.consistency);
-    assert!(
-        b.consistency_min.unwrap() >= 0.615,
-        "{:?}",
-        b.consistency_min
-    );
-    assert!(b.coarsening.unwrap() >= 0.575, "{:?}", b.coarsening);
+    every_third_frame_above(&data, "horse-collapse", [0.815, 0.615, 0.575]);
 }
