@@ -37,7 +37,7 @@ pub mod isomap;
 
 use em::{EmOptions, Mixture};
 use isomap::{IsomapOptions, isomap};
-use protseg_carry::{RigidCarry, Settle, carry, refit_in, rigid_start};
+use protseg_carry::{RigidCarry, carry, rigid_start, start_labels};
 use protseg_graph::Geometry;
 use protseg_kwise::{Cloud, ClusterOptions, Clustering, cluster};
 use serde::{Deserialize, Serialize};
@@ -236,11 +236,11 @@ impl IsomapTracker {
 pub struct TransferTracker(RigidCarry);
 
 impl TransferTracker {
-    /// Starts from the first frame's given labels, refitted until they settle; returns the
-    /// tracker and those labels.
+    /// Starts from the first frame's given labels, made ready as the default's are
+    /// ([`protseg_carry::start_labels`]); returns the tracker and those labels.
     pub fn start(frame: &Geometry, labels: &[i32]) -> Result<(Self, Vec<i32>), Error> {
         let mut labels = labels.to_vec();
-        refit_in(frame, &mut labels, Settle::Start)?;
+        start_labels(frame, &mut labels)?;
         Ok((TransferTracker(rigid_start(frame, &labels)?), labels))
     }
 

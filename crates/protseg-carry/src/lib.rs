@@ -4,7 +4,9 @@
 //!
 //! Takes, per frame, its [`Geometry`] and the tracker's labels of it (`found`: one cluster per
 //! propagated seed, `-1` off the largest component) with the found parts that hold a tip.
-//! [`Carrier::step`] then, in this order:
+//! On the first frame ([`Carrier::start`]) the limbs' clusters give the body's thick core back
+//! to the part holding most of it ([`thick`]) and the labels are refitted until they settle.
+//! [`Carrier::step`] then, on every later frame, in this order:
 //!
 //! 1. **carries** the last frame's labels onto the frame ([`rigid`]: every part moved by trimmed
 //!    ICP, surface to surface, each half on its own, then each voxel labelled as the nearest
@@ -25,6 +27,7 @@
 pub mod naming;
 pub mod refit;
 pub mod rigid;
+pub mod thick;
 
 pub use naming::Naming;
 pub use rigid::RigidCarry;
@@ -66,6 +69,13 @@ pub fn refit_in(frame: &Geometry, labels: &mut [i32], settle: Settle) -> Result<
     Ok(())
 }
 
+/// The first frame's `labels` as carrying starts from them: the body's thick core given back
+/// by the limbs' clusters ([`thick`]), then refitted until they settle.
+pub fn start_labels(frame: &Geometry, labels: &mut [i32]) -> Result<(), Error> {
+    thick::give_core_back(frame, labels)?;
+    refit_in(frame, labels, Settle::Start)
+}
+
 /// A carrier started on a frame labelled `labels` (already refitted).
 pub fn rigid_start(frame: &Geometry, labels: &[i32]) -> Result<RigidCarry, Error> {
     let surface = rigid::on_surface(frame.touching()?);
@@ -94,7 +104,7 @@ pub struct Carrier {
 
 impl Carrier {
     /// Starts a sequence on its first frame, labelled `found` by the tracker: the labels are
-    /// refitted until they settle and returned; new parts take ids from `ids`, and must stay
+    /// made ready ([`start_labels`]) and returned; new parts take ids from `ids`, and must stay
     /// unnamed for `persistence` consecutive frames.
     pub fn start(
         frame: &Geometry,
@@ -102,7 +112,7 @@ impl Carrier {
         ids: NextId,
         persistence: usize,
     ) -> Result<(Carrier, Vec<i32>), Error> {
-        refit_in(frame, &mut found, Settle::Start)?;
+        start_labels(frame, &mut found)?;
         let rigid = rigid_start(frame, &found)?;
         let naming = Naming::new(ids, persistence);
         Ok((Carrier { rigid, naming }, found))
