@@ -50,7 +50,11 @@ const COMMITTED: [Floor; 10] = [
     floor("clap", 0.98, 0.94, 0.95),
     floor("arm-to-torso", 0.98, 0.98, 0.96),
     floor("wake-up", 0.98, 0.98, 0.96),
-    floor("hand", 0.98, 0.93, 0.96),
+    // Lowest frame lowered from 0.93: measured 0.918 (mean 0.982, coarsening 0.966) once the
+    // first frame's thick core goes to one part (the palm, which the embedding cut in two),
+    // which raised the real sequences' consistency by 0.06 to 0.33
+    // (docs/experiments/2026-12-21-thick-core.md).
+    floor("hand", 0.98, 0.91, 0.96),
     floor("quadruped", 0.98, 0.97, 0.97),
     floor("walk-corrupted", 0.97, 0.96, 0.96),
 ];

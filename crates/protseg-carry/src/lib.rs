@@ -15,7 +15,7 @@
 //!    a Gaussian per half of each part, [`refit::SWEEPS`] sweeps);
 //! 3. **names** the found parts by the carried labels and decides **births** ([`naming`]: a
 //!    found part that no carried id names becomes a new part when it comes off the body's core,
-//!    holds a tip and persists; ids survive contacts; a vanished part's id comes back).
+//!    holds a tip, lies mostly outside the thick core ([`thick::off_core`]) and persists; ids survive contacts; a vanished part's id comes back).
 //!
 //! Guarantees: every voxel the embedding labels gets a carried id or a new part's; the ids a
 //! new part takes come from one allocator ([`protseg_track::NextId`]) and the persistence
@@ -129,8 +129,10 @@ impl Carrier {
     ) -> Result<(Vec<i32>, Vec<Event>), Error> {
         let mut rigid = self.rigid.clone();
         let carried = carry(&mut rigid, frame)?;
+        let core = thick::thick_core(frame.points(), frame.touching()?, frame.spacing()?);
+        let tipped = thick::off_core(found, tipped, &core);
         let mut naming = self.naming.clone();
-        let (labels, events) = naming.name(frame.points(), found, &carried, tipped);
+        let (labels, events) = naming.name(frame.points(), found, &carried, &tipped);
         rigid.relabel(&labels)?;
         (self.rigid, self.naming) = (rigid, naming);
         Ok((labels, events))

@@ -10,9 +10,12 @@
 //! out of the opening. A part mostly in the core but for a limb (a leg's part with a slab of
 //! trunk) gives its share of the core to the part that holds most of the core.
 //!
-//! Nothing changes on a body too thin at its resolution for an opening to mean anything
+//! On later frames a found part mostly in the core is no protrusion ([`off_core`]): it is
+//! not born, nor given a vanished part's id back.
+//!
+//! There is no core on a body too thin at its resolution for an opening to mean anything
 //! (greatest depth under [`MIN_DEPTH`] pitches) or with no thin part to speak of (a core
-//! holding more than [`MAX_SHARE`] of the labelled voxels).
+//! holding more than [`MAX_SHARE`] of the voxels).
 
 use crate::Error;
 use protseg_graph::Geometry;
@@ -22,7 +25,7 @@ use std::collections::{BTreeMap, BinaryHeap};
 /// The least greatest depth, in voxel pitches, for which the core is looked for.
 pub const MIN_DEPTH: f64 = 3.0;
 
-/// The largest share of the labelled voxels a core may hold.
+/// The largest share of the voxels a core may hold.
 pub const MAX_SHARE: f64 = 0.9;
 
 /// The fewest voxels of a part outside the core for it to give its share of the core back:
@@ -102,7 +105,7 @@ pub fn thick_core(points: &[[f64; 3]], touching: &[Vec<u32>], spacing: f64) -> V
     // Depth counts a surface voxel's own pitch to the outside; the ball's reach counts it too.
     let opened: Vec<bool> = grown.iter().map(|&d| d <= radius + spacing).collect();
     // The piece of the opening that holds the deepest voxel.
-    let mut core = none;
+    let mut core = none.clone();
     let mut stack = vec![deepest];
     core[deepest] = true;
     while let Some(i) = stack.pop() {
@@ -114,7 +117,30 @@ pub fn thick_core(points: &[[f64; 3]], touching: &[Vec<u32>], spacing: f64) -> V
             }
         }
     }
+    let held = core.iter().filter(|&&c| c).count();
+    if held as f64 > MAX_SHARE * points.len() as f64 {
+        return none;
+    }
     core
+}
+
+/// The parts of `tipped` (found parts holding a tip, by their labels in `found`) of which at
+/// most half lies in the `core`: one mostly in the core is a piece of the trunk the embedding
+/// cut off, not a protrusion, whatever tip it holds.
+pub fn off_core(found: &[i32], tipped: &[u32], core: &[bool]) -> Vec<u32> {
+    let mut counts = BTreeMap::<u32, (usize, usize)>::new();
+    for (&f, &c) in found.iter().zip(core) {
+        if let Ok(f) = u32::try_from(f) {
+            let e = counts.entry(f).or_default();
+            e.0 += 1;
+            e.1 += usize::from(c);
+        }
+    }
+    tipped
+        .iter()
+        .copied()
+        .filter(|t| counts.get(t).is_none_or(|&(n, inside)| inside * 2 <= n))
+        .collect()
 }
 
 /// The first frame's `labels` with the body's thick core given to the label that holds most
@@ -128,14 +154,9 @@ pub fn give_core_back(frame: &Geometry, labels: &mut [i32]) -> Result<(), Error>
             *held.entry(l).or_default() += 1;
         }
     }
-    let labelled = labels.iter().filter(|&&l| l >= 0).count();
-    let inside: usize = held.values().sum();
     let Some((&owner, _)) = held.iter().max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0))) else {
         return Ok(());
     };
-    if inside as f64 > MAX_SHARE * labelled as f64 {
-        return Ok(());
-    }
     let mut sizes = BTreeMap::<i32, usize>::new();
     for &l in labels.iter() {
         *sizes.entry(l).or_default() += 1;
