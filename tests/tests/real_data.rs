@@ -183,12 +183,13 @@ fn horse_keeps_its_vertices_and_bones_above_the_floor() {
     let bones = mean.bones.unwrap();
     let (b, b_low) = (bones.consistency.unwrap(), bones.consistency_min.unwrap());
     println!("horse: vertex consistency {c:.4} ({low:.4}), against the bones {b:.4} ({b_low:.4})");
-    // Measured 0.9600 (0.9324) and 0.9526 (0.9082).
-    assert!(c >= 0.95, "horse vertex consistency {c}");
-    assert!(low >= 0.922, "horse's lowest frame {low}");
-    assert!(b >= 0.942, "horse consistency against the bones {b}");
+    // Measured 0.9694 (0.9513) and 0.9604 (0.9267); 0.9600 (0.9324) and 0.9526 (0.9082)
+    // before the first frame's thick core.
+    assert!(c >= 0.96, "horse vertex consistency {c}");
+    assert!(low >= 0.94, "horse's lowest frame {low}");
+    assert!(b >= 0.95, "horse consistency against the bones {b}");
     assert!(
-        b_low >= 0.898,
+        b_low >= 0.915,
         "horse's lowest frame against the bones {b_low}"
     );
 }
@@ -254,27 +255,25 @@ fn every_third_frame_above(data: &std::path::Path, name: &str, floors: [f64; 3])
 }
 
 /// The cow turns far between frames: the floors of the default on every third frame
-/// (`cargo xtask real --heights 64 --strides 3`: consistency 0.529, lowest frame 0.072,
-/// coarsening 0.781 measured). The lowest frame's floor was lowered from 0.30 (measured 0.314)
-/// when the first frame's thick core went to one part, which raised the mean from 0.454 and
-/// every 5th frame's from 0.426 to 0.752: late in the sequence, vanished parts' ids are given
-/// back to the wrong legs (docs/experiments/2026-12-21-thick-core.md).
+/// (`cargo xtask real --heights 64 --strides 3`: consistency 0.707, lowest frame 0.423,
+/// coarsening 0.849 measured; 0.454, 0.314, 0.779 before the thick core,
+/// docs/experiments/2026-12-21-thick-core.md).
 #[test]
 fn cow_every_third_frame_above_the_floor() {
     let Some(data) = shared_data("cow_every_third_frame_above_the_floor") else {
         return;
     };
-    every_third_frame_above(&data, "cow", [0.52, 0.06, 0.77]);
+    every_third_frame_above(&data, "cow", [0.70, 0.41, 0.84]);
 }
 
-/// The galloping horse's legs swing far between every third frame: measured consistency 0.740,
-/// lowest frame 0.550, coarsening 0.781 (`cargo xtask real --heights 64 --strides 3`).
+/// The galloping horse's legs swing far between every third frame: measured consistency 0.762,
+/// lowest frame 0.615, coarsening 0.787 (`cargo xtask real --heights 64 --strides 3`).
 #[test]
 fn horse_gallop_every_third_frame_above_the_floor() {
     let Some(data) = shared_data("horse_gallop_every_third_frame_above_the_floor") else {
         return;
     };
-    every_third_frame_above(&data, "horse-gallop", [0.73, 0.54, 0.77]);
+    every_third_frame_above(&data, "horse-gallop", [0.75, 0.60, 0.775]);
 }
 
 /// The collapsing horse (the validation set of the real sequences): measured consistency

@@ -15,7 +15,8 @@
 //!    a Gaussian per half of each part, [`refit::SWEEPS`] sweeps);
 //! 3. **names** the found parts by the carried labels and decides **births** ([`naming`]: a
 //!    found part that no carried id names becomes a new part when it comes off the body's core,
-//!    holds a tip, lies mostly outside the thick core ([`thick::off_core`]) and persists; ids survive contacts; a vanished part's id comes back).
+//!    holds a tip, lies mostly outside the thick core ([`thick::off_core`]) and persists; ids
+//!    survive contacts; a vanished part's id comes back).
 //!
 //! Guarantees: every voxel the embedding labels gets a carried id or a new part's; the ids a
 //! new part takes come from one allocator ([`protseg_track::NextId`]) and the persistence
