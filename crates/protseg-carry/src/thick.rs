@@ -19,8 +19,7 @@
 
 use crate::Error;
 use protseg_graph::Geometry;
-use std::cmp::Ordering;
-use std::collections::{BTreeMap, BinaryHeap};
+use std::collections::BTreeMap;
 
 /// The least greatest depth, in voxel pitches, for which the core is looked for.
 pub const MIN_DEPTH: f64 = 3.0;
@@ -32,26 +31,6 @@ pub const MAX_SHARE: f64 = 0.9;
 /// fewer are no limb (as [`crate::rigid::PIECE_VOXELS`], the fewest that pin a rigid motion).
 pub const LIMB_VOXELS: usize = crate::rigid::PIECE_VOXELS;
 
-/// A voxel and its distance, ordered nearest first in a [`BinaryHeap`].
-struct Near(f64, u32);
-
-impl PartialEq for Near {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-impl Eq for Near {}
-impl PartialOrd for Near {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Near {
-    fn cmp(&self, other: &Self) -> Ordering {
-        other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
-    }
-}
-
 /// Distances through the body (steps between touching voxels, each its length) from the
 /// voxels `from` gives a start for, `None` for the others; `f64::INFINITY` where unreached.
 fn spread(
@@ -59,28 +38,8 @@ fn spread(
     touching: &[Vec<u32>],
     from: impl Fn(usize) -> Option<f64>,
 ) -> Vec<f64> {
-    let mut dist = vec![f64::INFINITY; points.len()];
-    let mut heap = BinaryHeap::new();
-    for (i, d) in dist.iter_mut().enumerate() {
-        if let Some(start) = from(i) {
-            *d = start;
-            heap.push(Near(start, i as u32));
-        }
-    }
-    while let Some(Near(d, i)) = heap.pop() {
-        let i = i as usize;
-        if d > dist[i] {
-            continue;
-        }
-        for &j in &touching[i] {
-            let next = d + protseg_graph::distance2(&points[i], &points[j as usize]).sqrt();
-            if next < dist[j as usize] {
-                dist[j as usize] = next;
-                heap.push(Near(next, j));
-            }
-        }
-    }
-    dist
+    let starts = (0..points.len()).filter_map(|i| from(i).map(|d| (i, d)));
+    protseg_graph::shortest_paths(points, |i| touching[i].iter().copied(), starts)
 }
 
 /// Which voxels form the body's thick core (see the module's text); none when the body is too

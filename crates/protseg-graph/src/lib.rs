@@ -12,7 +12,8 @@
 //!   computed once, on first use, and borrowed by every stage; [`label_means`], the one place
 //!   that computes clusters' means.
 //! - [`geodesic_distances`]: shortest paths along the k-NN graph from a set of sources (the
-//!   ISOMAP competitor, docs/method.md 7).
+//!   ISOMAP competitor, docs/method.md 7); [`shortest_paths`], the same over any graph from
+//!   given start distances (the body's depth through its touching voxels).
 //! - [`subsample`] and [`subsample_to`]: one point per cell of a coarser grid, to segment a
 //!   large frame at a lower resolution (the paper's section 4.4.3).
 //! - [`anomalous_fraction`] and [`admissible_k`]: neighbourhoods that span two body parts, and
@@ -337,21 +338,33 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-3;
 /// Euclidean length, from the nearest of `sources` (Dijkstra; `f64::INFINITY` for points in
 /// other components).
 pub fn geodesic_distances(points: &[[f64; 3]], nb: &Neighbours, sources: &[usize]) -> Vec<f64> {
-    use std::cmp::Reverse;
-    use std::collections::BinaryHeap;
-    let n = nb.len();
     // Symmetrised adjacency: i's neighbours plus the points that have i as a neighbour.
     let reverse = nb.reverse();
-    let length = |a: usize, b: usize| {
-        let (p, q) = (points[a], points[b]);
-        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
-    };
+    shortest_paths(
+        points,
+        |i| nb.of(i).iter().chain(&reverse[i]).copied(),
+        sources.iter().map(|&s| (s, 0.0)),
+    )
+}
+
+/// Shortest-path distances over the graph whose edges from point `i` lead to
+/// `neighbours(i)`, each as long as its Euclidean length, from the `starts` (a point and the
+/// distance it starts at, not negative; points out of range are ignored): Dijkstra, with
+/// `f64::INFINITY` where no start reaches.
+pub fn shortest_paths<I: Iterator<Item = u32>>(
+    points: &[[f64; 3]],
+    neighbours: impl Fn(usize) -> I,
+    starts: impl IntoIterator<Item = (usize, f64)>,
+) -> Vec<f64> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    let n = points.len();
     let mut dist = vec![f64::INFINITY; n];
     let mut heap = BinaryHeap::new();
-    for &s in sources {
-        if s < n {
-            dist[s] = 0.0;
-            heap.push(Reverse((0u64, s as u32)));
+    for (s, d) in starts {
+        if s < n && d < dist[s] {
+            dist[s] = d;
+            heap.push(Reverse((d.to_bits(), s as u32)));
         }
     }
     // Non-negative f64 distances order like their bit patterns.
@@ -361,9 +374,9 @@ pub fn geodesic_distances(points: &[[f64; 3]], nb: &Neighbours, sources: &[usize
         if d > dist[i] {
             continue;
         }
-        for &j in nb.of(i).iter().chain(&reverse[i]) {
+        for j in neighbours(i) {
             let j = j as usize;
-            let candidate = d + length(i, j);
+            let candidate = d + distance2(&points[i], &points[j]).sqrt();
             if candidate < dist[j] {
                 dist[j] = candidate;
                 heap.push(Reverse((candidate.to_bits(), j as u32)));
