@@ -10,7 +10,7 @@
 //!
 //! 1. **carries** the last frame's labels onto the frame ([`rigid`]: every part moved by trimmed
 //!    ICP, surface to surface, each half on its own, then each voxel labelled as the nearest
-//!    moved voxel);
+//!    moved voxel; a part whose fit fails, carried along the body instead: [`geodesic`]);
 //! 2. **refits** their boundaries ([`refit`]: boundary voxels to the likeliest touching part,
 //!    a Gaussian per half of each part, [`refit::SWEEPS`] sweeps);
 //! 3. **names** the found parts by the carried labels and decides **births** ([`naming`]: a
@@ -25,6 +25,7 @@
 //! Deliberately embeds nothing and reports no contacts (the driver's
 //! [`protseg_track::Contacts`] reads the labels of any method).
 
+pub mod geodesic;
 pub mod naming;
 pub mod refit;
 pub mod rigid;
@@ -83,13 +84,51 @@ pub fn rigid_start(frame: &Geometry, labels: &[i32]) -> Result<RigidCarry, Error
     RigidCarry::start(frame.points(), labels, &surface)
 }
 
-/// The labels `rigid` carries onto the frame, refitted to its boundaries; `rigid` then holds
-/// the frame and those labels.
+/// The labels `rigid` carries onto the frame, those of the parts its rigid motion lost
+/// carried along the body instead ([`geodesic`]), refitted to the frame's boundaries; `rigid`
+/// then holds the frame and the rigid labels (to be replaced with [`RigidCarry::relabel`]).
 pub fn carry(rigid: &mut RigidCarry, frame: &Geometry) -> Result<Vec<i32>, Error> {
     let spacing = frame.spacing()?;
-    let surface = rigid::on_surface(frame.touching()?);
-    let mut labels = rigid.step(frame.points(), spacing, &surface)?;
+    let touching = frame.touching()?;
+    let surface = rigid::on_surface(touching);
+    let before = Geometry::new(rigid.points());
+    let labels_before = rigid.labels().to_vec();
+    let mut next = rigid.clone();
+    let mut labels = next.step(frame.points(), spacing, &surface)?;
+    // The parts whose rigid fit failed, but the core (never replaced, and it moves the
+    // landmarks).
+    let core = geodesic::largest(&labels_before);
+    let far: Vec<u32> = next
+        .residuals()
+        .iter()
+        .filter(|(l, r)| !(*r <= geodesic::FAR) && Some(*l) != core)
+        .map(|(l, _)| *l)
+        .collect();
+    let core_motion = next
+        .motions()
+        .iter()
+        .find(|m| Some(m.0) == core)
+        .map(|m| m.1);
+    if let (false, Some(core_motion)) = (far.is_empty(), core_motion) {
+        let from = geodesic::Frame {
+            points: before.points(),
+            touching: before.touching()?,
+        };
+        let onto = geodesic::Frame {
+            points: frame.points(),
+            touching,
+        };
+        geodesic::rescue(
+            &from,
+            &labels_before,
+            &onto,
+            &core_motion,
+            &far,
+            &mut labels,
+        )?;
+    }
     refit_in(frame, &mut labels, Settle::Carried)?;
+    *rigid = next;
     Ok(labels)
 }
 

@@ -243,6 +243,10 @@ pub struct RigidCarry {
     /// Empty when not known (every voxel counts as on the surface).
     #[serde(default)]
     surface: Vec<bool>,
+    /// Each part's ICP residual in the last step, in voxel pitches (root mean square of the
+    /// kept pairs' distances): not kept between runs, read right after a step.
+    #[serde(skip)]
+    residuals: Vec<(u32, f64)>,
 }
 
 impl RigidCarry {
@@ -265,7 +269,29 @@ impl RigidCarry {
             labels: labels.to_vec(),
             motions: Vec::new(),
             surface: surface.to_vec(),
+            residuals: Vec::new(),
         })
+    }
+
+    /// The last frame's voxels.
+    pub fn points(&self) -> &[[f64; 3]] {
+        &self.points
+    }
+
+    /// The last frame's labels.
+    pub fn labels(&self) -> &[i32] {
+        &self.labels
+    }
+
+    /// Each part's rigid motion in the last step.
+    pub fn motions(&self) -> &[(u32, Rigid)] {
+        &self.motions
+    }
+
+    /// Each part's ICP residual in the last step, in voxel pitches (the root mean square
+    /// distance of its kept pairs); empty before the first step.
+    pub fn residuals(&self) -> &[(u32, f64)] {
+        &self.residuals
     }
 
     /// Replaces the labels of the last frame (same voxels, in the same order) by `labels`: the
@@ -319,6 +345,7 @@ impl RigidCarry {
         ids.sort_unstable();
         ids.dedup();
         let mut motions = Vec::with_capacity(ids.len());
+        let mut residuals = Vec::with_capacity(ids.len());
         let mut refined = Vec::new();
         for &id in &ids {
             let members: Vec<usize> = (0..self.points.len())
@@ -333,13 +360,14 @@ impl RigidCarry {
                 .collect();
             let own = self.motions.iter().find(|m| m.0 == id).map(|m| m.1);
             let starts = [Some(Rigid::IDENTITY), own, Some(body)];
-            let best = starts
+            let (best, residual) = starts
                 .into_iter()
                 .flatten()
                 .map(|start| icp(&part, &index, &to, start, spacing))
                 .min_by(|a, b| a.1.total_cmp(&b.1))
-                .map_or(Rigid::IDENTITY, |m| m.0);
+                .unwrap_or((Rigid::IDENTITY, f64::INFINITY));
             motions.push((id, best));
+            residuals.push((id, residual.sqrt() / spacing));
             refined.extend(pieces(
                 &self.points,
                 &members,
@@ -376,6 +404,7 @@ impl RigidCarry {
         self.points = points.to_vec();
         self.labels = labels.clone();
         self.motions = motions;
+        self.residuals = residuals;
         self.surface = surface.to_vec();
         Ok(labels)
     }
