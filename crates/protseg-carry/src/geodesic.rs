@@ -244,7 +244,7 @@ const LEAF: usize = 16;
 
 impl<'a> Tree<'a> {
     fn new(rows: &'a [f64], dims: usize) -> Tree<'a> {
-        let n = if dims == 0 { 0 } else { rows.len() / dims };
+        let n = rows.len().checked_div(dims).unwrap_or(0);
         let mut tree = Tree {
             rows,
             dims,

@@ -101,7 +101,8 @@ pub fn carry(rigid: &mut RigidCarry, frame: &Geometry) -> Result<Vec<i32>, Error
     let far: Vec<u32> = next
         .residuals()
         .iter()
-        .filter(|(l, r)| !(*r <= geodesic::FAR) && Some(*l) != core)
+        // A residual that is not a number (no pair kept) counts as failed.
+        .filter(|(l, r)| (r.is_nan() || *r > geodesic::FAR) && Some(*l) != core)
         .map(|(l, _)| *l)
         .collect();
     let core_motion = next
