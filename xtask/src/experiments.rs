@@ -791,7 +791,12 @@ fn figures(md: &mut String, plots: &Path, fixtures: &Path, large_motion: bool) -
 /// horse-gallop, also scored against the heaviest bone of a skinning decomposition.
 fn real_data(md: &mut String, plots: &Path, quick: bool) -> Result<()> {
     use protseg::report::{plot_series, score_meshes};
-    writeln!(md, "## Real data\n")?;
+    writeln!(
+        md,
+        "## Real data\n\nAt each sequence's own rate below; all four real sequences (crane, horse-gallop and \
+         the cow tuned on, horse-collapse only validating) every 3rd and 5th frame beside EM and the \
+         transfer alone: [`real.md`](real.md), `cargo xtask real`.\n"
+    )?;
     let data = crate::workspace_root()
         .join("..")
         .join("shared")
