@@ -255,17 +255,15 @@ fn every_third_frame_above(data: &std::path::Path, name: &str, floors: [f64; 3])
 }
 
 /// The cow turns far between frames: the floors of the default on every third frame
-/// (`cargo xtask real --heights 64 --strides 3`: consistency 0.823, lowest frame 0.676,
-/// coarsening 0.890 measured; 0.813, 0.617, 0.903 before births took only the voxels the carry
-/// does not explain, docs/experiments/2026-12-21-births.md: the coarsening floor went down by
-/// 0.01 for that; 0.707, 0.423, 0.849 before geodesic carrying; 0.454, 0.314, 0.779 before the
-/// thick core).
+/// (`cargo xtask real --heights 64 --strides 3`: consistency 0.813, lowest frame 0.617,
+/// coarsening 0.903 measured; 0.707, 0.423, 0.849 before geodesic carrying,
+/// docs/experiments/2026-12-21-geodesic-carry.md; 0.454, 0.314, 0.779 before the thick core).
 #[test]
 fn cow_every_third_frame_above_the_floor() {
     let Some(data) = shared_data("cow_every_third_frame_above_the_floor") else {
         return;
     };
-    every_third_frame_above(&data, "cow", [0.81, 0.66, 0.88]);
+    every_third_frame_above(&data, "cow", [0.80, 0.60, 0.89]);
 }
 
 /// The galloping horse's legs swing far between every third frame: measured consistency 0.781,

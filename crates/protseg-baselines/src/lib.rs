@@ -246,7 +246,7 @@ impl TransferTracker {
 
     /// The labels of the next frame.
     pub fn step(&mut self, frame: &Geometry) -> Result<Vec<i32>, Error> {
-        let labels = carry(&mut self.0, frame)?.labels;
+        let labels = carry(&mut self.0, frame)?;
         self.0.relabel(&labels)?;
         Ok(labels)
     }

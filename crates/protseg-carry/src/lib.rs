@@ -15,9 +15,8 @@
 //!    a Gaussian per half of each part, [`refit::SWEEPS`] sweeps);
 //! 3. **names** the found parts by the carried labels and decides **births** ([`naming`]: a
 //!    found part that no carried id names becomes a new part when it comes off the body's core,
-//!    holds a tip, lies mostly outside the thick core ([`thick::off_core`]), lies at least
-//!    half where the carry does not explain it ([`Carried::explained`]) and persists, and takes
-//!    only those voxels; ids survive contacts; a vanished part's id comes back).
+//!    holds a tip, lies mostly outside the thick core ([`thick::off_core`]) and persists; ids
+//!    survive contacts; a vanished part's id comes back).
 //!
 //! Guarantees: every voxel the embedding labels gets a carried id or a new part's; the ids a
 //! new part takes come from one allocator ([`protseg_track::NextId`]) and the persistence
@@ -85,26 +84,10 @@ pub fn rigid_start(frame: &Geometry, labels: &[i32]) -> Result<RigidCarry, Error
     RigidCarry::start(frame.points(), labels, &surface)
 }
 
-/// A voxel within this many pitches of a voxel of the frame before, moved by its part's rigid
-/// motion, is explained by the carry: exactly moved voxels lie within half a cell's diagonal
-/// (0.87 pitch) of the next frame's, and a new part takes no explained voxel
-/// ([`Naming::name`]).
-pub const EXPLAINED: f64 = 1.0;
-
-/// A frame's labels carried from the frame before.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Carried {
-    /// Each voxel's label, refitted to the frame's boundaries.
-    pub labels: Vec<i32>,
-    /// Whether the carry explains the voxel: a moved voxel of the frame before lies within
-    /// [`EXPLAINED`] pitches of it, or its part was carried along the body ([`geodesic`]).
-    pub explained: Vec<bool>,
-}
-
 /// The labels `rigid` carries onto the frame, those of the parts its rigid motion lost
 /// carried along the body instead ([`geodesic`]), refitted to the frame's boundaries; `rigid`
 /// then holds the frame and the rigid labels (to be replaced with [`RigidCarry::relabel`]).
-pub fn carry(rigid: &mut RigidCarry, frame: &Geometry) -> Result<Carried, Error> {
+pub fn carry(rigid: &mut RigidCarry, frame: &Geometry) -> Result<Vec<i32>, Error> {
     let spacing = frame.spacing()?;
     let touching = frame.touching()?;
     let surface = rigid::on_surface(touching);
@@ -145,15 +128,9 @@ pub fn carry(rigid: &mut RigidCarry, frame: &Geometry) -> Result<Carried, Error>
             &mut labels,
         )?;
     }
-    let explained = next
-        .gaps()
-        .iter()
-        .zip(&labels)
-        .map(|(&gap, &l)| gap <= EXPLAINED || far.iter().any(|&f| f as i32 == l))
-        .collect();
     refit_in(frame, &mut labels, Settle::Carried)?;
     *rigid = next;
-    Ok(Carried { labels, explained })
+    Ok(labels)
 }
 
 /// The default's state between frames: the last frame's voxels and labels with each part's

@@ -14,12 +14,8 @@
 //!   comes off the body's core (most of its voxels carry the largest part's id; or off any
 //!   part, when a part has vanished, whose id it then takes back), holds a tip, is no larger
 //!   than the largest carried part but the core (a larger one is a piece of the core the
-//!   embedding cut off: a quadruped's tail found with half its trunk), has at least a [`NEW`]
-//!   share of its voxels where the carry does not explain them ([`crate::Carried`]: no moved
-//!   voxel of the last frame within a pitch) and stays unnamed for
-//!   [`Naming::persistence`] consecutive frames; those voxels then take its id (the others
-//!   keep the label carried onto them: a new part never takes voxels the carried parts
-//!   explain): that of a part
+//!   embedding cut off: a quadruped's tail found with half its trunk), and stays unnamed for
+//!   [`Naming::persistence`] consecutive frames; its voxels then take its id: that of a part
 //!   which vanished (the one whose mean, relative to the core's, was nearest when last seen),
 //!   or, for a part off the core, of a remnant (a carried part no found part names, with
 //!   fewer voxels than a [`REMNANT`] share of the new part's; its voxels go to the parts they
@@ -32,7 +28,6 @@
 //! not used: they move from frame to frame, and every move costs consistency
 //! (docs/experiments/2026-12-18-dense-naming.md).
 
-use crate::Carried;
 use protseg_graph::distance2;
 use protseg_track::birth::{Pending, persists};
 use protseg_track::{Event, EventKind, NextId};
@@ -42,10 +37,6 @@ use std::collections::BTreeMap;
 /// A carried part with fewer voxels than this share of a new found part's, and no found part
 /// of its own, is what is left of a lost part: the new part may take its id back.
 pub const REMNANT: f64 = 0.25;
-
-/// A found part becomes a new one only when at least this share of its voxels is not explained
-/// by the carry ([`crate::Carried::explained`]).
-pub const NEW: f64 = 0.5;
 
 /// What the naming carries from frame to frame.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -87,7 +78,6 @@ struct Frame<'a> {
     points: &'a [[f64; 3]],
     found: &'a [i32],
     carried: &'a [i32],
-    explained: &'a [bool],
     tipped: &'a [u32],
 }
 
@@ -179,15 +169,16 @@ impl Names {
         names
     }
 
-    /// Each voxel's label: its carried one, but for a new part's voxels the carry does not
-    /// explain (and a voxel with no carried label), which take its found part's name; `-1` off
-    /// the embedding.
-    fn labels(&self, frame: &Frame<'_>) -> Vec<i32> {
-        (frame.found.iter().zip(frame.carried).zip(frame.explained))
-            .map(|((&f, &c), &explained)| {
+    /// Each voxel's label: its carried one, but for a new part's voxels (and a voxel with no
+    /// carried label), which take its found part's name; `-1` off the embedding.
+    fn labels(&self, found: &[i32], carried: &[i32]) -> Vec<i32> {
+        found
+            .iter()
+            .zip(carried)
+            .map(|(&f, &c)| {
                 let Ok(f) = u32::try_from(f) else { return -1 };
                 match self.name_of.get(&f) {
-                    Some(&id) if c < 0 || (self.new.contains(&id) && !explained) => id as i32,
+                    Some(&id) if c < 0 || self.new.contains(&id) => id as i32,
                     // A remnant's voxels outside the part that took its id back.
                     Some(&id) if self.new.contains(&(c as u32)) => id as i32,
                     _ => c,
@@ -209,27 +200,25 @@ impl Naming {
         }
     }
 
-    /// The frame's labels and its split events, for the voxels at `points` with the labels
-    /// `carried` onto them; `tipped` lists the found parts that hold a tip (a protrusion's
-    /// end).
+    /// The frame's labels and its split events, for the voxels at `points`; `tipped` lists
+    /// the found parts that hold a tip (a protrusion's end).
     pub fn name(
         &mut self,
         points: &[[f64; 3]],
         found: &[i32],
-        carried: &Carried,
+        carried: &[i32],
         tipped: &[u32],
     ) -> (Vec<i32>, Vec<Event>) {
-        let overlaps = Overlaps::of(found, &carried.labels);
+        let overlaps = Overlaps::of(found, carried);
         let mut names = Names::matched(&overlaps);
         let frame = Frame {
             points,
             found,
-            carried: &carried.labels,
-            explained: &carried.explained,
+            carried,
             tipped,
         };
         let events = self.births(&frame, &overlaps, &mut names);
-        let labels = names.labels(&frame);
+        let labels = names.labels(found, carried);
         let now = offsets(points, &labels);
         let gone = self
             .last
@@ -260,16 +249,10 @@ impl Naming {
             // protrusion ends in a tip: a limb found in two pieces is still one limb, and the
             // core found in two pieces is still the core. A part that vanished into another
             // (a swung arm carried onto the leg) may come back from it, with its own id.
-            // A new part takes only the voxels the carry does not explain: a part found where
-            // the carried parts moved is not new, however the embedding cut it.
-            let free = (frame.found.iter().zip(frame.explained))
-                .filter(|&(&g, &explained)| g == f as i32 && !explained)
-                .count();
             if !persists(streak, self.persistence)
                 || (parent != o.core && self.lost.is_empty())
                 || !frame.tipped.contains(&f)
                 || too_large
-                || (free as f64) < NEW * o.sizes[&f] as f64
             {
                 unnamed.push((f, streak));
                 continue;
@@ -368,21 +351,6 @@ impl Naming {
 mod tests {
     use super::*;
 
-    /// `naming` named on labels `carried` that the carry explains nowhere.
-    fn name(
-        naming: &mut Naming,
-        points: &[[f64; 3]],
-        found: &[i32],
-        carried: &[i32],
-        tipped: &[u32],
-    ) -> (Vec<i32>, Vec<Event>) {
-        let carried = Carried {
-            labels: carried.to_vec(),
-            explained: vec![false; carried.len()],
-        };
-        naming.name(points, found, &carried, tipped)
-    }
-
     /// `n` points along x.
     fn line(n: usize) -> Vec<[f64; 3]> {
         (0..n).map(|i| [i as f64, 0.0, 0.0]).collect()
@@ -394,12 +362,12 @@ mod tests {
         // The tracker swapped its ids 1 and 2; the carried labels did not.
         let found = [2, 2, 2, 1, 1, 1, 3, 3];
         let carried = [5, 5, 5, 7, 7, 7, 9, 9];
-        let (labels, events) = name(&mut naming, &line(8), &found, &carried, &[1, 2, 3]);
+        let (labels, events) = naming.name(&line(8), &found, &carried, &[1, 2, 3]);
         assert_eq!(labels, carried.to_vec());
         assert!(events.is_empty());
         // A voxel with no carried label takes its part's name; one the embedding left out
         // stays out.
-        let (labels, _) = name(&mut naming, &line(4), &[2, 2, 2, -1], &[5, -1, 5, 5], &[]);
+        let (labels, _) = naming.name(&line(4), &[2, 2, 2, -1], &[5, -1, 5, 5], &[]);
         assert_eq!(labels, vec![5, 5, 5, -1]);
     }
 
@@ -407,55 +375,25 @@ mod tests {
     fn parts_in_contact_keep_their_ids_and_a_new_part_must_persist() {
         let mut naming = Naming::new(NextId(10), 2);
         // Two hands found as one part: each keeps its voxels.
-        let (labels, _) = name(
-            &mut naming,
-            &line(6),
-            &[1, 1, 1, 1, 0, 0],
-            &[5, 5, 6, 6, 0, 0],
-            &[1],
-        );
+        let (labels, _) = naming.name(&line(6), &[1, 1, 1, 1, 0, 0], &[5, 5, 6, 6, 0, 0], &[1]);
         assert_eq!(labels, vec![5, 5, 6, 6, 0, 0]);
         // A part no carried id names: carried labels for one frame, an id on the second, that
         // of the part which vanished (6) rather than a new one.
         let found = [1, 1, 4, 4, 0, 0];
         let carried = [5, 5, 5, 5, 0, 0];
-        let (labels, events) = name(&mut naming, &line(6), &found, &carried, &[4]);
+        let (labels, events) = naming.name(&line(6), &found, &carried, &[4]);
         assert_eq!(labels, vec![5, 5, 5, 5, 0, 0]);
         assert!(events.is_empty());
-        let (labels, events) = name(&mut naming, &line(6), &found, &carried, &[4]);
+        let (labels, events) = naming.name(&line(6), &found, &carried, &[4]);
         assert_eq!(labels, vec![5, 5, 6, 6, 0, 0]);
         assert_eq!(events.len(), 1);
         assert_eq!(events[0].clusters, vec![5, 6]);
         // With no part lost, a new id.
         let found = [1, 1, 1, 7, 7, 0, 0, 0];
         let carried = [5, 5, 5, 5, 5, 6, 6, 0];
-        name(&mut naming, &line(8), &found, &carried, &[7]);
-        let (labels, _) = name(&mut naming, &line(8), &found, &carried, &[7]);
+        naming.name(&line(8), &found, &carried, &[7]);
+        let (labels, _) = naming.name(&line(8), &found, &carried, &[7]);
         assert_eq!(labels, vec![5, 5, 5, 10, 10, 6, 6, 0]);
-    }
-
-    #[test]
-    fn a_new_part_takes_only_the_voxels_the_carry_does_not_explain() {
-        // The core (5) carried onto eight voxels; the embedding finds four of them (7) as a
-        // part with a tip, frame after frame.
-        let found = [1, 1, 1, 1, 7, 7, 7, 7];
-        let carried = |explained: [bool; 8]| Carried {
-            labels: vec![5; 8],
-            explained: explained.to_vec(),
-        };
-        let mut naming = Naming::new(NextId(10), 1);
-        // Three of its four voxels are where the core's voxels moved: not a new part.
-        let some = carried([true, true, true, true, true, true, true, false]);
-        for _ in 0..3 {
-            let (labels, events) = naming.name(&line(8), &found, &some, &[7]);
-            assert_eq!(labels, vec![5; 8]);
-            assert!(events.is_empty());
-        }
-        // Half of it is off the moved core: a new part, of those voxels only.
-        let half = carried([true, true, true, true, true, true, false, false]);
-        let (labels, events) = naming.name(&line(8), &found, &half, &[7]);
-        assert_eq!(labels, vec![5, 5, 5, 5, 5, 5, 10, 10]);
-        assert_eq!(events.len(), 1);
     }
 
     #[test]
@@ -466,13 +404,13 @@ mod tests {
         let found = [1, 1, 1, 1, 1, 7, 7, 7, 0, 0];
         let carried = [5, 5, 5, 5, 5, 5, 5, 5, 6, 6];
         for _ in 0..3 {
-            let (labels, events) = name(&mut naming, &line(10), &found, &carried, &[7]);
+            let (labels, events) = naming.name(&line(10), &found, &carried, &[7]);
             assert_eq!(labels, carried.to_vec());
             assert!(events.is_empty());
         }
         // Two voxels, no larger than the limb: a new part.
         let found = [1, 1, 1, 1, 1, 1, 7, 7, 0, 0];
-        let (labels, events) = name(&mut naming, &line(10), &found, &carried, &[7]);
+        let (labels, events) = naming.name(&line(10), &found, &carried, &[7]);
         assert_eq!(labels, vec![5, 5, 5, 5, 5, 5, 10, 10, 6, 6]);
         assert_eq!(events.len(), 1);
     }
@@ -482,8 +420,7 @@ mod tests {
         let mut naming = Naming::new(NextId(10), 1);
         let points = line(8);
         // The core (0) and an arm (5) at its end.
-        let (labels, _) = name(
-            &mut naming,
+        let (labels, _) = naming.name(
             &points,
             &[0, 0, 0, 0, 0, 0, 1, 1],
             &[0, 0, 0, 0, 0, 0, 5, 5],
@@ -491,16 +428,10 @@ mod tests {
         );
         assert_eq!(labels, vec![0, 0, 0, 0, 0, 0, 5, 5]);
         // The arm folds into the core: its id vanishes.
-        let (labels, _) = name(&mut naming, &points, &[0; 8], &[0; 8], &[]);
+        let (labels, _) = naming.name(&points, &[0; 8], &[0; 8], &[]);
         assert_eq!(labels, vec![0; 8]);
         // It comes out again where it was: its old id, not a new one.
-        let (labels, events) = name(
-            &mut naming,
-            &points,
-            &[0, 0, 0, 0, 0, 0, 1, 1],
-            &[0; 8],
-            &[1],
-        );
+        let (labels, events) = naming.name(&points, &[0, 0, 0, 0, 0, 0, 1, 1], &[0; 8], &[1]);
         assert_eq!(labels, vec![0, 0, 0, 0, 0, 0, 5, 5]);
         assert_eq!(events.len(), 1);
         assert_eq!(events[0].into, 5);
@@ -518,9 +449,9 @@ mod tests {
         onto[13..].fill(0);
         onto[3] = 5;
         let mut naming = Naming::new(NextId(10), 1);
-        name(&mut naming, &points, &found, &carried, &[1, 2]);
+        naming.name(&points, &found, &carried, &[1, 2]);
         // The arm found where it went takes its id back, and the remnant goes to the core.
-        let (labels, events) = name(&mut naming, &points, &found, &onto, &[1, 2]);
+        let (labels, events) = naming.name(&points, &found, &onto, &[1, 2]);
         assert_eq!(labels, carried.to_vec());
         assert_eq!(events.len(), 1);
         assert_eq!(events[0].into, 5);
@@ -530,8 +461,8 @@ mod tests {
         let mut found = found;
         found[13] = 0;
         let mut naming = Naming::new(NextId(10), 1);
-        name(&mut naming, &points, &found, &carried, &[1, 2]);
-        let (labels, _) = name(&mut naming, &points, &found, &onto, &[1, 2]);
+        naming.name(&points, &found, &carried, &[1, 2]);
+        let (labels, _) = naming.name(&points, &found, &onto, &[1, 2]);
         let mut new = onto;
         new[14..].fill(10);
         assert_eq!(labels, new.to_vec());
@@ -549,14 +480,14 @@ mod tests {
         carried[16..28].fill(6);
         carried[28..].fill(5);
         let mut naming = Naming::new(NextId(10), 1);
-        name(&mut naming, &points, &found, &carried, &[1, 2]);
+        naming.name(&points, &found, &carried, &[1, 2]);
         let mut onto = carried;
         onto[28..].fill(0);
         onto[3] = 5;
         let mut leg_piece = found;
         leg_piece[28..].fill(0);
         leg_piece[23..28].fill(3);
-        let (labels, events) = name(&mut naming, &points, &leg_piece, &onto, &[2, 3]);
+        let (labels, events) = naming.name(&points, &leg_piece, &onto, &[2, 3]);
         assert_eq!(labels, onto.to_vec());
         assert!(events.is_empty());
     }
@@ -568,21 +499,21 @@ mod tests {
         // The core (0), a leg (6) and an arm (5).
         let found = [0, 0, 0, 0, 0, 0, 2, 2, 2, 2, 1, 1];
         let carried = [0, 0, 0, 0, 0, 0, 6, 6, 6, 6, 5, 5];
-        name(&mut naming, &points, &found, &carried, &[1, 2]);
+        naming.name(&points, &found, &carried, &[1, 2]);
         // The arm is carried onto the leg: its id vanishes.
         let onto = [0, 0, 0, 0, 0, 0, 6, 6, 6, 6, 6, 6];
         let one = [0, 0, 0, 0, 0, 0, 2, 2, 2, 2, 2, 2];
-        let (labels, _) = name(&mut naming, &points, &one, &onto, &[2]);
+        let (labels, _) = naming.name(&points, &one, &onto, &[2]);
         assert_eq!(labels, onto.to_vec());
         // The embedding finds it again, inside the leg's carried voxels: its old id.
-        let (labels, events) = name(&mut naming, &points, &found, &onto, &[1, 2]);
+        let (labels, events) = naming.name(&points, &found, &onto, &[1, 2]);
         assert_eq!(labels, carried.to_vec());
         assert_eq!(events.len(), 1);
         assert_eq!(events[0].clusters, vec![6, 5]);
         // With nothing lost, a limb found in two pieces stays one limb.
         let mut naming = Naming::new(NextId(10), 1);
         for _ in 0..2 {
-            let (labels, events) = name(&mut naming, &points, &found, &onto, &[1, 2]);
+            let (labels, events) = naming.name(&points, &found, &onto, &[1, 2]);
             assert_eq!(labels, onto.to_vec());
             assert!(events.is_empty());
         }

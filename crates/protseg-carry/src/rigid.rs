@@ -247,10 +247,6 @@ pub struct RigidCarry {
     /// kept pairs' distances): not kept between runs, read right after a step.
     #[serde(skip)]
     residuals: Vec<(u32, f64)>,
-    /// Each voxel's distance to the nearest moved voxel of the frame before in the last step,
-    /// in voxel pitches: not kept between runs, read right after a step.
-    #[serde(skip)]
-    gaps: Vec<f64>,
 }
 
 impl RigidCarry {
@@ -274,7 +270,6 @@ impl RigidCarry {
             motions: Vec::new(),
             surface: surface.to_vec(),
             residuals: Vec::new(),
-            gaps: Vec::new(),
         })
     }
 
@@ -297,12 +292,6 @@ impl RigidCarry {
     /// distance of its kept pairs); empty before the first step.
     pub fn residuals(&self) -> &[(u32, f64)] {
         &self.residuals
-    }
-
-    /// Each voxel's distance to the nearest voxel of the frame before, moved by its part's
-    /// motion, in voxel pitches; empty before the first step.
-    pub fn gaps(&self) -> &[f64] {
-        &self.gaps
     }
 
     /// Replaces the labels of the last frame (same voxels, in the same order) by `labels`: the
@@ -406,12 +395,12 @@ impl RigidCarry {
                 moved[i] = motion.apply(self.points[i]);
             }
         }
-        let nearest = NearestIndex::new(&moved, 1)?.nearest(points)?;
-        let labels: Vec<i32> = nearest
-            .iter()
-            .map(|&(j, _)| self.labels[j as usize])
+        let labelled = NearestIndex::new(&moved, 1)?;
+        let labels: Vec<i32> = labelled
+            .nearest(points)?
+            .into_iter()
+            .map(|(j, _)| self.labels[j as usize])
             .collect();
-        self.gaps = nearest.iter().map(|&(_, d2)| d2.sqrt() / spacing).collect();
         self.points = points.to_vec();
         self.labels = labels.clone();
         self.motions = motions;

@@ -264,6 +264,11 @@ fn a_run_killed_at_random_moments_resumes_to_the_same_bytes() {
             .wrapping_mul(6_364_136_223_846_793_005)
             .wrapping_add(1);
         let delay = 50 + (state >> 33) % 400;
+        // Killed after writing its summary, a run has finished: `--resume` says so and stops.
+        if cut.join("summary.json").exists() {
+            finished = true;
+            break;
+        }
         let mut child = run(&cut, attempt > 0).spawn().unwrap();
         std::thread::sleep(std::time::Duration::from_millis(delay));
         if let Some(status) = child.try_wait().unwrap() {
