@@ -255,15 +255,16 @@ fn every_third_frame_above(data: &std::path::Path, name: &str, floors: [f64; 3])
 }
 
 /// The cow turns far between frames: the floors of the default on every third frame
-/// (`cargo xtask real --heights 64 --strides 3`: consistency 0.813, lowest frame 0.617,
-/// coarsening 0.903 measured; 0.707, 0.423, 0.849 before geodesic carrying,
-/// docs/experiments/2026-12-21-geodesic-carry.md; 0.454, 0.314, 0.779 before the thick core).
+/// (`cargo xtask real --heights 64 --strides 3`: consistency 0.870, lowest frame 0.780,
+/// coarsening 0.935 measured; 0.813, 0.617, 0.903 before a lost id went back only to a found
+/// part at most twice its size, docs/experiments/2026-12-21-restore-size.md; 0.707, 0.423,
+/// 0.849 before geodesic carrying; 0.454, 0.314, 0.779 before the thick core).
 #[test]
 fn cow_every_third_frame_above_the_floor() {
     let Some(data) = shared_data("cow_every_third_frame_above_the_floor") else {
         return;
     };
-    every_third_frame_above(&data, "cow", [0.80, 0.60, 0.89]);
+    every_third_frame_above(&data, "cow", [0.86, 0.77, 0.92]);
 }
 
 /// The galloping horse's legs swing far between every third frame: measured consistency 0.781,

@@ -16,7 +16,9 @@
 //!   than the largest carried part but the core (a larger one is a piece of the core the
 //!   embedding cut off: a quadruped's tail found with half its trunk), and stays unnamed for
 //!   [`Naming::persistence`] consecutive frames; its voxels then take its id: that of a part
-//!   which vanished (the one whose mean, relative to the core's, was nearest when last seen),
+//!   which vanished (the one whose mean, relative to the core's, was nearest when last seen;
+//!   none, and no birth, when the found part has more than [`REGROW`] times that part's
+//!   voxels then),
 //!   or, for a part off the core, of a remnant (a carried part no found part names, with
 //!   fewer voxels than a [`REMNANT`] share of the new part's; its voxels go to the parts they
 //!   were found in), or else an id never used before;
@@ -38,6 +40,10 @@ use std::collections::BTreeMap;
 /// of its own, is what is left of a lost part: the new part may take its id back.
 pub const REMNANT: f64 = 0.25;
 
+/// A lost part's id goes back to a found part of at most this many times the voxels it had
+/// when last seen.
+pub const REGROW: f64 = 2.0;
+
 /// What the naming carries from frame to frame.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Naming {
@@ -55,6 +61,9 @@ pub struct Naming {
     /// part takes the id of the nearest of them.
     #[serde(default)]
     pub lost: Vec<(u32, [f64; 3])>,
+    /// Each part's voxels on the last frame it was seen.
+    #[serde(default)]
+    pub sizes: Vec<(u32, usize)>,
 }
 
 /// Each labelled part's mean less that of the largest part.
@@ -71,6 +80,14 @@ fn offsets(points: &[[f64; 3]], labels: &[i32]) -> Vec<(u32, [f64; 3])> {
         .iter()
         .map(|(id, m, _)| (*id, [m[0] - c[0], m[1] - c[1], m[2] - c[2]]))
         .collect()
+}
+
+/// What a found part is to the parts lost ([`Naming::restore`]).
+enum Back {
+    /// The lost part coming back: its id.
+    Id(u32),
+    /// Nearest a lost part but far larger than it was: a piece of the part it came off.
+    Larger,
 }
 
 /// One frame as the naming reads it.
@@ -197,6 +214,7 @@ impl Naming {
             persistence,
             last: Vec::new(),
             lost: Vec::new(),
+            sizes: Vec::new(),
         }
     }
 
@@ -227,6 +245,12 @@ impl Naming {
         self.lost.extend(gone);
         self.lost.retain(|(id, _)| !now.iter().any(|n| n.0 == *id));
         self.last = now;
+        for (id, _, n) in protseg_graph::label_means(points, &labels) {
+            match self.sizes.iter_mut().find(|s| s.0 == id) {
+                Some(s) => s.1 = n,
+                None => self.sizes.push((id, n)),
+            }
+        }
         (labels, events)
     }
 
@@ -266,7 +290,11 @@ impl Naming {
                 .core
                 .and_then(|core| self.restore(frame, f, core, &remnants));
             let id = match restored {
-                Some(id) => id,
+                Some(Back::Id(id)) => id,
+                Some(Back::Larger) => {
+                    unnamed.push((f, streak));
+                    continue;
+                }
                 None if parent != o.core => {
                     unnamed.push((f, streak));
                     continue;
@@ -308,14 +336,15 @@ impl Naming {
     /// The vanished part whose mean, relative to the core's, was nearest to where the found
     /// part `f` is now (relative to the voxels carrying the `core` id), taken off the list of
     /// lost parts; `remnants` (each with its mean less the core's last frame) are candidates
-    /// too.
+    /// too. [`Back::Larger`] when `f` has more than [`REGROW`] times the voxels that part had
+    /// when last seen.
     fn restore(
         &mut self,
         frame: &Frame<'_>,
         f: u32,
         core: u32,
         remnants: &[(u32, [f64; 3])],
-    ) -> Option<u32> {
+    ) -> Option<Back> {
         let Frame {
             points,
             found,
@@ -342,8 +371,16 @@ impl Naming {
             .iter()
             .chain(remnants)
             .min_by(|a, b| distance(a).total_cmp(&distance(b)))?;
+        // A lost part comes back about as large as it went: a found part far larger is the
+        // embedding's cut of the part it came off (on the cow, a leg's id took 805 voxels of
+        // trunk where the leg had last had 68).
+        let went = self.sizes.iter().find(|s| s.0 == nearest.0).map(|s| s.1);
+        let size = found.iter().filter(|&&g| g == f as i32).count();
+        if went.is_some_and(|n| size as f64 > REGROW * n as f64) {
+            return Some(Back::Larger);
+        }
         self.lost.retain(|l| l.0 != nearest.0);
-        Some(nearest.0)
+        Some(Back::Id(nearest.0))
     }
 }
 
@@ -435,6 +472,25 @@ mod tests {
         assert_eq!(labels, vec![0, 0, 0, 0, 0, 0, 5, 5]);
         assert_eq!(events.len(), 1);
         assert_eq!(events[0].into, 5);
+        assert_eq!(naming.next_id, NextId(10));
+    }
+
+    #[test]
+    fn a_found_part_far_larger_than_the_lost_part_does_not_take_its_id() {
+        let mut naming = Naming::new(NextId(10), 1);
+        let points = line(8);
+        // The core (0) and an arm (5) of two voxels at its end; the arm folds into the core.
+        naming.name(
+            &points,
+            &[0, 0, 0, 0, 0, 0, 1, 1],
+            &[0, 0, 0, 0, 0, 0, 5, 5],
+            &[1],
+        );
+        naming.name(&points, &[0; 8], &[0; 8], &[]);
+        // Five voxels found there: a piece of the core, not the arm back, and no new part.
+        let (labels, events) = naming.name(&points, &[0, 0, 0, 1, 1, 1, 1, 1], &[0; 8], &[1]);
+        assert_eq!(labels, vec![0; 8]);
+        assert!(events.is_empty());
         assert_eq!(naming.next_id, NextId(10));
     }
 
