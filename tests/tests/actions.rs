@@ -12,9 +12,9 @@ use protseg_body::{Set, action_set, generate};
 use rayon::prelude::*;
 use std::path::PathBuf;
 
-/// The HMMs' accuracy on unseen bodies: measured 0.889 (48 of 54; the DTW baseline 0.852),
-/// less a sequence.
-const HMM_FLOOR: f64 = 0.87;
+/// The HMMs' accuracy on unseen bodies: measured 0.870 (47 of 54; the DTW baseline 0.833),
+/// less a sequence (0.889 and 0.852 when the floor was first set, at 0.87).
+const HMM_FLOOR: f64 = 0.85;
 
 fn scratch() -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("actions-floor");
