@@ -66,9 +66,8 @@ pub struct Naming {
     pub sizes: Vec<(u32, usize)>,
 }
 
-/// Each labelled part's mean less that of the largest part.
-fn offsets(points: &[[f64; 3]], labels: &[i32]) -> Vec<(u32, [f64; 3])> {
-    let means = protseg_graph::label_means(points, labels);
+/// Each part's mean less that of the largest part, from each part's (id, mean, voxels).
+fn offsets(means: &[(u32, [f64; 3], usize)]) -> Vec<(u32, [f64; 3])> {
     let Some(core) = means
         .iter()
         .max_by(|a, b| a.2.cmp(&b.2).then(b.0.cmp(&a.0)))
@@ -237,7 +236,8 @@ impl Naming {
         };
         let events = self.births(&frame, &overlaps, &mut names);
         let labels = names.labels(found, carried);
-        let now = offsets(points, &labels);
+        let means = protseg_graph::label_means(points, &labels);
+        let now = offsets(&means);
         let gone = self
             .last
             .iter()
@@ -245,7 +245,7 @@ impl Naming {
         self.lost.extend(gone);
         self.lost.retain(|(id, _)| !now.iter().any(|n| n.0 == *id));
         self.last = now;
-        for (id, _, n) in protseg_graph::label_means(points, &labels) {
+        for &(id, _, n) in &means {
             match self.sizes.iter_mut().find(|s| s.0 == id) {
                 Some(s) => s.1 = n,
                 None => self.sizes.push((id, n)),
@@ -288,7 +288,7 @@ impl Naming {
             };
             let restored = o
                 .core
-                .and_then(|core| self.restore(frame, f, core, &remnants));
+                .and_then(|core| self.restore(frame, (f, o.sizes[&f]), core, &remnants));
             let id = match restored {
                 Some(Back::Id(id)) => id,
                 Some(Back::Larger) => {
@@ -334,14 +334,14 @@ impl Naming {
     }
 
     /// The vanished part whose mean, relative to the core's, was nearest to where the found
-    /// part `f` is now (relative to the voxels carrying the `core` id), taken off the list of
+    /// part `f` (of `size` voxels) is now (relative to the voxels carrying the `core` id), taken off the list of
     /// lost parts; `remnants` (each with its mean less the core's last frame) are candidates
     /// too. [`Back::Larger`] when `f` has more than [`REGROW`] times the voxels that part had
     /// when last seen.
     fn restore(
         &mut self,
         frame: &Frame<'_>,
-        f: u32,
+        (f, size): (u32, usize),
         core: u32,
         remnants: &[(u32, [f64; 3])],
     ) -> Option<Back> {
@@ -375,7 +375,6 @@ impl Naming {
         // embedding's cut of the part it came off (on the cow, a leg's id took 805 voxels of
         // trunk where the leg had last had 68).
         let went = self.sizes.iter().find(|s| s.0 == nearest.0).map(|s| s.1);
-        let size = found.iter().filter(|&&g| g == f as i32).count();
         if went.is_some_and(|n| size as f64 > REGROW * n as f64) {
             return Some(Back::Larger);
         }
