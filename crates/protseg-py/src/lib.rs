@@ -28,7 +28,8 @@ fn segment_error(e: protseg::segment::Error) -> PyErr {
         E::Voxel(v) => voxel_error(v),
         E::Usage(m) => PyValueError::new_err(m),
         E::Config(m) => PyValueError::new_err(m.0),
-        E::AllFailed(_) => PyRuntimeError::new_err(e.to_string()),
+        E::AllFailed { input: true, .. } | E::Finished(_) => PyValueError::new_err(e.to_string()),
+        E::AllFailed { .. } | E::Stopped { .. } => PyRuntimeError::new_err(e.to_string()),
     }
 }
 

@@ -326,6 +326,15 @@ impl LleOptions {
         if !(self.reg.is_finite() && self.reg > 0.0) {
             return bad(format!("--reg {} must be positive", self.reg));
         }
+        let dims = self.selection().into_iter().max().unwrap_or(0);
+        if let Some(k) = self.neighbors.fixed().filter(|&k| k <= dims) {
+            // A point's weights on k neighbours span at most k - 1 directions, so with k <= d
+            // the d bottom eigenvectors of M are not an embedding of the body.
+            return bad(format!(
+                "--neighbors {k} is too few for an embedding of {dims} dimensions: LLE needs more neighbours than dimensions; give at least {} (auto chooses from the data)",
+                dims + 1
+            ));
+        }
         Ok(())
     }
 }

@@ -26,7 +26,26 @@ pub enum Error {
     /// A file could not be read or written.
     #[error(transparent)]
     Voxel(#[from] protseg_voxel::Error),
-    /// Every frame failed.
-    #[error("no frame could be segmented; the first failure: {0}")]
-    AllFailed(String),
+    /// Every frame failed: `first` is the first failure, `input` whether every failure was
+    /// the input's (status 2) rather than a solver's, `left` what the run left behind.
+    #[error("no frame could be segmented; the first failure: {first}; {left}")]
+    AllFailed {
+        /// The first frame's error.
+        first: String,
+        /// Whether the failures were the frames' (too small, degenerate) and not a solver's.
+        input: bool,
+        /// What was kept or removed.
+        left: String,
+    },
+    /// `--resume` on a run that is finished, with the same options and frames: nothing to do.
+    #[error("{0}")]
+    Finished(String),
+    /// A frame that could not be read or written stopped the run.
+    #[error("{source}; {left}")]
+    Stopped {
+        /// Why.
+        source: Box<Error>,
+        /// What the run left behind, and how to go on.
+        left: String,
+    },
 }

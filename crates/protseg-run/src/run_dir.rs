@@ -352,10 +352,7 @@ pub fn start(
     }
     if !progress_path.exists() {
         if out.join(SUMMARY).exists() {
-            return Err(Error::Usage(format!(
-                "{}: the run there is finished (summary.json); nothing to resume",
-                out.display()
-            )));
+            return Err(finished(out, &fresh));
         }
         return Ok(fresh);
     }
@@ -372,7 +369,7 @@ pub fn start(
             config_differences(&saved.config, config).join(", ")
         )));
     }
-    if let Some(what) = input_difference(&saved.files, &fresh.files) {
+    if let Some(what) = input_difference(&saved.files, &fresh.files, saved.done) {
         return Err(Error::Usage(format!(
             "{}: the run was started on another input ({} then, {} now): {what}; resume with the same frames, or segment into a new --out",
             progress_path.display(),
@@ -381,9 +378,11 @@ pub fn start(
         )));
     }
     remove_leftovers(out)?;
-    // The same frames, perhaps moved: `protseg render` reads them from where they are now.
+    // The same frames done, perhaps moved: `protseg render` reads them from where they are
+    // now; the frames still to do are those given now (a mended frame, frames added).
     let mut saved = saved;
     saved.input = fresh.input;
+    saved.files = fresh.files;
     // Drop the line of a frame the run was killed in after writing it.
     let journal = out.join(JOURNAL);
     let (_, end) = read_journal(&journal, saved.done)?;
@@ -395,6 +394,36 @@ pub fn start(
             .map_err(|e| protseg_voxel::Error::write(&journal, e))?;
     }
     Ok(saved)
+}
+
+/// The answer to `--resume` on a finished run: [`Error::Finished`] when it was made with the
+/// same options from the same frames, a usage error saying what differs otherwise.
+fn finished(out: &Path, fresh: &Progress) -> Error {
+    let summary = match Summary::read(out) {
+        Ok(summary) => summary,
+        Err(e) => return e.into(),
+    };
+    let path = out.join(SUMMARY);
+    if summary.parameters.config != fresh.config {
+        return Error::Usage(format!(
+            "{}: the finished run there was made with other options ({}): segment into a new --out, or --force to replace it",
+            path.display(),
+            config_differences(&summary.parameters.config, &fresh.config).join(", ")
+        ));
+    }
+    let done = summary.files.len();
+    if let Some(what) = input_difference(&summary.files, &fresh.files, done)
+        .or_else(|| (fresh.files.len() > done).then(|| format!("{done} frames then, {} now", fresh.files.len())))
+    {
+        return Error::Usage(format!(
+            "{}: the finished run there was made from other frames ({what}): segment into a new --out, or --force to replace it",
+            path.display()
+        ));
+    }
+    Error::Finished(format!(
+        "{}: the run there is finished, with the same options and frames: nothing to resume",
+        out.display()
+    ))
 }
 
 /// The options that differ between the recorded configuration and the given one, as
@@ -423,12 +452,16 @@ fn config_differences(saved: &Config, given: &Config) -> Vec<String> {
         .collect()
 }
 
-/// What differs between the frame files a run read and those it is given now, if anything.
-fn input_difference(saved: &[InputFile], now: &[InputFile]) -> Option<String> {
-    if saved.len() != now.len() {
-        return Some(format!("{} frames then, {} now", saved.len(), now.len()));
+/// What differs between the first `done` frame files a run read (those it segmented) and
+/// those it is given now, if anything.
+fn input_difference(saved: &[InputFile], now: &[InputFile], done: usize) -> Option<String> {
+    if now.len() < done {
+        return Some(format!(
+            "{done} frames were segmented, and {} are given now",
+            now.len()
+        ));
     }
-    let (a, b) = saved.iter().zip(now).find(|(a, b)| a != b)?;
+    let (a, b) = saved.iter().zip(now).take(done).find(|(a, b)| a != b)?;
     Some(if a.frame != b.frame {
         format!("frame {} was {}", b.frame, a.frame)
     } else if a.bytes != b.bytes {

@@ -466,10 +466,26 @@ impl Tracker {
         check_points(points)?;
         let mut timings = Timings::default();
         let clock = Instant::now();
+        // The frame's own size, before any seed is appended to it, is what a message names.
+        let dims = self.options.lle.eigenvectors.iter().max().copied().unwrap_or(1);
+        if points.len() < dims + 2 {
+            return Err(Error::Input(format!(
+                "the frame has {} points, too few to segment: an embedding of {dims} dimensions needs at least {}",
+                points.len(),
+                dims + 2
+            )));
+        }
         let k = match self.options.fixed_k.or(self.state.k) {
             Some(k) => k,
             None => choose_k_from_data(points)?.k,
         };
+        if points.len() <= k {
+            return Err(protseg_graph::Error::TooFewPoints {
+                points: points.len(),
+                k,
+            }
+            .into());
+        }
         timings.choose_k = clock.elapsed().as_secs_f64();
         let params = Params {
             k,

@@ -18,11 +18,12 @@ pub struct Sequence {
 }
 
 impl Sequence {
-    /// Opens `input`: a frame file (a one-frame sequence), a directory of frame files (the
-    /// most common frame extension in it; files of other extensions are passed over and
-    /// listed in [`Sequence::ignored`]), a glob pattern (`*`, `?`, `[...]`), or a
-    /// `manifest.json` whose `"frames"` lists file names relative to it, or stems of a
-    /// fixture's `frames/<stem>.npy`.
+    /// Opens `input`: a frame file (a one-frame sequence), a directory of frame files (of one
+    /// format: a single file of another frame extension is passed over and listed in
+    /// [`Sequence::ignored`], frames of two formats are refused), a fixture directory (its
+    /// `manifest.json`), a glob pattern (`*`, `?`, `[...]`), or a `manifest.json` whose
+    /// `"frames"` lists file names relative to it, or stems of a fixture's
+    /// `frames/<stem>.npy`.
     pub fn open(input: &Path) -> Result<Self, Error> {
         let text = input.to_string_lossy();
         if input.file_name().is_some_and(|n| n == "manifest.json") {
@@ -79,13 +80,30 @@ impl Sequence {
                 }
             }
         }
-        let Some((ext, _)) = counts
-            .iter()
-            .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)))
-            .cloned()
-        else {
+        let manifest = dir.join("manifest.json");
+        if counts.is_empty() && manifest.is_file() {
+            // A fixture folder (manifest.json, frames/, truth/): its manifest lists the frames.
+            return Self::from_manifest(&manifest);
+        }
+        counts.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        let Some((ext, most)) = counts.first().cloned() else {
             return Self::from_paths(Vec::new(), files, dir);
         };
+        // One stray file of another format (a bones file beside meshes, a preview) is
+        // passed over; frames of two formats are a mixed folder, and which to take is the
+        // user's choice.
+        if counts[1..].iter().any(|&(_, n)| n >= 2 || n == most) {
+            let held: Vec<String> = counts.iter().map(|(e, n)| format!("{n} .{e}")).collect();
+            return Err(Error::content(
+                dir,
+                format!(
+                    "holds frames of {} formats ({}), and a sequence is of one format: name the one to segment with a glob, e.g. '{}'",
+                    counts.len(),
+                    held.join(", "),
+                    dir.join(format!("*.{ext}")).display()
+                ),
+            ));
+        }
         let (paths, ignored) = files
             .into_iter()
             .partition(|f| frame_extension(f).as_deref() == Some(ext.as_str()));
@@ -252,5 +270,54 @@ mod tests {
             ]
         );
         assert_eq!(natural_cmp("f007", "f7"), "f007".cmp("f7"));
+    }
+
+    /// A scratch folder holding the named files, each with some content.
+    fn folder(name: &str, files: &[&str]) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("protseg-seq-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        for f in files {
+            std::fs::write(dir.join(f), b"0 0 0\n").unwrap();
+        }
+        dir
+    }
+
+    #[test]
+    fn a_folder_of_two_formats_is_refused_with_what_it_holds() {
+        let dir = folder("mixed", &["0.npy", "1.npy", "2.xyz", "3.xyz", "4.csv", "5.csv"]);
+        let e = Sequence::open(&dir).unwrap_err().to_string();
+        assert!(e.contains("3 formats (2 .csv, 2 .npy, 2 .xyz)"), "{e}");
+        assert!(e.contains("*.csv"), "{e}");
+        // Named by a glob, one format is taken.
+        let seq = Sequence::open(&dir.join("*.npy")).unwrap();
+        assert_eq!(seq.stems, ["0", "1"]);
+        let one_each = folder("one-each", &["0.npy", "1.csv"]);
+        assert!(Sequence::open(&one_each).is_err(), "a tie is mixed too");
+        std::fs::remove_dir_all(dir).unwrap();
+        std::fs::remove_dir_all(one_each).unwrap();
+    }
+
+    #[test]
+    fn a_single_file_of_another_format_is_passed_over() {
+        let dir = folder("stray", &["0001.obj", "0002.obj", "bones.txt"]);
+        let seq = Sequence::open(&dir).unwrap();
+        assert_eq!(seq.stems, ["0001", "0002"]);
+        assert_eq!(seq.ignored, [dir.join("bones.txt")]);
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn a_fixture_folder_is_read_through_its_manifest() {
+        let dir = folder("fixture", &[]);
+        std::fs::create_dir_all(dir.join("frames")).unwrap();
+        for stem in ["b", "a"] {
+            std::fs::write(dir.join("frames").join(format!("{stem}.npy")), b"").unwrap();
+        }
+        std::fs::write(dir.join("manifest.json"), br#"{"frames": ["b", "a"]}"#).unwrap();
+        let seq = Sequence::open(&dir).unwrap();
+        assert_eq!(seq.stems, ["b", "a"], "the manifest's order");
+        assert_eq!(seq.paths[0], dir.join("frames").join("b.npy"));
+        std::fs::remove_dir_all(dir).unwrap();
     }
 }

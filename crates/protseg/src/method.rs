@@ -65,6 +65,21 @@ pub enum Error {
     Competitor(#[from] protseg_baselines::Error),
 }
 
+impl Error {
+    /// Whether the frame is the cause (too few points for the neighbours, points that span no
+    /// volume) rather than a solver or a fit that failed on a frame it should segment.
+    pub fn is_input(&self) -> bool {
+        use protseg_track::Error as T;
+        match self {
+            Error::Track(T::Input(_) | T::Graph(_)) => true,
+            Error::Track(T::Embed(e)) => !matches!(e, protseg_lle::Error::Solver(_)),
+            Error::Carry(protseg_carry::Error::Graph(_))
+            | Error::Competitor(protseg_baselines::Error::Graph(_)) => true,
+            _ => false,
+        }
+    }
+}
+
 /// A method that segments a sequence frame by frame with stable cluster ids.
 pub trait FrameSegmenter {
     /// Segments the next frame, whose [`Geometry`] the caller may share with later stages (the

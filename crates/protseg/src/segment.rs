@@ -148,7 +148,7 @@ pub fn segment(
     resume: bool,
     on_frame: &mut dyn FnMut(usize, usize, &FrameSummary),
 ) -> Result<Outcome, Error> {
-    let config = plan.config();
+    refuse_a_run_folder(input)?;
     let sequence = Sequence::open(input)?;
     if sequence.is_empty() {
         return Err(Error::Usage(format!(
@@ -156,16 +156,79 @@ pub fn segment(
             input.display()
         )));
     }
-    if config.voxel_size.is_some() {
-        // Parsed without a voxel size, a mesh is not voxelised: the check costs a parse.
-        let first = &sequence.paths[0];
-        let contents = protseg_voxel::frame::read_contents(first, &ReadOptions::default())?;
-        let is_mesh = matches!(contents, protseg_voxel::frame::Contents::Mesh(..));
-        check_voxel_size(first, config.voxel_size, is_mesh)?;
-    }
+    check_frames(&sequence, plan)?;
     // Absolute, so that `protseg render` finds the frames from anywhere.
     let input = std::fs::canonicalize(input).unwrap_or_else(|_| input.to_path_buf());
     run(&sequence, input, out, plan, resume, on_frame)
+}
+
+/// Refuses the output folder of a run given as the input, naming the frames it was made from.
+fn refuse_a_run_folder(input: &Path) -> Result<(), Error> {
+    let summary = input.join(crate::run_dir::SUMMARY);
+    if !(input.join("labels").is_dir() && (summary.is_file() || input.join(PROGRESS).is_file())) {
+        return Ok(());
+    }
+    let made_from = crate::run_dir::Summary::read(input)
+        .map(|s| format!(" (it was made from {})", s.input.display()))
+        .unwrap_or_default();
+    Err(Error::Usage(format!(
+        "{}: is the output folder of `protseg segment`{made_from}, not frames: give the frames, a fixture folder or a manifest.json",
+        input.display()
+    )))
+}
+
+/// Every frame parsed (a mesh without voxelising it) before the first one runs, so that a
+/// malformed file stops the run before it writes anything; `--voxel-size` checked against
+/// what the frames hold; and a sequence of point frames all too small to segment refused
+/// (a small frame among larger ones fails alone, as any frame the method cannot segment).
+fn check_frames(sequence: &Sequence, plan: &Plan) -> Result<(), Error> {
+    use protseg_voxel::frame::{Contents, read_contents};
+    let config = plan.config();
+    let mut largest = Some(0);
+    for (index, path) in sequence.paths.iter().enumerate() {
+        let contents = read_contents(path, &ReadOptions::default())?;
+        let is_mesh = matches!(contents, Contents::Mesh(..));
+        if index == 0 {
+            check_voxel_size(path, config.voxel_size, is_mesh)?;
+        }
+        match contents {
+            Contents::Frame(frame) => largest = largest.map(|n: usize| n.max(frame.points.len())),
+            Contents::Mesh(..) if config.voxel_size.is_none() => {
+                return Err(Error::Usage(format!(
+                    "{}: a mesh is voxelised on reading: give its voxel size (--voxel-size, in the mesh's units)",
+                    path.display()
+                )));
+            }
+            Contents::Mesh(..) => largest = None,
+        }
+    }
+    match largest {
+        Some(points) => check_size(points, plan, "every frame has at most"),
+        None => Ok(()),
+    }
+}
+
+/// Refuses `points` when no frame of that size can be segmented with the plan's neighbours
+/// and dimensions; `what` says whose size it is ("the frame has").
+pub fn check_size(points: usize, plan: &Plan, what: &str) -> Result<(), Error> {
+    let lle = &plan.config().lle;
+    let dims = lle.selection().into_iter().max().unwrap_or(1);
+    // The embedding needs more neighbours than dimensions (docs/method.md 1), and a point
+    // more points than neighbours.
+    let fewest = dims + 2;
+    if points < fewest {
+        return Err(Error::Usage(format!(
+            "{what} {points} points, too few to segment: an embedding of {dims} dimensions needs at least {fewest} (and a body, some thousands)"
+        )));
+    }
+    if let Some(k) = lle.neighbors.fixed().filter(|&k| points <= k) {
+        return Err(Error::Usage(format!(
+            "{what} {points} points, too few for {k} neighbours each (at least {} are needed): lower the neighbours (--neighbors, at most {}), or give larger frames",
+            k + 1,
+            points - 1
+        )));
+    }
+    Ok(())
 }
 
 /// Segments frames given as points (`frames[i]` is frame `i`, named `{i:04}`) into `out`, as
@@ -197,6 +260,11 @@ pub fn segment_points(
 }
 
 /// The run itself, on any [`Source`].
+///
+/// A run that segments no frame leaves nothing behind: a frame that cannot be read on frame
+/// 0, or every frame failing, removes what it wrote (and `out` itself when the run made it).
+/// A frame that cannot be read later stops the run, and the error says which frames were
+/// kept and how to continue.
 fn run(
     source: &dyn Source,
     input: PathBuf,
@@ -210,6 +278,7 @@ fn run(
         voxel_size: config.voxel_size,
         fill: Fill::Solid,
     };
+    let made_out = !out.exists();
     let mut progress = start(input, out, config, resume, source.files()?)?;
     let resumed_from = progress.done;
     std::fs::create_dir_all(out.join("labels")).map_err(|e| protseg_voxel::Error::write(out, e))?;
@@ -224,8 +293,9 @@ fn run(
     }
     let mut method = segmenter_in_given_order(plan, progress.snapshot.clone());
     let total = source.len();
+    let mut failed_on_input = true;
     for index in resumed_from..total {
-        let lines = segment_frame(
+        let step = segment_frame(
             source,
             index,
             &read_options,
@@ -233,7 +303,12 @@ fn run(
             &mut progress.contacts,
             out,
             config.model,
-        )?;
+        );
+        let (lines, failure) = match step {
+            Ok(done) => done,
+            Err(e) => return Err(stopped(e, source, index, progress.done, out, made_out)),
+        };
+        failed_on_input &= failure.is_none_or(|f| f.is_input());
         on_frame(index + 1, total, &lines.summary);
         append_line(&out.join(JOURNAL), &lines)?;
         progress.done = index + 1;
@@ -242,21 +317,80 @@ fn run(
         write_atomic(&path, &json_bytes(&progress, &path)?)?;
     }
     let (lines, _) = read_journal(&out.join(JOURNAL), progress.done)?;
-    finish(out, &progress, &lines)?;
     let frames: Vec<FrameSummary> = lines.iter().map(|l| l.summary.clone()).collect();
-    if let Some(first) = frames
+    let first_failure = frames
         .iter()
         .all(|f| f.error.is_some())
         .then(|| frames[0].error.clone())
-        .flatten()
-    {
-        return Err(Error::AllFailed(first));
+        .flatten();
+    if let (Some(first), 0) = (&first_failure, resumed_from) {
+        discard(out, made_out)?;
+        return Err(Error::AllFailed {
+            first: first.clone(),
+            input: failed_on_input,
+            left: format!("nothing was kept in {}", out.display()),
+        });
+    }
+    finish(out, &progress, &lines)?;
+    if let Some(first) = first_failure {
+        return Err(Error::AllFailed {
+            first,
+            input: failed_on_input,
+            left: format!("the failed run is in {}", out.display()),
+        });
     }
     Ok(Outcome {
         events: lines.into_iter().flat_map(|l| l.events).collect(),
         frames,
         resumed_from,
     })
+}
+
+/// The error of a run stopped at frame `index` by `e` (a frame that could not be read or
+/// written), with `done` frames finished: with none, what the run wrote is removed; with
+/// some, the error says what is kept and how to go on.
+fn stopped(
+    e: Error,
+    source: &dyn Source,
+    index: usize,
+    done: usize,
+    out: &Path,
+    made_out: bool,
+) -> Error {
+    let left = if done == 0 {
+        match discard(out, made_out) {
+            Ok(()) => format!("no frame was segmented, and nothing was kept in {}", out.display()),
+            Err(d) => format!("no frame was segmented, and {d}"),
+        }
+    } else {
+        format!(
+            "the run stopped at frame {} of {}: frames {} to {} are kept in {}, and `protseg segment` with the same input, options and --resume continues from frame {} once the cause is mended",
+            index + 1,
+            source.len(),
+            source.stem(0),
+            source.stem(done - 1),
+            out.display(),
+            source.stem(index)
+        )
+    };
+    Error::Stopped {
+        source: Box::new(e),
+        left,
+    }
+}
+
+/// Removes what a run that kept no frame wrote into `out`, and `out` itself if the run made
+/// it and it is left empty.
+fn discard(out: &Path, made_out: bool) -> Result<(), Error> {
+    crate::run_dir::clear(out)?;
+    for dir in [out.join("labels"), out.join("ellipsoids")] {
+        // Only empty: a folder holding anything else stays.
+        let _ = std::fs::remove_dir(dir);
+    }
+    if made_out {
+        let _ = std::fs::remove_dir(out);
+    }
+    Ok(())
 }
 
 /// Frame `index` of `source` read, segmented by `method` and its labels written into `out`
@@ -271,7 +405,7 @@ fn segment_frame(
     contacts: &mut Contacts,
     out: &Path,
     with_model: bool,
-) -> Result<FrameLines, Error> {
+) -> Result<(FrameLines, Option<crate::method::Error>), Error> {
     let stem = source.stem(index).to_string();
     let clock = Instant::now();
     let mut frame = source.read(index, read_options)?;
@@ -301,6 +435,7 @@ fn segment_frame(
     };
     let geometry = Geometry::new(&frame.points);
     let (mut events, mut trajectories, mut model) = (Vec::new(), Vec::new(), None);
+    let mut failure = None;
     let labels = method.step(&geometry).map(|r| {
         seconds = Seconds {
             read: seconds.read,
@@ -336,6 +471,7 @@ fn segment_frame(
         }
         Err(e) => {
             summary.error = Some(e.to_string());
+            failure = Some(e);
             vec![-1; frame.points.len()]
         }
     };
@@ -354,12 +490,13 @@ fn segment_frame(
     }
     seconds.write = clock.elapsed().as_secs_f64();
     summary.seconds = seconds;
-    Ok(FrameLines {
+    let lines = FrameLines {
         summary,
         trajectories,
         events,
         model,
-    })
+    };
+    Ok((lines, failure))
 }
 
 /// Refuses `--voxel-size` for a frame of points: only meshes are voxelised.

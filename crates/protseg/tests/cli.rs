@@ -132,8 +132,9 @@ fn segment_then_eval_as_written_in_the_contracts() {
         out.to_str().unwrap(),
         "--resume",
     ]);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(0), "a finished run: nothing to do");
     assert!(stderr(&o).contains("finished"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(out.join("summary.json")).unwrap(), before);
 }
 
 fn files_of(out: &Path) -> Vec<(String, Vec<u8>)> {
@@ -350,7 +351,7 @@ fn resume_refuses_other_frames_and_other_options_naming_them() {
     let dir = scratch("resume-other");
     let input = first_frames("walk", 4, &dir);
     let out = dir.join("out");
-    // Interrupted after its second frame.
+    // Interrupted in its third frame: frames 0000 and 0001 are done.
     let interrupted = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         let config = protseg::config::Config::default();
         let _ = protseg::segment::segment(
@@ -359,7 +360,7 @@ fn resume_refuses_other_frames_and_other_options_naming_them() {
             &config.check().unwrap(),
             false,
             &mut |done, _, _| {
-                assert!(done < 2, "interrupted");
+                assert!(done < 3, "interrupted");
             },
         );
     }));
@@ -388,24 +389,43 @@ fn resume_refuses_other_frames_and_other_options_naming_them() {
     std::fs::write(&frame, &changed).unwrap();
     let o = resume(&[]);
     assert!(stderr(&o).contains("other content"), "{}", stderr(&o));
-    // A frame fewer.
+    // Fewer frames than were done.
     std::fs::write(&frame, &kept).unwrap();
-    std::fs::remove_file(input.join("0003.npy")).unwrap();
+    let moved = dir.join("moved");
+    std::fs::create_dir_all(&moved).unwrap();
+    for stem in ["0001", "0002", "0003"] {
+        let name = format!("{stem}.npy");
+        std::fs::rename(input.join(&name), moved.join(&name)).unwrap();
+    }
     let o = resume(&[]);
     assert!(
-        stderr(&o).contains("4 frames then, 3 now"),
+        stderr(&o).contains("2 frames were segmented, and 1 are given now"),
         "{}",
         stderr(&o)
     );
-    // The same frames again: the run resumes and finishes.
+    // The frames done are the same, and one not yet done is another (mended, say): only the
+    // frames done are compared, so the run resumes and finishes on the frames given now.
+    for stem in ["0001", "0002", "0003"] {
+        let name = format!("{stem}.npy");
+        std::fs::rename(moved.join(&name), input.join(&name)).unwrap();
+    }
     std::fs::copy(
-        fixture("walk").join("frames/0003.npy"),
+        fixture("walk").join("frames/0005.npy"),
         input.join("0003.npy"),
     )
     .unwrap();
     let o = resume(&[]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(out.join("summary.json").exists());
+    let summary = json(&out.join("summary.json"));
+    assert_eq!(summary["frames"].as_array().unwrap().len(), 4);
+    // Finished: a resume with the same frames and options has nothing to do (status 0); with
+    // other options it says what differs (status 2).
+    let o = resume(&[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).contains("nothing to resume"), "{}", stderr(&o));
+    let o = resume(&["--neighbors", "11"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("other options"), "{}", stderr(&o));
 }
 
 #[test]
@@ -642,22 +662,52 @@ fn a_closed_pipe_a_full_disk_and_an_unwritable_folder() {
 #[test]
 fn bad_input_is_a_clear_error() {
     let dir = scratch("bad");
-    // A truncated frame file: status 2, the file named, earlier labels kept for --resume.
+    // A truncated frame file: found before the first frame runs (status 2, the file named),
+    // and no run folder is left to block the retry.
     let input = first_frames("walk", 3, &dir);
     let last = input.join("0002.npy");
     let bytes = std::fs::read(&last).unwrap();
     std::fs::write(&last, &bytes[..bytes.len() / 2]).unwrap();
     let out = dir.join("out");
-    let o = protseg(&[
-        "segment",
-        input.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let segment = |input: &Path, out: &Path| {
+        protseg(&[
+            "segment",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let o = segment(&input, &out);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("0002.npy"), "{}", stderr(&o));
-    assert!(out.join("labels/0001.npy").exists());
-    assert!(!out.join("summary.json").exists());
+    assert!(!out.exists(), "a run that wrote no frame leaves no folder");
+    std::fs::write(&last, &bytes).unwrap();
+    let o = segment(&input, &out);
+    assert!(o.status.success(), "the retry: {}", stderr(&o));
+
+    // A frame that cannot be written stops the run: the frames done are kept, the error says
+    // so, and --resume continues once the cause is gone.
+    let stopped = dir.join("stopped");
+    std::fs::create_dir_all(stopped.join("labels/0002.npy")).unwrap();
+    let o = segment(&input, &stopped);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("frames 0000 to 0001 are kept"), "{e}");
+    assert!(e.contains("--resume continues from frame 0002"), "{e}");
+    std::fs::remove_dir(stopped.join("labels/0002.npy")).unwrap();
+    let mut args = vec!["segment", input.to_str().unwrap(), "--out"];
+    args.extend([stopped.to_str().unwrap(), "--resume", "-q"]);
+    let o = protseg(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(stopped.join("labels/0002.npy")).unwrap(),
+        std::fs::read(out.join("labels/0002.npy")).unwrap()
+    );
+
+    // A run folder given as frames: the frames it was made from are named.
+    let o = segment(&out, &dir.join("again"));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("it was made from"), "{}", stderr(&o));
 
     // An empty directory.
     let empty = dir.join("empty");
@@ -670,7 +720,8 @@ fn bad_input_is_a_clear_error() {
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 
-    // Frames too small to embed fail one by one; when all fail, status 1 and the reason.
+    // Frames all too small to embed: bad input (status 2) before anything is written, in the
+    // user's own count.
     let tiny = dir.join("tiny");
     std::fs::create_dir_all(&tiny).unwrap();
     for i in 0..2 {
@@ -687,17 +738,36 @@ fn bad_input_is_a_clear_error() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("every frame has at most 4 points, too few to segment"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists());
+
+    // Frames of points the method cannot embed (collinear) fail one by one; when all fail,
+    // status 2, the reason, and nothing kept.
+    let line = dir.join("line");
+    std::fs::create_dir_all(&line).unwrap();
+    let xyz: String = (0..40).map(|i| format!("{i} 0 0\n")).collect();
+    for i in 0..2 {
+        std::fs::write(line.join(format!("f{i}.xyz")), &xyz).unwrap();
+    }
+    let o = segment(&line, &out);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("no frame could be segmented"),
         "{}",
         stderr(&o)
     );
-    let summary = json(&out.join("summary.json"));
-    assert_eq!(summary["failed_frames"], 2);
-    assert!(summary["frames"][0]["error"].is_string());
+    assert!(stderr(&o).contains("nothing was kept"), "{}", stderr(&o));
+    assert!(!out.exists());
 
     // Labels that do not match the truth.
+    let out = dir.join("wave");
+    let o = segment(&first_frames("wave", 2, &dir.join("wave-frames")), &out);
+    assert!(o.status.success(), "{}", stderr(&o));
     let o = protseg(&[
         "eval",
         "--pred",

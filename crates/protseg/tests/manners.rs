@@ -294,10 +294,10 @@ fn errors_say_what_to_change() {
         "--neighbors",
         "22",
     ]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2), "bad input");
     let e = stderr(&o);
     assert!(
-        e.contains("the frame has 9 points") && e.contains("--neighbors"),
+        e.contains("has at most 9 points") && e.contains("--neighbors, at most 8"),
         "{e}"
     );
 }
