@@ -83,7 +83,7 @@ def main():
     if a.out.exists() and any(a.out.iterdir()):
         sys.exit(f"{a.out} is not empty")
     ply = a.out / "ply"
-    subprocess.run([a.protseg, "export", str(a.run), "--input", str(a.frames), "--ply", str(ply), "-q"], check=True)
+    subprocess.run([a.protseg, "export", str(a.run), "--input", str(a.frames), "-o", str(ply), "-q"], check=True)
     stems = sorted(p.stem for p in ply.glob("*.ply"))
     frames = [voxels(ply / f"{s}.ply") for s in stems]
     meshes = [vertices(a.frames / f"{s}.obj") for s in stems]

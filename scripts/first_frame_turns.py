@@ -51,7 +51,7 @@ def turned_labels(lines, vertices, turn, out, a, options):
     (here / "in" / "0001.obj").write_text("\n".join(text))
     run = [a.protseg, "segment", str(here / "in"), "-o", str(here / "run"), "-q"]
     subprocess.run(run + ["--voxel-size", str(a.voxel_size)] + options, check=True)
-    subprocess.run([a.protseg, "export", str(here / "run"), "--ply", str(here / "ply"), "-q"], check=True)
+    subprocess.run([a.protseg, "export", str(here / "run"), "-o", str(here / "ply"), "-q"], check=True)
     v = PlyData.read(str(here / "ply" / "0001.ply"))["vertex"].data
     voxels = np.stack([v["x"], v["y"], v["z"]], 1).astype(float)
     _, nearest = cKDTree(voxels).query(vertices @ r.T)

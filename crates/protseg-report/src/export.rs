@@ -108,7 +108,7 @@ impl RunFrames {
     }
 }
 
-/// `protseg export --ply`: writes `out/<stem>.ply` for every frame of the run in `dir` (see
+/// `protseg export -o DIR`: writes `out/<stem>.ply` for every frame of the run in `dir` (see
 /// [`protseg_voxel::ply::encode_labelled_points`]); `on_frame(done, total)` after each. `out`
 /// must be empty or absent unless `force`. Returns the files written.
 pub fn ply(
@@ -118,7 +118,7 @@ pub fn ply(
     force: bool,
     on_frame: &mut dyn FnMut(usize, usize),
 ) -> Result<Vec<PathBuf>, Error> {
-    protseg_run::target::folder(out, force, "--ply")?;
+    protseg_run::target::folder(out, force, "--out")?;
     let run = RunFrames::open(dir, input)?;
     std::fs::create_dir_all(out).map_err(|e| Error::write(out, e))?;
     let mut written = Vec::with_capacity(run.len());

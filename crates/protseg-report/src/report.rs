@@ -262,6 +262,15 @@ fn panel<DB: DrawingBackend>(
     chart
         .configure_mesh()
         .x_desc("frame")
+        .x_labels(frames.min(11))
+        // Frames are whole numbers: a tick between two frames is left unlabelled.
+        .x_label_formatter(&|x| {
+            if x.fract() == 0.0 {
+                format!("{x:.0}")
+            } else {
+                String::new()
+            }
+        })
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(failure)?;

@@ -266,17 +266,17 @@ pub struct LleOptions {
     ///
     /// "auto" takes the largest of 10, 12, ..., 22 that gives no anomalous neighbourhoods on
     /// the first frame (the paper's section 4.4.1).
-    #[arg(long, default_value_t = LleOptions::default().neighbors)]
+    #[arg(long, value_name = "K", default_value_t = LleOptions::default().neighbors)]
     pub neighbors: Neighbors,
     /// Dimension of the embedding (eigenvectors 1..D) unless --eigenvectors is given.
-    #[arg(long, default_value_t = LleOptions::default().dims)]
+    #[arg(long, value_name = "D", default_value_t = LleOptions::default().dims)]
     pub dims: usize,
     /// Indices of the eigenvectors kept, 1 = the first after the constant one, e.g. 2,3,4.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_name = "LIST", value_delimiter = ',')]
     #[serde(skip_serializing_if = "Option::is_none")]
     pub eigenvectors: Option<Vec<usize>>,
     /// Regularisation of the reconstruction weights (scikit-learn's convention).
-    #[arg(long, default_value_t = LleOptions::default().reg)]
+    #[arg(long, value_name = "R", default_value_t = LleOptions::default().reg)]
     pub reg: f64,
 }
 
@@ -351,30 +351,30 @@ pub struct Config {
     /// (time-consistent Gaussian mixture in 3-D) and isomap (time-consistent ISOMAP with
     /// seeded k-means), both started from lle-kmeans's first frame, and transfer (dense label
     /// transfer by per-part ICP, no embedding after the first frame).
-    #[arg(long, value_enum, default_value_t = Config::default().method)]
+    #[arg(long, value_name = "NAME", value_enum, default_value_t = Config::default().method)]
     pub method: Method,
     /// The embedding's options, which `protseg embed` shares.
     #[command(flatten)]
     #[serde(flatten)]
     pub lle: LleOptions,
     /// Voxel size for mesh input (input units); refused for point frames.
-    #[arg(long)]
+    #[arg(long, value_name = "SIZE")]
     #[serde(skip_serializing_if = "Option::is_none")]
     pub voxel_size: Option<f64>,
     /// Seed of every random choice.
-    #[arg(long, default_value_t = Config::default().seed)]
+    #[arg(long, value_name = "N", default_value_t = Config::default().seed)]
     pub seed: u64,
     /// Seed propagation: append (the paper's) or extend (out-of-sample extension).
-    #[arg(long, value_enum, default_value_t = Config::default().propagation)]
+    #[arg(long, value_name = "HOW", value_enum, default_value_t = Config::default().propagation)]
     pub propagation: Propagation,
     /// Consecutive frames a merge or split must be seen in.
-    #[arg(long, default_value_t = Config::default().persistence)]
+    #[arg(long, value_name = "N", default_value_t = Config::default().persistence)]
     pub persistence: usize,
     /// Voxels segmented per frame at most, or "all".
     ///
     /// A frame with more voxels is segmented on a grid sub-sample of at most this many (one
     /// voxel per cell of a coarser grid) and every voxel takes its cell's label.
-    #[arg(long, default_value_t = Config::default().max_points)]
+    #[arg(long, value_name = "N", default_value_t = Config::default().max_points)]
     pub max_points: MaxPoints,
     /// Drop tips that lie on the way to a higher tip (0 keeps every tip).
     ///
@@ -382,7 +382,7 @@ pub struct Config {
     /// higher can be reached from it without descending as much: it lies on the way to that
     /// tip (a shoulder while the hands are joined); 0 keeps every tip (0.1 makes the merge and
     /// split of a clap on time).
-    #[arg(long, default_value_t = Config::default().extremity_reach)]
+    #[arg(long, value_name = "S", default_value_t = Config::default().extremity_reach)]
     pub extremity_reach: f64,
     /// Also recover the stick model of every frame.
     ///

@@ -27,7 +27,10 @@ pub enum Command {
     ///
     /// Writes `DIR/labels/<stem>.npy` (one int32 label per voxel, in the file's order; -1 for
     /// none), `DIR/trajectories.csv`, `events.json`, `contacts.json` and `summary.json`.
-    #[command(allow_negative_numbers = true)]
+    #[command(
+        allow_negative_numbers = true,
+        override_usage = "protseg segment [OPTIONS] <INPUT> --out <DIR>\n       protseg segment [OPTIONS] --print-config"
+    )]
     Segment(SegmentArgs),
     /// The LLE embedding of one frame.
     ///
@@ -36,11 +39,28 @@ pub enum Command {
     /// selected eigenvalues of M).
     #[command(allow_negative_numbers = true)]
     Embed(EmbedArgs),
-    /// Score segmentations against ground truth.
+    /// Score segmentations against ground truth (`--help` defines the scores).
     ///
-    /// JSON with the scores of every frame and their means (consistency, coarsening,
-    /// segmentation of the limbs, purity and the clustering indices), on standard output or
-    /// in --out.
+    /// JSON on standard output (or in --out), the same shape for one --pred or several:
+    /// `{"runs": [{"pred", "frames", "mean"}, ...], "frames", "mean"}`, where the top-level
+    /// "frames" and "mean" are the first run's. One line per run on standard error says the
+    /// headline scores. The scores (docs/method.md, section 6; every one in [0, 1], higher
+    /// is better):
+    ///
+    /// - consistency: per true part, one minus the total-variation distance between its
+    ///   labels' shares in the frame and in the first frame, averaged; the mean is over the
+    ///   frames after the first, `consistency_min` its lowest frame.
+    /// - coarsening: per true part, the share of its voxels in its commonest label (1 when no
+    ///   part is cut).
+    /// - segmentation (limbs, extremities, bulk): the same per segment of a coarser a-priori
+    ///   segmentation.
+    /// - purity, ari, nmi: the clusters against that segmentation, which a single cluster
+    ///   for everything does not win.
+    /// - vertex_consistency (mesh truth): the share of vertices keeping their first frame's
+    ///   label.
+    ///
+    /// Unassigned voxels (-1) count as one more label, so leaving voxels out never raises a
+    /// score.
     Eval(EvalArgs),
     /// Describe a frame file as one line of JSON.
     ///
@@ -158,11 +178,16 @@ pub enum Shell {
 /// (a flag on the command line wins over the file).
 #[derive(Debug, clap::Args)]
 pub struct SegmentArgs {
-    /// A folder of frame files, a glob, or a manifest.json.
+    /// A folder of frame files, a fixture folder, a glob, or a manifest.json (required).
     #[arg(required_unless_present = "print_config")]
     pub input: Option<PathBuf>,
-    /// Where the labels, trajectories, events and summary go.
-    #[arg(short, long, required_unless_present = "print_config")]
+    /// Where the labels, trajectories, events and summary go (required).
+    #[arg(
+        short,
+        long,
+        value_name = "DIR",
+        required_unless_present = "print_config"
+    )]
     pub out: Option<PathBuf>,
     /// The segmentation's options.
     #[command(flatten)]
@@ -171,11 +196,11 @@ pub struct SegmentArgs {
     /// lle-kwise, klines is lle-klines).
     #[arg(long, hide = true)]
     pub clustering: Option<String>,
-    /// Also write the labelled PLY files here (as `protseg export RUN --ply DIR`).
+    /// Also write the labelled PLY files here (as `protseg export RUN -o DIR`).
     #[arg(long, value_name = "DIR")]
     pub ply: Option<PathBuf>,
     /// Worker threads [default: all cores].
-    #[arg(short = 'j', long)]
+    #[arg(short = 'j', long, value_name = "N")]
     pub threads: Option<usize>,
     /// No progress on stderr.
     #[arg(short, long, conflicts_with = "verbose")]
@@ -210,10 +235,10 @@ pub struct EmbedArgs {
     #[command(flatten)]
     pub lle: crate::config::LleOptions,
     /// Voxel size for mesh input (input units).
-    #[arg(long)]
+    #[arg(long, value_name = "SIZE")]
     pub voxel_size: Option<f64>,
     /// Worker threads [default: all cores].
-    #[arg(short = 'j', long)]
+    #[arg(short = 'j', long, value_name = "N")]
     pub threads: Option<usize>,
     /// No progress or notes on stderr.
     #[arg(short, long)]
@@ -230,7 +255,7 @@ pub struct EvalArgs {
     /// several segmentations of the same sequence.
     #[arg(long, required = true)]
     pub pred: Vec<PathBuf>,
-    /// The ground truth: a fixture folder (manifest.json, truth/), or a mesh sequence.
+    /// The ground truth: a fixture folder (manifest.json, frames/, truth/), or a mesh sequence.
     ///
     /// A mesh sequence is the one the run voxelised, when its vertices correspond from frame
     /// to frame: each vertex is labelled by its nearest voxel and scored by vertex
@@ -252,12 +277,16 @@ pub struct EvalArgs {
     /// Replace --out and --plot if they exist.
     #[arg(long)]
     pub force: bool,
+    /// No summary line on standard error.
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 /// The options of `protseg render`.
 #[derive(Debug, clap::Args)]
 pub struct RenderArgs {
     /// The output folder of `protseg segment`.
+    #[arg(value_name = "RUN")]
     pub dir: PathBuf,
     /// A folder for one `<stem>.png` per frame.
     #[arg(short, long)]
@@ -307,14 +336,15 @@ pub struct RenderArgs {
 #[derive(Debug, clap::Args)]
 pub struct ExportArgs {
     /// The output folder of `protseg segment`.
+    #[arg(value_name = "RUN")]
     pub dir: PathBuf,
-    /// A folder for one `<stem>.ply` per frame.
-    #[arg(long, value_name = "DIR")]
-    pub ply: PathBuf,
+    /// A folder for one `<stem>.ply` per frame (`--ply DIR`, its first spelling, also works).
+    #[arg(short, long, visible_alias = "ply", value_name = "DIR")]
+    pub out: PathBuf,
     /// The frames, if not where the run read them (summary.json's "input").
     #[arg(long)]
     pub input: Option<PathBuf>,
-    /// Write into --ply even if it is not empty (files of the same names are replaced).
+    /// Write into --out even if it is not empty (files of the same names are replaced).
     #[arg(long)]
     pub force: bool,
     /// No progress on stderr.
@@ -326,6 +356,7 @@ pub struct ExportArgs {
 #[derive(Debug, clap::Args)]
 pub struct ViewArgs {
     /// The output folder of `protseg segment`.
+    #[arg(value_name = "RUN")]
     pub dir: PathBuf,
     /// The HTML file to write.
     #[arg(short, long, default_value = "viewer.html")]

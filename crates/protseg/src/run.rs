@@ -222,10 +222,11 @@ fn run_name(pred: &Path) -> String {
     })
 }
 
-/// `protseg eval`: one segmentation gives the contract's object; several give
-/// `{"runs": [{"pred": DIR, "frames": ..., "mean": ...}, ...]}`.
+/// `protseg eval`: the scores of every `--pred` against `--truth`, as JSON of one shape
+/// (`{"runs": [...], "frames", "mean"}`, the top level the first run's), and a line per run on
+/// standard error.
 pub fn eval(args: &EvalArgs) -> Result<(), Failure> {
-    let (preds, truth, bones) = (&args.pred, &args.truth, args.bones.as_deref());
+    let (preds, bones) = (&args.pred, args.bones.as_deref());
     let (out, plot) = (args.out.as_deref(), args.plot.as_deref());
     if let Some(out) = out {
         protseg::target::file(out, args.force, "--out")?;
@@ -233,8 +234,9 @@ pub fn eval(args: &EvalArgs) -> Result<(), Failure> {
     if let Some(plot) = plot {
         protseg::target::file(plot, args.force, "--plot")?;
     }
+    let truth = &truth_folder(&args.truth)?;
     if !truth.join("manifest.json").exists() {
-        return eval_meshes(preds, truth, bones, out, plot);
+        return eval_meshes(preds, truth, bones, out, plot, args.quiet);
     }
     if bones.is_some() {
         return Err(Failure::usage(
@@ -244,6 +246,14 @@ pub fn eval(args: &EvalArgs) -> Result<(), Failure> {
     let mut runs = Vec::new();
     for pred in preds {
         let (frames, mean) = protseg::report::score(pred, truth).map_err(report_failure)?;
+        if !args.quiet {
+            note!(
+                "protseg eval: {}: {} frames, {}",
+                pred.display(),
+                frames.len(),
+                headline(&mean)
+            );
+        }
         runs.push((pred.clone(), frames, mean));
     }
     if let Some(path) = plot {
@@ -254,6 +264,44 @@ pub fn eval(args: &EvalArgs) -> Result<(), Failure> {
         protseg::report::plot_scores(&series, path).map_err(report_failure)?;
     }
     emit(&runs, out)
+}
+
+/// The ground truth at `given`: a fixture folder (also when given its `frames/` or `truth/`)
+/// or a mesh sequence; anything else is refused with what a truth folder holds.
+fn truth_folder(given: &Path) -> Result<PathBuf, Failure> {
+    if given.join("manifest.json").is_file() {
+        return Ok(given.to_path_buf());
+    }
+    if let Some(parent) = given.parent().filter(|p| p.join("manifest.json").is_file()) {
+        return Ok(parent.to_path_buf());
+    }
+    let meshes = protseg::voxel::sequence::Sequence::open(given)
+        .ok()
+        .and_then(|s| s.paths.first().cloned())
+        .and_then(|p| protseg::voxel::frame::frame_extension(&p))
+        .is_some_and(|e| ["obj", "off", "ply"].contains(&e.as_str()));
+    if meshes {
+        return Ok(given.to_path_buf());
+    }
+    Err(Failure::usage(format!(
+        "{}: is not ground truth: give a fixture folder (manifest.json, frames/, truth/, as `cargo xtask fixtures` writes) or the mesh sequence the run voxelised (.obj, .off or .ply meshes whose vertices correspond from frame to frame; --bones for bone labels)",
+        given.display()
+    )))
+}
+
+/// A run's headline scores, in one line.
+fn headline(mean: &protseg::eval::MeanScores) -> String {
+    let show = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.3}"));
+    let mut line = format!(
+        "consistency {} (lowest frame {}), coarsening {}",
+        show(mean.consistency),
+        show(mean.consistency_min),
+        show(mean.coarsening)
+    );
+    if let Some(limbs) = mean.segmentation.get("limbs") {
+        line += &format!(", limbs segmentation {limbs:.3}");
+    }
+    line + &format!(", {:.2} clusters a frame", mean.clusters)
 }
 
 /// The names of the plot's lines: the runs' names, or their whole paths where names repeat.
@@ -267,18 +315,22 @@ fn line_names(preds: &[PathBuf]) -> Vec<String> {
     }
 }
 
-/// The scores as JSON on stdout or in `out`: `{"frames", "mean"}` for one run, `{"runs":
-/// [{"pred", "frames", "mean"}]}` for several.
+/// The scores as JSON on stdout or in `out`: `{"runs": [{"pred", "frames", "mean"}, ...],
+/// "frames", "mean"}`, the top-level "frames" and "mean" being the first run's, so that a
+/// script reads one shape whatever the number of runs.
 fn emit<F: serde::Serialize, M: serde::Serialize>(
     runs: &[(PathBuf, F, M)],
     out: Option<&Path>,
 ) -> Result<(), Failure> {
-    let json = match runs {
-        [(_, frames, mean)] => serde_json::json!({ "frames": frames, "mean": mean }),
-        _ => serde_json::json!({ "runs": runs.iter().map(|(p, f, m)| serde_json::json!({
-            "pred": p, "frames": f, "mean": m,
-        })).collect::<Vec<_>>() }),
-    };
+    let listed: Vec<_> = runs
+        .iter()
+        .map(|(p, f, m)| serde_json::json!({ "pred": p, "frames": f, "mean": m }))
+        .collect();
+    let json = serde_json::json!({
+        "frames": listed.first().map(|r| r["frames"].clone()),
+        "mean": listed.first().map(|r| r["mean"].clone()),
+        "runs": listed,
+    });
     let mut text = serde_json::to_string_pretty(&json)
         .map_err(|e| Failure::other(format!("cannot write the scores: {e}")))?;
     text.push('\n');
@@ -296,19 +348,34 @@ fn eval_meshes(
     bones: Option<&Path>,
     out: Option<&Path>,
     plot: Option<&Path>,
+    quiet: bool,
 ) -> Result<(), Failure> {
+    if plot.is_some() && bones.is_none() {
+        return Err(Failure::usage(
+            "--plot draws the scores against labels: with mesh ground truth give --bones",
+        ));
+    }
     let mut runs = Vec::new();
     for pred in preds {
         let (frames, mean) =
             protseg::report::score_meshes(pred, truth, bones).map_err(report_failure)?;
+        if !quiet {
+            let show = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.3}"));
+            let against_bones = mean
+                .bones
+                .as_ref()
+                .map_or(String::new(), |b| format!("; against the bones {}", headline(b)));
+            note!(
+                "protseg eval: {}: {} frames, vertex consistency {} (lowest frame {}){against_bones}",
+                pred.display(),
+                frames.len(),
+                show(mean.vertex_consistency),
+                show(mean.vertex_consistency_min)
+            );
+        }
         runs.push((pred.clone(), frames, mean));
     }
     if let Some(path) = plot {
-        if bones.is_none() {
-            return Err(Failure::usage(
-                "--plot draws the scores against labels: with mesh ground truth give --bones",
-            ));
-        }
         let series: Vec<(String, Vec<FrameScores>)> = line_names(preds)
             .into_iter()
             .zip(
@@ -474,7 +541,7 @@ pub fn export(args: &ExportArgs) -> Result<(), Failure> {
     let written = protseg::export::ply(
         &args.dir,
         args.input.as_deref(),
-        &args.ply,
+        &args.out,
         args.force,
         &mut |done, total| {
             bar.set_length(total as u64);
@@ -486,7 +553,7 @@ pub fn export(args: &ExportArgs) -> Result<(), Failure> {
         note!(
             "protseg export: {} labelled PLY files -> {}",
             written.len(),
-            args.ply.display()
+            args.out.display()
         );
     }
     Ok(())

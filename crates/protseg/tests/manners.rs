@@ -339,7 +339,7 @@ fn export_writes_a_labelled_ply_per_frame_with_one_colour_per_id() {
     let dir = scratch("export");
     let (frames, run) = walk_run(3, &dir);
     let ply = dir.join("ply");
-    let o = protseg(&["export", s(&run), "--ply", s(&ply), "-q"]);
+    let o = protseg(&["export", s(&run), "-o", s(&ply), "-q"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(entries(&ply), ["0000.ply", "0001.ply", "0002.ply"]);
     // Read back with our own PLY reader: the frame's points, in order, at float precision.
