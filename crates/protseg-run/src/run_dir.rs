@@ -412,9 +412,9 @@ fn finished(out: &Path, fresh: &Progress) -> Error {
         ));
     }
     let done = summary.files.len();
-    if let Some(what) = input_difference(&summary.files, &fresh.files, done)
-        .or_else(|| (fresh.files.len() > done).then(|| format!("{done} frames then, {} now", fresh.files.len())))
-    {
+    if let Some(what) = input_difference(&summary.files, &fresh.files, done).or_else(|| {
+        (fresh.files.len() > done).then(|| format!("{done} frames then, {} now", fresh.files.len()))
+    }) {
         return Error::Usage(format!(
             "{}: the finished run there was made from other frames ({what}): segment into a new --out, or --force to replace it",
             path.display()

@@ -467,7 +467,14 @@ impl Tracker {
         let mut timings = Timings::default();
         let clock = Instant::now();
         // The frame's own size, before any seed is appended to it, is what a message names.
-        let dims = self.options.lle.eigenvectors.iter().max().copied().unwrap_or(1);
+        let dims = self
+            .options
+            .lle
+            .eigenvectors
+            .iter()
+            .max()
+            .copied()
+            .unwrap_or(1);
         if points.len() < dims + 2 {
             return Err(Error::Input(format!(
                 "the frame has {} points, too few to segment: an embedding of {dims} dimensions needs at least {}",

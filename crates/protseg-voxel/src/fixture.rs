@@ -1,7 +1,7 @@
 //! Synthetic fixture sequences: `manifest.json`, `frames/<stem>.npy`, `truth/<stem>.npy`.
 //!
-//! The layout is the project's contract for ground-truth sequences (see the file contracts,
-//! "Synthetic fixtures"). Frames are `(N, 3)` int32 grid coordinates; multiply by
+//! The layout is the project's contract for ground-truth sequences (docs/usage.md, "Synthetic
+//! bodies with ground truth"). Frames are `(N, 3)` int32 grid coordinates; multiply by
 //! [`Manifest::voxel_size`] for metres. Truth files hold one int32 link id per voxel, in frame
 //! order; `-1` marks a voxel that belongs to no link (clutter).
 

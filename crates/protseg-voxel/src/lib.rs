@@ -1,7 +1,7 @@
 //! Voxel and point-set I/O for protseg.
 //!
 //! This crate is the door between files and the numerical crates: it reads and writes the
-//! frames, labels and fixture sequences described in the project's file contracts, and owns
+//! frames, labels and fixture sequences described in docs/outputs.md and docs/usage.md, and owns
 //! the label palette so that every writer colours a cluster id the same way.
 //!
 //! What it holds today:

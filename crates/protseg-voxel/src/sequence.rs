@@ -285,7 +285,10 @@ mod tests {
 
     #[test]
     fn a_folder_of_two_formats_is_refused_with_what_it_holds() {
-        let dir = folder("mixed", &["0.npy", "1.npy", "2.xyz", "3.xyz", "4.csv", "5.csv"]);
+        let dir = folder(
+            "mixed",
+            &["0.npy", "1.npy", "2.xyz", "3.xyz", "4.csv", "5.csv"],
+        );
         let e = Sequence::open(&dir).unwrap_err().to_string();
         assert!(e.contains("3 formats (2 .csv, 2 .npy, 2 .xyz)"), "{e}");
         assert!(e.contains("*.csv"), "{e}");

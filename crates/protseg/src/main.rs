@@ -152,7 +152,10 @@ impl From<protseg::segment::Error> for Failure {
             E::Voxel(v) => v.into(),
             E::Usage(m) => Failure::usage(m),
             E::Config(m) => Failure::usage(m.0),
-            E::Finished(m) => Failure { status: 0, message: m },
+            E::Finished(m) => Failure {
+                status: 0,
+                message: m,
+            },
             E::AllFailed { input, .. } => Failure {
                 status: if input { 2 } else { 1 },
                 message: e.to_string(),

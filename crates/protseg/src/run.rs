@@ -361,10 +361,9 @@ fn eval_meshes(
             protseg::report::score_meshes(pred, truth, bones).map_err(report_failure)?;
         if !quiet {
             let show = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.3}"));
-            let against_bones = mean
-                .bones
-                .as_ref()
-                .map_or(String::new(), |b| format!("; against the bones {}", headline(b)));
+            let against_bones = mean.bones.as_ref().map_or(String::new(), |b| {
+                format!("; against the bones {}", headline(b))
+            });
             note!(
                 "protseg eval: {}: {} frames, vertex consistency {} (lowest frame {}){against_bones}",
                 pred.display(),

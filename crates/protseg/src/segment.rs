@@ -359,7 +359,10 @@ fn stopped(
 ) -> Error {
     let left = if done == 0 {
         match discard(out, made_out) {
-            Ok(()) => format!("no frame was segmented, and nothing was kept in {}", out.display()),
+            Ok(()) => format!(
+                "no frame was segmented, and nothing was kept in {}",
+                out.display()
+            ),
             Err(d) => format!("no frame was segmented, and {d}"),
         }
     } else {

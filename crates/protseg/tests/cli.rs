@@ -1,4 +1,4 @@
-//! The `protseg` command as the file contracts describe it: segment, eval, demo, resume,
+//! The `protseg` command as docs/usage.md and docs/outputs.md describe it: segment, eval, demo, resume,
 //! configuration files and bad input.
 #![allow(clippy::unwrap_used)]
 
