@@ -9,6 +9,7 @@ mod fuzz;
 mod real;
 mod samples;
 mod soak;
+mod wheel;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -64,6 +65,13 @@ enum Task {
     Man {
         /// Where they go.
         #[arg(long, default_value = "target/man")]
+        out: PathBuf,
+    },
+    /// The Python package as an abi3 wheel, built by maturin (installed into target/wheel-venv
+    /// on first use), for `pip install` where there is no Rust toolchain; prints its path.
+    Wheel {
+        /// Where the wheel goes (any older wheel there is removed).
+        #[arg(long, default_value = "target/wheels")]
         out: PathBuf,
     },
     /// (Used by `bench`.) Embed one walk frame and print the peak memory.
@@ -131,6 +139,7 @@ fn main() -> ExitCode {
         Task::Man { out } => man(&out).map(|()| ExitCode::SUCCESS),
         Task::Actions(args) => actions::run(&args).map(|()| ExitCode::SUCCESS),
         Task::Real(args) => real::run(&args).map(|()| ExitCode::SUCCESS),
+        Task::Wheel { out } => wheel::run(&out).map(|()| ExitCode::SUCCESS),
     };
     match result {
         Ok(code) => code,

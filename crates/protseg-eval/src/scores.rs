@@ -6,23 +6,23 @@
 //! a-priori segmentation), negative for voxels that belong to no group (clutter), which are
 //! left out of every score.
 
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 
 /// The contingency table of `pred` against `groups` over the voxels with a group:
 /// `(group, label) -> count`, plus the row (group) and column (label) sums.
 struct Contingency {
-    cells: HashMap<(i32, i32), usize>,
-    groups: HashMap<i32, usize>,
-    labels: HashMap<i32, usize>,
+    cells: BTreeMap<(i32, i32), usize>,
+    groups: BTreeMap<i32, usize>,
+    labels: BTreeMap<i32, usize>,
     total: usize,
 }
 
 impl Contingency {
     fn new(pred: &[i32], groups: &[i32]) -> Contingency {
         let mut c = Contingency {
-            cells: HashMap::new(),
-            groups: HashMap::new(),
-            labels: HashMap::new(),
+            cells: BTreeMap::new(),
+            groups: BTreeMap::new(),
+            labels: BTreeMap::new(),
             total: 0,
         };
         for (&l, &g) in pred.iter().zip(groups) {
@@ -38,8 +38,8 @@ impl Contingency {
     }
 
     /// For each group, the count of its most frequent label.
-    fn group_maxima(&self) -> HashMap<i32, usize> {
-        let mut best: HashMap<i32, usize> = HashMap::new();
+    fn group_maxima(&self) -> BTreeMap<i32, usize> {
+        let mut best: BTreeMap<i32, usize> = BTreeMap::new();
         for (&(g, _), &n) in &self.cells {
             let slot = best.entry(g).or_insert(0);
             *slot = (*slot).max(n);
@@ -157,7 +157,7 @@ pub fn purity(pred: &[i32], groups: &[i32]) -> Result<Option<f64>, LengthMismatc
     if c.total == 0 {
         return Ok(None);
     }
-    let mut best: HashMap<i32, usize> = HashMap::new();
+    let mut best: BTreeMap<i32, usize> = BTreeMap::new();
     for (&(_, l), &n) in &c.cells {
         let slot = best.entry(l).or_insert(0);
         *slot = (*slot).max(n);
@@ -209,7 +209,7 @@ pub fn normalised_mutual_information(
         return Ok(Some(1.0));
     }
     let n = c.total as f64;
-    let entropy = |counts: &HashMap<i32, usize>| -> f64 {
+    let entropy = |counts: &BTreeMap<i32, usize>| -> f64 {
         counts
             .values()
             .map(|&x| {

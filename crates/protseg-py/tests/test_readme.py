@@ -1,6 +1,7 @@
-"""The README's Python and viewer sections, run as written (from the repository's root, with
+"""The README's Python and quick-start sections, run as written (from the repository's root, with
 `protseg` the command under test)."""
 
+import json
 import os
 import re
 import subprocess
@@ -35,12 +36,12 @@ def test_the_python_section_runs(tmp_path):
     assert float(consistency) > 0.98
     assert second.startswith("(2597, 3)")
     # The install lines name the package's folder.
-    (install,) = blocks(section("Python"), "sh")
+    (install,) = blocks(section("Install"), "sh")
     assert "pip install crates/protseg-py" in install
 
 
-def test_the_viewer_section_runs(tmp_path, browser):  # noqa: F811
-    (commands,) = blocks(section("Looking at a run"), "sh")
+def test_the_quick_start_runs(tmp_path, browser):  # noqa: F811
+    (commands,) = blocks(section("Quick start on your own frames"), "sh")
     os.symlink(ROOT / "fixtures", tmp_path / "fixtures")
     command = " ".join(protseg_command())
     for line in commands.strip().splitlines():
@@ -51,6 +52,8 @@ def test_the_viewer_section_runs(tmp_path, browser):  # noqa: F811
         )
         assert done.returncode == 0, (line, done.stderr)
     assert len(list((tmp_path / "walk-ply").glob("*.ply"))) == 20
+    scores = json.loads((tmp_path / "walk-scores.json").read_text())
+    assert scores["mean"]["consistency"] > 0.98
     browser.get((tmp_path / "walk.html").as_uri())
     assert browser.execute_script("return window.protsegViewer.frames") == 20
     assert drawn_pixels(browser) > 2000

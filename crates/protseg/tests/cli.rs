@@ -1,5 +1,5 @@
-//! The `protseg` command as docs/usage.md and docs/outputs.md describe it: segment, eval, demo, resume,
-//! configuration files and bad input.
+//! The `protseg` command as docs/usage.md and docs/outputs.md describe it: segment, eval, demo,
+//! resume, configuration files and bad input.
 #![allow(clippy::unwrap_used)]
 
 mod common;
