@@ -127,8 +127,9 @@ def test_scores_of_arrays_and_of_folders(tmp_path, cli):
     # A run folder against a fixture: what `protseg eval` prints.
     scored = protseg.scores(result.out, FIXTURES / "walk")
     printed = json.loads(cli("eval", "--pred", result.out, "--truth", FIXTURES / "walk").stdout)
-    # Equal up to the last bits: the scores sum over hash maps, whose order varies by run.
-    assert_close(scored, printed)
+    # The command's first (here only) run is the top level's; the same scores to the bit.
+    assert printed["runs"][0]["mean"] == printed["mean"]
+    assert scored == {"frames": printed["frames"], "mean": printed["mean"]}
     # Arrays against the fixture's truth: the same consistency and coarsening.
     truth = [np.load(FIXTURES / "walk" / "truth" / f"{s}.npy") for s in result.stems]
     by_arrays = protseg.scores(result.labels, truth)
@@ -136,22 +137,6 @@ def test_scores_of_arrays_and_of_folders(tmp_path, cli):
         assert by_arrays["mean"][key] == pytest.approx(printed["mean"][key], abs=1e-12), key
     with pytest.raises(ValueError, match="predicted frames"):
         protseg.scores(result.labels, result.labels[:2])
-
-
-def assert_close(a, b, where="scores"):
-    """Equal trees of dicts and lists, with floats equal to 1e-12."""
-    if isinstance(a, dict):
-        assert a.keys() == b.keys(), where
-        for k in a:
-            assert_close(a[k], b[k], f"{where}.{k}")
-    elif isinstance(a, list):
-        assert len(a) == len(b), where
-        for i, (x, y) in enumerate(zip(a, b)):
-            assert_close(x, y, f"{where}[{i}]")
-    elif isinstance(a, float):
-        assert a == pytest.approx(b, rel=1e-12, abs=1e-15), where
-    else:
-        assert a == b, where
 
 
 def test_read_gives_the_commands_points(tmp_path, cli):
