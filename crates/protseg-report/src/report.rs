@@ -232,6 +232,16 @@ fn failure(e: impl std::fmt::Display) -> Error {
 /// A named line: one value per frame, `None` where it is undefined.
 type Series = (String, Vec<Option<f64>>);
 
+/// A tick of the frame axis: frames are whole numbers, so a tick between two frames is left
+/// unlabelled and the others read `5`, not `5.0`.
+fn frame_tick(x: &f64) -> String {
+    if x.fract() == 0.0 {
+        format!("{x:.0}")
+    } else {
+        String::new()
+    }
+}
+
 /// Draws `series` as lines over frames into `area`, titled `title`, the value axis from a
 /// little below the lowest value to 1.
 fn panel<DB: DrawingBackend>(
@@ -263,14 +273,7 @@ fn panel<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc("frame")
         .x_labels(frames.min(11))
-        // Frames are whole numbers: a tick between two frames is left unlabelled.
-        .x_label_formatter(&|x| {
-            if x.fract() == 0.0 {
-                format!("{x:.0}")
-            } else {
-                String::new()
-            }
-        })
+        .x_label_formatter(&frame_tick)
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(failure)?;
@@ -434,4 +437,16 @@ pub fn plot_confusion(
         }
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn frame_ticks_are_whole_numbers() {
+        let ticks: Vec<String> = [0.0, 2.0, 2.5, 10.0]
+            .iter()
+            .map(super::frame_tick)
+            .collect();
+        assert_eq!(ticks, ["0", "2", "", "10"]);
+    }
 }

@@ -131,43 +131,25 @@ fn main() -> ExitCode {
     }
 }
 
-impl Failure {
-    /// The exit status of a run's error.
-    fn from_run_error(e: &protseg::segment::Error) -> u8 {
-        use protseg::segment::Error as E;
-        match e {
-            E::Voxel(protseg::voxel::Error::Write { .. }) => 1,
-            E::Voxel(_) | E::Usage(_) | E::Config(_) => 2,
-            E::Finished(_) => 0,
-            E::AllFailed { input, .. } => 1 + u8::from(*input),
-            E::Stopped { source, .. } => Failure::from_run_error(source),
+impl From<protseg::segment::Error> for Failure {
+    fn from(e: protseg::segment::Error) -> Self {
+        Failure {
+            status: run_status(&e),
+            message: e.to_string(),
         }
     }
 }
 
-impl From<protseg::segment::Error> for Failure {
-    fn from(e: protseg::segment::Error) -> Self {
-        use protseg::segment::Error as E;
-        match e {
-            E::Voxel(v) => v.into(),
-            E::Usage(m) => Failure::usage(m),
-            E::Config(m) => Failure::usage(m.0),
-            E::Finished(m) => Failure {
-                status: 0,
-                message: m,
-            },
-            E::AllFailed { input, .. } => Failure {
-                status: if input { 2 } else { 1 },
-                message: e.to_string(),
-            },
-            E::Stopped { ref source, .. } => {
-                let status = Failure::from_run_error(source);
-                Failure {
-                    status,
-                    message: e.to_string(),
-                }
-            }
-        }
+/// The exit status of a run's error: 2 for bad input (also when every frame failed for its
+/// input), 1 for a solver or a write that failed, 0 for a finished run asked to resume.
+fn run_status(e: &protseg::segment::Error) -> u8 {
+    use protseg::segment::Error as E;
+    match e {
+        E::Voxel(protseg::voxel::Error::Write { .. }) => 1,
+        E::Voxel(_) | E::Usage(_) | E::Config(_) => 2,
+        E::Finished(_) => 0,
+        E::AllFailed { input, .. } => 1 + u8::from(*input),
+        E::Stopped { source, .. } => run_status(source),
     }
 }
 

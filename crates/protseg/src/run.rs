@@ -423,10 +423,10 @@ pub fn demo(out: &Path, force: bool, quiet: bool) -> Result<(), Failure> {
     bar.finish_and_clear();
     let (frames, mean) = protseg::report::score(&segmentation, &input).map_err(report_failure)?;
     let scores = out.join("scores.json");
-    let json = serde_json::json!({ "frames": frames, "mean": mean });
-    let text = serde_json::to_string_pretty(&json)
-        .map_err(|e| Failure::other(format!("cannot write the scores: {e}")))?;
-    write_atomic(&scores, format!("{text}\n").as_bytes())?;
+    // What `protseg eval --pred segmentation --truth walk -o scores.json` writes.
+    let runs = [(segmentation.clone(), frames, mean)];
+    emit(&runs, Some(&scores))?;
+    let mean = &runs[0].2;
     let picture = out.join("demo.png");
     draw(&walk, &segmentation, &picture)?;
     let viewer = out.join("viewer.html");

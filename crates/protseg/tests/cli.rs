@@ -593,7 +593,7 @@ fn a_closed_pipe_a_full_disk_and_an_unwritable_folder() {
     let truth = fixture("wave");
     // Five copies of the scores: more than a pipe's buffer (64 KiB), so the writer meets the
     // closed pipe while it still has bytes to write.
-    let mut args = vec!["eval", "--truth", truth.to_str().unwrap()];
+    let mut args = vec!["eval", "-q", "--truth", truth.to_str().unwrap()];
     for _ in 0..5 {
         args.extend(["--pred", run.to_str().unwrap()]);
     }
@@ -648,7 +648,7 @@ fn a_closed_pipe_a_full_disk_and_an_unwritable_folder() {
                 out.to_str().unwrap(),
             ])
         } else {
-            let mut a = args[..5].to_vec();
+            let mut a = args[..6].to_vec();
             a.extend(["--out", out.to_str().unwrap()]);
             protseg(&a)
         };

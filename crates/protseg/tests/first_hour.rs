@@ -273,7 +273,11 @@ fn eval_has_one_shape_a_summary_line_and_says_what_truth_is() {
         protseg(&args)
     };
     let one = eval(1, &walk);
-    assert_eq!(eval(1, &walk).stdout, one.stdout, "the same bytes every time");
+    assert_eq!(
+        eval(1, &walk).stdout,
+        one.stdout,
+        "the same bytes every time"
+    );
     let two = eval(2, &walk.join("frames"));
     let parse = |o: &std::process::Output| -> serde_json::Value {
         serde_json::from_slice(&o.stdout).unwrap()
