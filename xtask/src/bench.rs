@@ -25,7 +25,7 @@ fn median_seconds(runs: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64>
 }
 
 pub fn run(sections: &[String]) -> Result<ExitCode> {
-    const SECTIONS: [&str; 8] = [
+    const SECTIONS: [&str; 9] = [
         "io",
         "neighbours",
         "lle",
@@ -33,6 +33,7 @@ pub fn run(sections: &[String]) -> Result<ExitCode> {
         "clustering",
         "transfer",
         "pipeline",
+        "frames",
         "render",
     ];
     if let Some(bad) = sections.iter().find(|s| !SECTIONS.contains(&s.as_str())) {
@@ -91,6 +92,9 @@ pub fn run(sections: &[String]) -> Result<ExitCode> {
     }
     if wanted("pipeline") {
         pipeline(&sklearn)?;
+    }
+    if wanted("frames") {
+        slowest_frames()?;
     }
     if wanted("render") {
         render()?;
@@ -624,6 +628,67 @@ fn pipeline(sklearn: &[(usize, f64)]) -> Result<()> {
             later += step(&mut method, f)?.0 / (frames.len() - 1) as f64;
         }
         println!("| {m} | {first:.2} s | {later:.2} s |");
+    }
+    Ok(())
+}
+
+/// The slowest frame of a sequence against its median, for the default and the transfer alone:
+/// generated walks that move far between frames (every 4th frame of the motion), clean and with
+/// clutter (stray pieces beside the body, which the carry labels as the nearest part, the
+/// core among them: the case that made the cow's frames blow up).
+fn slowest_frames() -> Result<()> {
+    use protseg::config::{Config, Method};
+    use protseg::method::{Snapshot, segmenter};
+    use protseg_body::corrupt::Corruption;
+    use protseg_graph::Geometry;
+    println!(
+        "\nThe slowest frame against the median (seconds per frame, 24 frames of the walk, every 4th of the motion)"
+    );
+    println!("| voxels | corruption | method | median | slowest (frame) | slowest / median |");
+    println!("| --- | --- | --- | --- | --- | --- |");
+    for (height, clutter) in [(114u32, None), (114, Some(3.0)), (170, Some(3.0))] {
+        let mut spec = Spec::new("walk");
+        spec.height = height;
+        spec.every = 4;
+        spec.frames = Some(24);
+        spec.corruptions.clutter = clutter.map(|strength| Corruption {
+            strength,
+            seed: Some(7),
+        });
+        let frames: Vec<Vec<[f64; 3]>> = generate(&spec)?
+            .frames
+            .iter()
+            .map(|f| f.points.iter().map(|c| c.map(f64::from)).collect())
+            .collect();
+        for m in [Method::LleTransfer, Method::Transfer] {
+            let config = Config {
+                method: m,
+                ..Config::default()
+            };
+            let mut method = segmenter(&config.check()?, Snapshot::default());
+            let mut seconds = Vec::new();
+            for f in &frames {
+                let t = Instant::now();
+                method.step(&Geometry::new(f)).map_err(anyhow::Error::msg)?;
+                seconds.push(t.elapsed().as_secs_f64());
+            }
+            // The first frame embeds for every method: only the later ones are compared.
+            let later = &seconds[1..];
+            let mut sorted = later.to_vec();
+            sorted.sort_by(f64::total_cmp);
+            let median = sorted[sorted.len() / 2];
+            let (at, slowest) = later
+                .iter()
+                .enumerate()
+                .max_by(|a, b| a.1.total_cmp(b.1))
+                .map_or((0, 0.0), |(i, &s)| (i + 1, s));
+            let corruption = clutter.map_or("none".to_string(), |c| format!("clutter {c}"));
+            println!(
+                "| {} | {corruption} | {m} | {median:.2} s | {slowest:.2} s ({at}) | {:.1} |",
+                frames[0].len(),
+                slowest / median
+            );
+        }
     }
     Ok(())
 }

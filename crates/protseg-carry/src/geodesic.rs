@@ -5,9 +5,10 @@
 //! in a wrong minimum, and its labels go to whatever lies where the rigid limb would be. But a
 //! limb that turns at its joint keeps its distances along the body. Each voxel is described
 //! by its shortest-path distances, through touching voxels, to [`LANDMARKS`] voxels spread
-//! over the body's core (the largest part, by farthest-point sampling; moved onto the next
-//! frame by the core's own rigid motion, which a large part fits well); each voxel of the next
-//! frame then takes the label of the previous frame's voxel whose distances are nearest.
+//! over the body's core (the largest part within the largest piece of touching voxels, by
+//! farthest-point sampling; moved onto the next frame's largest piece by the core's own rigid
+//! motion, which a large part fits well); each voxel of the next frame then takes the label of
+//! the previous frame's voxel whose distances are nearest.
 //!
 //! Distances along the body have their own failure: a contact (a hand on the hip, a hoof on
 //! the belly) is a short cut, and the voxels past it look nearer the core than they are, where
@@ -18,7 +19,7 @@
 
 use crate::Error;
 use crate::rigid::Rigid;
-use protseg_graph::{NearestIndex, distance2, shortest_paths};
+use protseg_graph::{EdgeLengths, NearestIndex, UnionFind, distance2};
 use rayon::prelude::*;
 
 /// Landmarks on the core: enough that two limbs joined to it side by side (two legs at the
@@ -71,18 +72,29 @@ pub fn rescue(
     if far.is_empty() {
         return Ok(Vec::new());
     }
+    // Landmarks only on the body's main piece, in both frames: one on a stray piece (cow
+    // frame 0146 had a 3-voxel piece of the core apart from the rest) is the same unreachable
+    // distance from every voxel of the body, so every query lies about as far from every row
+    // and the tree's search visits all of it (seconds instead of a tenth of one).
+    let main_before = main_piece(before.touching);
     let members: Vec<usize> = (0..labels.len())
-        .filter(|&i| labels[i] == core as i32)
+        .filter(|&i| labels[i] == core as i32 && main_before[i])
         .collect();
+    if members.is_empty() {
+        return Ok(Vec::new());
+    }
     let marks = spread(before.points, &members, LANDMARKS);
     let moved: Vec<[f64; 3]> = marks
         .iter()
         .map(|&i| core_motion.apply(before.points[i]))
         .collect();
-    let onto: Vec<usize> = NearestIndex::new(after.points, 1)?
+    let main_after = main_piece(after.touching);
+    let body: Vec<usize> = (0..after.points.len()).filter(|&j| main_after[j]).collect();
+    let body_points: Vec<[f64; 3]> = body.iter().map(|&j| after.points[j]).collect();
+    let onto: Vec<usize> = NearestIndex::new(&body_points, 1)?
         .nearest(&moved)?
         .into_iter()
-        .map(|(j, _)| j as usize)
+        .map(|(j, _)| body[j as usize])
         .collect();
     let mut from = descriptors(before, &marks);
     let mut to = descriptors(after, &onto);
@@ -111,6 +123,26 @@ pub fn rescue(
         }
     }
     Ok(replaced)
+}
+
+/// Whether each voxel lies in the frame's largest piece of touching voxels (of a tie, the
+/// piece holding the lowest voxel).
+fn main_piece(touching: &[Vec<u32>]) -> Vec<bool> {
+    let mut sets = UnionFind::new(touching.len());
+    for (i, near) in touching.iter().enumerate() {
+        for &j in near {
+            sets.union(i, j as usize);
+        }
+    }
+    let roots: Vec<usize> = (0..touching.len()).map(|i| sets.find(i)).collect();
+    let mut sizes = vec![0usize; touching.len()];
+    for &r in &roots {
+        sizes[r] += 1;
+    }
+    let biggest = (0..touching.len())
+        .max_by(|&a, &b| sizes[a].cmp(&sizes[b]).then(b.cmp(&a)))
+        .unwrap_or(0);
+    roots.iter().map(|&r| r == biggest).collect()
 }
 
 /// The label with the most voxels (the lowest of a tie).
@@ -156,15 +188,10 @@ fn spread(points: &[[f64; 3]], members: &[usize], m: usize) -> Vec<usize> {
 /// the body) gets a distance longer than any path in the frame, so that it matches only
 /// voxels as far apart.
 fn descriptors(frame: &Frame, marks: &[usize]) -> Vec<f64> {
+    let edges = EdgeLengths::new(frame.points, |i| frame.touching[i].iter().copied());
     let columns: Vec<Vec<f64>> = marks
         .par_iter()
-        .map(|&s| {
-            shortest_paths(
-                frame.points,
-                |i| frame.touching[i].iter().copied(),
-                [(s, 0.0)],
-            )
-        })
+        .map(|&s| edges.shortest_paths([(s, 0.0)]))
         .collect();
     let apart = unreachable(frame.points);
     let n = frame.points.len();
@@ -180,29 +207,38 @@ fn descriptors(frame: &Frame, marks: &[usize]) -> Vec<f64> {
 /// `from` and `to` (rows of `dims` numbers) turned onto the principal axes of `from`'s rows,
 /// the widest first: distances between rows do not change, and the k-d tree's few levels of
 /// cuts then fall along the directions the rows spread in (the descriptors' numbers are
-/// strongly correlated: neighbouring landmarks give nearly the same distances).
+/// strongly correlated: neighbouring landmarks give nearly the same distances). The axes come
+/// from at most [`AXES_SAMPLE`] rows spread over `from`: any axes keep the distances, so a
+/// sample costs nothing in exactness.
 fn principal_axes(from: &mut [f64], to: &mut [f64], dims: usize) {
     let n = from.len().checked_div(dims).unwrap_or(0);
     if n < 2 {
         return;
     }
-    let rows = nalgebra::DMatrix::from_row_slice(n, dims, from);
-    let mean = rows.row_mean();
-    let centred = nalgebra::DMatrix::from_fn(n, dims, |i, j| rows[(i, j)] - mean[j]);
-    let spread = centred.transpose() * &centred;
-    let eigen = spread.symmetric_eigen();
+    // Row-major rows of `dims` are the columns of a column-major `dims` x n matrix.
+    let step = n.div_ceil(AXES_SAMPLE);
+    let sample: Vec<usize> = (0..n).step_by(step).collect();
+    let mut columns =
+        nalgebra::DMatrix::from_fn(dims, sample.len(), |j, c| from[sample[c] * dims + j]);
+    let mean = columns.column_mean();
+    for mut column in columns.column_iter_mut() {
+        column -= &mean;
+    }
+    let eigen = (&columns * columns.transpose()).symmetric_eigen();
     let mut order: Vec<usize> = (0..dims).collect();
     order.sort_by(|&a, &b| eigen.eigenvalues[b].total_cmp(&eigen.eigenvalues[a]));
+    let turn = nalgebra::DMatrix::from_fn(dims, dims, |k, j| eigen.eigenvectors[(j, order[k])]);
     for set in [from, to] {
-        for row in set.chunks_mut(dims) {
-            let turned: Vec<f64> = order
-                .iter()
-                .map(|&k| (0..dims).map(|j| row[j] * eigen.eigenvectors[(j, k)]).sum())
-                .collect();
-            row.copy_from_slice(&turned);
-        }
+        set.par_chunks_mut(dims * 1024).for_each(|chunk| {
+            let rows = nalgebra::DMatrixView::from_slice(chunk, dims, chunk.len() / dims);
+            let turned = &turn * rows;
+            chunk.copy_from_slice(turned.as_slice());
+        });
     }
 }
+
+/// Rows enough to find the descriptors' principal axes.
+const AXES_SAMPLE: usize = 4096;
 
 /// A distance longer than any shortest path through the frame's voxels: each step is at most
 /// the bounding box's diagonal.
@@ -306,40 +342,72 @@ impl<'a> Tree<'a> {
     /// The row nearest `query` (squared Euclidean; the lowest index of a tie).
     fn nearest(&self, query: &[f64]) -> usize {
         let mut best = (f64::INFINITY, usize::MAX);
-        let mut stack = vec![(0usize, 0.0f64)];
-        while let Some((node, bound)) = stack.pop() {
-            if bound > best.0 {
-                continue;
-            }
-            let Node {
-                start,
-                end,
-                dim,
-                value,
-                left,
-            } = self.nodes[node];
-            if left == 0 {
-                for &i in &self.order[start..end] {
-                    let row = &self.rows[i * self.dims..(i + 1) * self.dims];
-                    let d: f64 = row.iter().zip(query).map(|(a, b)| (a - b) * (a - b)).sum();
-                    if d < best.0 || (d == best.0 && i < best.1) {
-                        best = (d, i);
-                    }
-                }
-                continue;
-            }
-            let gap = query[dim] - value;
-            let (near, far) = if gap < 0.0 {
-                (left, left + 1)
-            } else {
-                (left + 1, left)
-            };
-            // The far side lies at least `gap` away along `dim` (a lower bound, enough to prune).
-            stack.push((far, bound.max(gap * gap)));
-            stack.push((near, bound));
-        }
+        let mut offsets = vec![0.0; self.dims];
+        self.search(0, 0.0, &mut offsets, query, &mut best);
         best.1
     }
+
+    /// [`Tree::nearest`] below `node`, whose cell lies `offsets` from `query` along each
+    /// dimension (zero where the query lies within the cell's range), `bound` their squares'
+    /// sum: a lower bound on the distance to any of its rows, tighter than any one offset's
+    /// (Arya and Mount's incremental distance).
+    fn search(
+        &self,
+        node: usize,
+        bound: f64,
+        offsets: &mut [f64],
+        query: &[f64],
+        best: &mut (f64, usize),
+    ) {
+        let Node {
+            start,
+            end,
+            dim,
+            value,
+            left,
+        } = self.nodes[node];
+        if left == 0 {
+            for &i in &self.order[start..end] {
+                let row = &self.rows[i * self.dims..(i + 1) * self.dims];
+                if let Some(d) = within(row, query, best.0)
+                    && (d < best.0 || (d == best.0 && i < best.1))
+                {
+                    *best = (d, i);
+                }
+            }
+            return;
+        }
+        let gap = query[dim] - value;
+        let (near, far) = if gap < 0.0 {
+            (left, left + 1)
+        } else {
+            (left + 1, left)
+        };
+        self.search(near, bound, offsets, query, best);
+        let was = offsets[dim];
+        let far_bound = bound - was * was + gap * gap;
+        if far_bound <= best.0 {
+            offsets[dim] = gap;
+            self.search(far, far_bound, offsets, query, best);
+            offsets[dim] = was;
+        }
+    }
+}
+
+/// The squared distance between `row` and `query` if it is at most `limit`, summed in order
+/// (the same bits as a whole sum) and given up after any eight numbers that pass `limit`:
+/// the rows are on their principal axes, widest first, so most rows are given up early.
+fn within(row: &[f64], query: &[f64], limit: f64) -> Option<f64> {
+    let mut d = 0.0;
+    for (a, b) in row.chunks(8).zip(query.chunks(8)) {
+        for (x, y) in a.iter().zip(b) {
+            d += (x - y) * (x - y);
+        }
+        if d > limit {
+            return None;
+        }
+    }
+    Some(d)
 }
 
 #[cfg(test)]
@@ -469,5 +537,56 @@ mod tests {
         .unwrap_or_else(|e| panic!("{e}"));
         assert!(none.is_empty());
         assert_eq!(same, truth);
+    }
+
+    #[test]
+    fn landmarks_stay_off_a_stray_piece_of_the_core() {
+        // The same swung leg, with three voxels of trunk apart from the body in both frames:
+        // the main piece leaves them out, and the leg is still carried along the body.
+        let stray = [[100.0, 0.0, 0.0], [101.0, 0.0, 0.0], [101.0, 1.0, 0.0]];
+        let (mut before, mut labels) = body(0.0);
+        let (mut after, mut truth) = body(1.0);
+        for p in stray {
+            before.push(p);
+            labels.push(0);
+            after.push(p);
+            truth.push(0);
+        }
+        let touching = |p: &[[f64; 3]]| {
+            protseg_graph::Geometry::new(p)
+                .touching()
+                .map(<[Vec<u32>]>::to_vec)
+                .unwrap_or_else(|e| panic!("{e}"))
+        };
+        let (tb, ta) = (touching(&before), touching(&after));
+        let main = main_piece(&tb);
+        assert_eq!(main.iter().filter(|&&m| !m).count(), 3);
+        assert!(!main[before.len() - 1]);
+        let mut carried: Vec<i32> = after
+            .iter()
+            .map(|p| i32::from(p[1] < 0.0 && p[0] < 30.0 && p[0] >= 27.0 && p[1] < -8.0))
+            .collect();
+        let replaced = rescue(
+            &Frame {
+                points: &before,
+                touching: &tb,
+            },
+            &labels,
+            &Frame {
+                points: &after,
+                touching: &ta,
+            },
+            &Rigid::IDENTITY,
+            &[1],
+            &mut carried,
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(replaced, vec![1]);
+        let right = carried.iter().zip(&truth).filter(|(a, b)| a == b).count();
+        assert!(
+            right as f64 >= 0.95 * truth.len() as f64,
+            "{right} of {}",
+            truth.len()
+        );
     }
 }

@@ -13,7 +13,8 @@
 //!   that computes clusters' means.
 //! - [`geodesic_distances`]: shortest paths along the k-NN graph from a set of sources (the
 //!   ISOMAP competitor, docs/method.md 7); [`shortest_paths`], the same over any graph from
-//!   given start distances (the body's depth through its touching voxels).
+//!   given start distances (the body's depth through its touching voxels), and
+//!   [`EdgeLengths`] for many searches over one graph.
 //! - [`subsample`] and [`subsample_to`]: one point per cell of a coarser grid, to segment a
 //!   large frame at a lower resolution (the paper's section 4.4.3).
 //! - [`anomalous_fraction`] and [`admissible_k`]: neighbourhoods that span two body parts, and
@@ -356,9 +357,136 @@ pub fn shortest_paths<I: Iterator<Item = u32>>(
     neighbours: impl Fn(usize) -> I,
     starts: impl IntoIterator<Item = (usize, f64)>,
 ) -> Vec<f64> {
+    dijkstra(
+        points.len(),
+        |i| neighbours(i).map(move |j| (j, distance2(&points[i], &points[j as usize]).sqrt())),
+        starts,
+    )
+}
+
+/// A graph's edges with their Euclidean lengths, row after row: for many shortest-path
+/// searches over one graph (the landmarks of geodesic carrying), each length is computed once
+/// and each row read in one run of memory.
+pub struct EdgeLengths {
+    /// Where each point's edges begin in `to` and `length` (one more entry than points).
+    start: Vec<usize>,
+    to: Vec<u32>,
+    length: Vec<f64>,
+}
+
+impl EdgeLengths {
+    /// The edges from each point `i` to `neighbours(i)`.
+    pub fn new<I: Iterator<Item = u32>>(
+        points: &[[f64; 3]],
+        neighbours: impl Fn(usize) -> I,
+    ) -> EdgeLengths {
+        let mut edges = EdgeLengths {
+            start: vec![0],
+            to: Vec::new(),
+            length: Vec::new(),
+        };
+        for (i, p) in points.iter().enumerate() {
+            for j in neighbours(i) {
+                edges.to.push(j);
+                edges.length.push(distance2(p, &points[j as usize]).sqrt());
+            }
+            edges.start.push(edges.to.len());
+        }
+        edges
+    }
+
+    /// The edges from `i`, with their lengths.
+    fn of(&self, i: usize) -> impl Iterator<Item = (u32, f64)> + '_ {
+        let (a, b) = (self.start[i], self.start[i + 1]);
+        self.to[a..b]
+            .iter()
+            .copied()
+            .zip(self.length[a..b].iter().copied())
+    }
+
+    /// [`shortest_paths`] over these edges: the same distances, to the bit. Where no edge is
+    /// much longer than the shortest (touching voxels: at most the cube's diagonal, 1.73 times
+    /// the pitch), by buckets as wide as the shortest edge (Dial's): a point's distance is
+    /// final once its bucket comes, because any edge leads at least one bucket on, so the
+    /// buckets replace the heap's ordering; otherwise by the heap ([`shortest_paths`]).
+    pub fn shortest_paths(&self, starts: impl IntoIterator<Item = (usize, f64)>) -> Vec<f64> {
+        let n = self.start.len() - 1;
+        let (shortest, longest) = self
+            .length
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(lo, hi), &l| {
+                (lo.min(l), hi.max(l))
+            });
+        // A hair under the shortest edge, so that rounding never leaves an edge's far end in
+        // its own bucket.
+        let width = shortest * (1.0 - 1e-9);
+        let span = longest / width;
+        if !(width > 0.0 && span < BUCKETS_AT_MOST as f64) {
+            return dijkstra(n, |i| self.of(i), starts);
+        }
+        // Live distances lie within `span` buckets of the one being emptied: a ring of them.
+        let ring = span as usize + 2;
+        let bucket = |d: f64| (d / width) as usize;
+        let mut dist = vec![f64::INFINITY; n];
+        let mut done = vec![false; n];
+        let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); ring];
+        let mut pending = 0usize;
+        for (s, d) in starts {
+            if s < n && d < dist[s] {
+                dist[s] = d;
+            }
+        }
+        // Starts at any distances: they enter the ring as it reaches their bucket.
+        let mut starting: Vec<usize> = (0..n).filter(|&i| dist[i].is_finite()).collect();
+        starting.sort_by(|&a, &b| dist[b].total_cmp(&dist[a]));
+        let mut at = 0;
+        while pending > 0 || !starting.is_empty() {
+            if pending == 0 {
+                at = at.max(starting.last().map_or(at, |&s| bucket(dist[s])));
+            }
+            while let Some(&s) = starting.last()
+                && bucket(dist[s]) <= at
+            {
+                buckets[bucket(dist[s]) % ring].push(s as u32);
+                pending += 1;
+                starting.pop();
+            }
+            while let Some(i) = buckets[at % ring].pop() {
+                pending -= 1;
+                let i = i as usize;
+                if done[i] {
+                    continue;
+                }
+                done[i] = true;
+                let d = dist[i];
+                for (j, length) in self.of(i) {
+                    let j = j as usize;
+                    let candidate = d + length;
+                    if candidate < dist[j] {
+                        dist[j] = candidate;
+                        buckets[bucket(candidate) % ring].push(j as u32);
+                        pending += 1;
+                    }
+                }
+            }
+            at += 1;
+        }
+        dist
+    }
+}
+
+/// The widest ratio of the longest edge to the shortest that [`EdgeLengths::shortest_paths`]
+/// takes by buckets.
+const BUCKETS_AT_MOST: usize = 64;
+
+/// Dijkstra over `n` points whose edges from `i`, with their lengths, are `edges(i)`.
+fn dijkstra<I: Iterator<Item = (u32, f64)>>(
+    n: usize,
+    edges: impl Fn(usize) -> I,
+    starts: impl IntoIterator<Item = (usize, f64)>,
+) -> Vec<f64> {
     use std::cmp::Reverse;
     use std::collections::BinaryHeap;
-    let n = points.len();
     let mut dist = vec![f64::INFINITY; n];
     let mut heap = BinaryHeap::new();
     for (s, d) in starts {
@@ -374,9 +502,9 @@ pub fn shortest_paths<I: Iterator<Item = u32>>(
         if d > dist[i] {
             continue;
         }
-        for j in neighbours(i) {
+        for (j, length) in edges(i) {
             let j = j as usize;
-            let candidate = d + distance2(&points[i], &points[j]).sqrt();
+            let candidate = d + length;
             if candidate < dist[j] {
                 dist[j] = candidate;
                 heap.push(Reverse((candidate.to_bits(), j as u32)));
@@ -410,6 +538,58 @@ mod tests {
             d[other_tip]
         );
         assert_eq!(d[78], 0.0);
+    }
+
+    #[test]
+    fn bucketed_paths_equal_the_heap_to_the_bit() {
+        // A ball of voxels with a hole, slightly jittered (no two edges quite alike), and its
+        // 26-neighbour touching graph; starts at several distances, one out of range.
+        let mut points = Vec::new();
+        let mut jitter = 0.37f64;
+        for x in -8i32..=8 {
+            for y in -8i32..=8 {
+                for z in -8i32..=8 {
+                    let r2 = x * x + y * y + z * z;
+                    if r2 <= 64 && !(x.abs() < 3 && y.abs() < 3) {
+                        jitter = (jitter * 997.0).fract();
+                        points.push([x as f64 + 0.1 * jitter, y as f64, z as f64 - 0.05 * jitter]);
+                    }
+                }
+            }
+        }
+        let all = &points;
+        let touching = |i: usize| {
+            let p = all[i];
+            (0..all.len() as u32).filter(move |&j| {
+                let q = all[j as usize];
+                j as usize != i && (0..3).all(|a| (p[a] - q[a]).abs() < 1.5)
+            })
+        };
+        let edges = EdgeLengths::new(&points, touching);
+        for starts in [
+            vec![(0, 0.0)],
+            vec![(5, 2.5), (400, 0.0), (77, 9.75), (usize::MAX, 0.0)],
+        ] {
+            let heap = shortest_paths(&points, touching, starts.clone());
+            let buckets = edges.shortest_paths(starts);
+            assert!(heap.iter().all(|d| d.is_finite()));
+            assert_eq!(
+                heap.iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
+                buckets.iter().map(|d| d.to_bits()).collect::<Vec<_>>()
+            );
+        }
+        // A graph with one edge far longer than the shortest goes by the heap, the same.
+        let line = [[0.0, 0.0, 0.0], [1e-3, 0.0, 0.0], [10.0, 0.0, 0.0]];
+        let chain = |i: usize| {
+            [i.checked_sub(1), (i < 2).then_some(i + 1)]
+                .into_iter()
+                .flatten()
+                .map(|j| j as u32)
+        };
+        assert_eq!(
+            EdgeLengths::new(&line, chain).shortest_paths([(0, 0.0)]),
+            shortest_paths(&line, chain, [(0, 0.0)])
+        );
     }
 
     #[test]
