@@ -255,8 +255,10 @@ fn every_third_frame_above(data: &std::path::Path, name: &str, floors: [f64; 3])
 }
 
 /// The cow turns far between frames: the floors of the default on every third frame
-/// (`cargo xtask real --heights 64 --strides 3`: consistency 0.870, lowest frame 0.780,
-/// coarsening 0.935 measured; 0.813, 0.617, 0.903 before a lost id went back only to a found
+/// (`cargo xtask real --heights 64 --strides 3`: consistency 0.881, lowest frame 0.780,
+/// coarsening 0.932 measured; 0.870, 0.780, 0.935 before the geodesic landmarks kept to the
+/// body's main piece, docs/experiments/2026-12-23-slow-frames.md; 0.813, 0.617, 0.903 before a
+/// lost id went back only to a found
 /// part at most twice its size, docs/experiments/2026-12-21-restore-size.md; 0.707, 0.423,
 /// 0.849 before geodesic carrying; 0.454, 0.314, 0.779 before the thick core).
 #[test]
@@ -264,7 +266,7 @@ fn cow_every_third_frame_above_the_floor() {
     let Some(data) = shared_data("cow_every_third_frame_above_the_floor") else {
         return;
     };
-    every_third_frame_above(&data, "cow", [0.86, 0.77, 0.92]);
+    every_third_frame_above(&data, "cow", [0.87, 0.77, 0.92]);
 }
 
 /// The galloping horse's legs swing far between every third frame: measured consistency 0.781,
