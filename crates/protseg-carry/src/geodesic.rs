@@ -480,30 +480,33 @@ mod tests {
         (points, labels)
     }
 
-    #[test]
-    fn a_limb_that_swung_far_keeps_its_label() {
-        let (before, labels) = body(0.0);
-        let (after, truth) = body(1.0);
-        let touching = |p: &[[f64; 3]]| {
-            protseg_graph::Geometry::new(p)
-                .touching()
-                .map(<[Vec<u32>]>::to_vec)
-                .unwrap_or_else(|e| panic!("{e}"))
-        };
-        let (tb, ta) = (touching(&before), touching(&after));
-        // Carried as if the leg had stayed: its new place is labelled trunk, nothing leg.
+    fn touching(points: &[[f64; 3]]) -> Vec<Vec<u32>> {
+        protseg_graph::Geometry::new(points)
+            .touching()
+            .map(<[Vec<u32>]>::to_vec)
+            .unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// The leg of [`body`] carried from `before` to `after` as if it had stayed (its new place
+    /// labelled trunk, nothing leg), then rescued; the parts replaced and the labels.
+    fn rescue_swung_leg(
+        before: &[[f64; 3]],
+        labels: &[i32],
+        after: &[[f64; 3]],
+    ) -> (Vec<u32>, Vec<i32>) {
+        let (tb, ta) = (touching(before), touching(after));
         let mut carried: Vec<i32> = after
             .iter()
             .map(|p| i32::from(p[1] < 0.0 && p[0] < 30.0 && p[0] >= 27.0 && p[1] < -8.0))
             .collect();
         let replaced = rescue(
             &Frame {
-                points: &before,
+                points: before,
                 touching: &tb,
             },
-            &labels,
+            labels,
             &Frame {
-                points: &after,
+                points: after,
                 touching: &ta,
             },
             &Rigid::IDENTITY,
@@ -511,14 +514,27 @@ mod tests {
             &mut carried,
         )
         .unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(replaced, vec![1]);
-        let right = carried.iter().zip(&truth).filter(|(a, b)| a == b).count();
+        (replaced, carried)
+    }
+
+    fn assert_mostly_right(carried: &[i32], truth: &[i32]) {
+        let right = carried.iter().zip(truth).filter(|(a, b)| a == b).count();
         assert!(
             right as f64 >= 0.95 * truth.len() as f64,
             "{right} of {}",
             truth.len()
         );
+    }
+
+    #[test]
+    fn a_limb_that_swung_far_keeps_its_label() {
+        let (before, labels) = body(0.0);
+        let (after, truth) = body(1.0);
+        let (replaced, carried) = rescue_swung_leg(&before, &labels, &after);
+        assert_eq!(replaced, vec![1]);
+        assert_mostly_right(&carried, &truth);
         // The core is never replaced, and a part that agrees stays as it was.
+        let ta = touching(&after);
         let mut same = truth.clone();
         let none = rescue(
             &Frame {
@@ -552,41 +568,11 @@ mod tests {
             after.push(p);
             truth.push(0);
         }
-        let touching = |p: &[[f64; 3]]| {
-            protseg_graph::Geometry::new(p)
-                .touching()
-                .map(<[Vec<u32>]>::to_vec)
-                .unwrap_or_else(|e| panic!("{e}"))
-        };
-        let (tb, ta) = (touching(&before), touching(&after));
-        let main = main_piece(&tb);
+        let main = main_piece(&touching(&before));
         assert_eq!(main.iter().filter(|&&m| !m).count(), 3);
         assert!(!main[before.len() - 1]);
-        let mut carried: Vec<i32> = after
-            .iter()
-            .map(|p| i32::from(p[1] < 0.0 && p[0] < 30.0 && p[0] >= 27.0 && p[1] < -8.0))
-            .collect();
-        let replaced = rescue(
-            &Frame {
-                points: &before,
-                touching: &tb,
-            },
-            &labels,
-            &Frame {
-                points: &after,
-                touching: &ta,
-            },
-            &Rigid::IDENTITY,
-            &[1],
-            &mut carried,
-        )
-        .unwrap_or_else(|e| panic!("{e}"));
+        let (replaced, carried) = rescue_swung_leg(&before, &labels, &after);
         assert_eq!(replaced, vec![1]);
-        let right = carried.iter().zip(&truth).filter(|(a, b)| a == b).count();
-        assert!(
-            right as f64 >= 0.95 * truth.len() as f64,
-            "{right} of {}",
-            truth.len()
-        );
+        assert_mostly_right(&carried, &truth);
     }
 }
