@@ -25,7 +25,7 @@ fn median_seconds(runs: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64>
 }
 
 pub fn run(sections: &[String]) -> Result<ExitCode> {
-    const SECTIONS: [&str; 9] = [
+    const SECTIONS: [&str; 10] = [
         "io",
         "neighbours",
         "lle",
@@ -34,6 +34,7 @@ pub fn run(sections: &[String]) -> Result<ExitCode> {
         "transfer",
         "pipeline",
         "frames",
+        "growth",
         "render",
     ];
     if let Some(bad) = sections.iter().find(|s| !SECTIONS.contains(&s.as_str())) {
@@ -95,6 +96,9 @@ pub fn run(sections: &[String]) -> Result<ExitCode> {
     }
     if wanted("frames") {
         slowest_frames()?;
+    }
+    if wanted("growth") {
+        growth()?;
     }
     if wanted("render") {
         render()?;
@@ -690,6 +694,98 @@ fn slowest_frames() -> Result<()> {
             );
         }
     }
+    Ok(())
+}
+
+/// How each stage of the default grows with the frame: later frames of the walk at four sizes,
+/// stage by stage, with the exponent of a power law fitted to them (least squares on the logs)
+/// beside the exponent N log N would show over the same sizes.
+fn growth() -> Result<()> {
+    use protseg::config::Config;
+    use protseg::method::{Snapshot, segmenter};
+    use protseg_graph::Geometry;
+    const NAMES: [&str; 7] = [
+        "sub-sample",
+        "embed",
+        "tips",
+        "merge/split",
+        "cluster",
+        "carry",
+        "whole frame",
+    ];
+    let heights = [114u32, 170, 215, 270];
+    let mut sizes = Vec::new();
+    // Seconds per stage (rows) and size (columns), mean of the two frames after the first.
+    let mut seconds = vec![Vec::new(); NAMES.len()];
+    let mut peaks = Vec::new();
+    for height in heights {
+        let frames = walk(height, 3)?;
+        sizes.push(frames[0].len() as f64);
+        let mut method = segmenter(&Config::default().check()?, Snapshot::default());
+        method
+            .step(&Geometry::new(&frames[0]))
+            .map_err(anyhow::Error::msg)?;
+        let mut sums = [0.0f64; NAMES.len()];
+        for f in &frames[1..] {
+            let t = Instant::now();
+            let r = method.step(&Geometry::new(f)).map_err(anyhow::Error::msg)?;
+            let whole = t.elapsed().as_secs_f64();
+            let st = r.seconds.stages;
+            let parts = [
+                st.sample,
+                st.embed,
+                st.tips,
+                st.merge_split,
+                st.cluster,
+                r.seconds.carry,
+                whole,
+            ];
+            for (sum, x) in sums.iter_mut().zip(parts) {
+                *sum += x / (frames.len() - 1) as f64;
+            }
+        }
+        for (column, x) in seconds.iter_mut().zip(sums) {
+            column.push(x);
+        }
+        peaks.push(peak_memory_mb());
+    }
+    // The slope of ln(y) on ln(n).
+    let slope = |ys: &[f64]| {
+        let points: Vec<(f64, f64)> = sizes
+            .iter()
+            .zip(ys)
+            .filter(|(_, y)| **y > 0.0)
+            .map(|(n, y)| (n.ln(), y.ln()))
+            .collect();
+        let m = points.len() as f64;
+        let (mx, my) = points
+            .iter()
+            .fold((0.0, 0.0), |(a, b), (x, y)| (a + x / m, b + y / m));
+        let (sxy, sxx) = points.iter().fold((0.0, 0.0), |(a, b), (x, y)| {
+            (a + (x - mx) * (y - my), b + (x - mx) * (x - mx))
+        });
+        sxy / sxx
+    };
+    let n_log_n: Vec<f64> = sizes.iter().map(|n| n * n.ln()).collect();
+    println!(
+        "\nHow the default's stages grow (seconds per later frame, mean of 2, walk; default options, so the embedding runs on a sub-sample above 25,000 voxels)"
+    );
+    let header: Vec<String> = sizes.iter().map(|n| format!("{n} voxels")).collect();
+    println!("| stage | {} | fitted exponent |", header.join(" | "));
+    println!("|{}", " --- |".repeat(sizes.len() + 2));
+    for (name, row) in NAMES.iter().zip(&seconds) {
+        let cells: Vec<String> = row.iter().map(|s| format!("{s:.3} s")).collect();
+        println!("| {name} | {} | {:.2} |", cells.join(" | "), slope(row));
+    }
+    let peak: Vec<String> = peaks
+        .iter()
+        .map(|p| p.map_or("-".into(), |mb| format!("{mb:.0} MB")))
+        .collect();
+    println!("| peak memory so far | {} | |", peak.join(" | "));
+    println!(
+        "\nN log N over the same sizes has exponent {:.2}; N squared 2.00.",
+        slope(&n_log_n)
+    );
     Ok(())
 }
 

@@ -39,8 +39,8 @@ enum Task {
     Experiments(experiments::Args),
     /// Benchmarks of every stage against references.
     Bench {
-        /// Sections to run (io, neighbours, lle, factor, clustering, transfer, pipeline, render);
-        /// default: all.
+        /// Sections to run (io, neighbours, lle, factor, clustering, transfer, pipeline, frames,
+        /// growth, render); default: all.
         sections: Vec<String>,
     },
     /// Fuzz every reader for a while on the stable toolchain; inputs that panic are kept in

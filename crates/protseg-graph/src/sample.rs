@@ -31,8 +31,12 @@ impl Subsample {
 ///
 /// Errors: fewer than two points, a non-finite coordinate.
 pub fn subsample(points: &[[f64; 3]], stride: usize) -> Result<Subsample, Error> {
+    subsample_spaced(points, stride, spacing(&knn(points, 1)?))
+}
+
+/// [`subsample`] with the spacing already measured.
+fn subsample_spaced(points: &[[f64; 3]], stride: usize, spacing: f64) -> Result<Subsample, Error> {
     let stride = stride.max(1);
-    let spacing = spacing(&knn(points, 1)?);
     let edge = stride as f64 * spacing;
     let mut lo = [f64::INFINITY; 3];
     for p in points {
@@ -89,9 +93,11 @@ pub fn subsample(points: &[[f64; 3]], stride: usize) -> Result<Subsample, Error>
 /// The smallest stride whose sub-sample holds at most `max_points` points (1 when the set is
 /// already small enough).
 pub fn subsample_to(points: &[[f64; 3]], max_points: usize) -> Result<Subsample, Error> {
+    // The spacing once (a nearest-neighbour search over every point), not once per stride.
+    let spacing = spacing(&knn(points, 1)?);
     let mut stride = 1;
     loop {
-        let s = subsample(points, stride)?;
+        let s = subsample_spaced(points, stride, spacing)?;
         if s.kept.len() <= max_points.max(1) || s.kept.len() <= 1 {
             return Ok(s);
         }
