@@ -619,7 +619,7 @@ fn pipeline(sklearn: &[(usize, f64)]) -> Result<()> {
         "\nEvery method, 10-frame walk at {} voxels per frame: seconds per later frame (mean of the 9 after the first)\n",
         frames[0].len()
     );
-    println!("| method | first frame | later frames |\n| --- | --- | --- |");
+    let mut rows = Vec::new();
     for m in Method::ALL {
         let config = Config {
             method: m,
@@ -631,7 +631,21 @@ fn pipeline(sklearn: &[(usize, f64)]) -> Result<()> {
         for f in &frames[1..] {
             later += step(&mut method, f)?.0 / (frames.len() - 1) as f64;
         }
-        println!("| {m} | {first:.2} s | {later:.2} s |");
+        rows.push((m, first, later));
+    }
+    // Each method's later frames against the transfer alone's, measured in the same run.
+    let transfer = rows
+        .iter()
+        .find(|r| r.0 == Method::Transfer)
+        .map_or(f64::NAN, |r| r.2);
+    println!(
+        "| method | first frame | later frames | later / transfer's |\n| --- | --- | --- | --- |"
+    );
+    for (m, first, later) in rows {
+        println!(
+            "| {m} | {first:.2} s | {later:.2} s | {:.1} |",
+            later / transfer
+        );
     }
     Ok(())
 }
