@@ -534,6 +534,18 @@ fn transfer() -> Result<()> {
     Ok(())
 }
 
+/// One frame through `method`: its seconds and what the method reports of it (stage figures).
+fn step(
+    method: &mut Box<dyn protseg::method::FrameSegmenter>,
+    points: &[[f64; 3]],
+) -> Result<(f64, protseg::method::Segmented)> {
+    let t = Instant::now();
+    let r = method
+        .step(&protseg_graph::Geometry::new(points))
+        .map_err(anyhow::Error::msg)?;
+    Ok((t.elapsed().as_secs_f64(), r))
+}
+
 /// The whole per-frame pipeline of `protseg segment` with its defaults (k from the data,
 /// eigenvectors 1..4, seeded k-means, frames above 25,000 voxels segmented on a grid
 /// sub-sample) on walk frames, and again on every voxel; 60-frame sequences; next to
@@ -541,16 +553,7 @@ fn transfer() -> Result<()> {
 /// method on one frame size. Each runs through the `FrameSegmenter` of `protseg segment`.
 fn pipeline(sklearn: &[(usize, f64)]) -> Result<()> {
     use protseg::config::{Config, MaxPoints, Method};
-    use protseg::method::{FrameSegmenter, Snapshot, segmenter};
-    use protseg_graph::Geometry;
-    // The seconds of a frame and its stage figures.
-    let step = |method: &mut Box<dyn FrameSegmenter>, points: &[[f64; 3]]| {
-        let t = Instant::now();
-        let r = method
-            .step(&Geometry::new(points))
-            .map_err(anyhow::Error::msg)?;
-        anyhow::Ok((t.elapsed().as_secs_f64(), r))
-    };
+    use protseg::method::{Snapshot, segmenter};
     println!(
         "\nWhole pipeline per frame (choose k on the first frame, embed, tips, merge/split, cluster), walk"
     );
@@ -658,7 +661,6 @@ fn slowest_frames() -> Result<()> {
     use protseg::config::{Config, Method};
     use protseg::method::{Snapshot, segmenter};
     use protseg_body::corrupt::Corruption;
-    use protseg_graph::Geometry;
     println!(
         "\nThe slowest frame against the median (seconds per frame, 24 frames of the walk, every 4th of the motion)"
     );
@@ -686,9 +688,7 @@ fn slowest_frames() -> Result<()> {
             let mut method = segmenter(&config.check()?, Snapshot::default());
             let mut seconds = Vec::new();
             for f in &frames {
-                let t = Instant::now();
-                method.step(&Geometry::new(f)).map_err(anyhow::Error::msg)?;
-                seconds.push(t.elapsed().as_secs_f64());
+                seconds.push(step(&mut method, f)?.0);
             }
             // The first frame embeds for every method: only the later ones are compared.
             let later = &seconds[1..];
@@ -717,7 +717,6 @@ fn slowest_frames() -> Result<()> {
 fn growth() -> Result<()> {
     use protseg::config::Config;
     use protseg::method::{Snapshot, segmenter};
-    use protseg_graph::Geometry;
     const NAMES: [&str; 7] = [
         "sub-sample",
         "embed",
@@ -736,14 +735,10 @@ fn growth() -> Result<()> {
         let frames = walk(height, 3)?;
         sizes.push(frames[0].len() as f64);
         let mut method = segmenter(&Config::default().check()?, Snapshot::default());
-        method
-            .step(&Geometry::new(&frames[0]))
-            .map_err(anyhow::Error::msg)?;
+        step(&mut method, &frames[0])?;
         let mut sums = [0.0f64; NAMES.len()];
         for f in &frames[1..] {
-            let t = Instant::now();
-            let r = method.step(&Geometry::new(f)).map_err(anyhow::Error::msg)?;
-            let whole = t.elapsed().as_secs_f64();
+            let (whole, r) = step(&mut method, f)?;
             let st = r.seconds.stages;
             let parts = [
                 st.sample,

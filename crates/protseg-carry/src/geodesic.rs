@@ -19,7 +19,7 @@
 
 use crate::Error;
 use crate::rigid::Rigid;
-use protseg_graph::{EdgeLengths, NearestIndex, UnionFind, distance2};
+use protseg_graph::{EdgeLengths, NearestIndex, components_of, distance2};
 use rayon::prelude::*;
 
 /// Landmarks on the core: enough that two limbs joined to it side by side (two legs at the
@@ -73,7 +73,7 @@ pub fn rescue(
         return Ok(Vec::new());
     }
     // Landmarks only on the body's main piece, in both frames: one on a stray piece (cow
-    // frame 0146 had a 3-voxel piece of the core apart from the rest) is the same unreachable
+    // frame 0141 had a 3-voxel piece of the core apart from the rest) is the same unreachable
     // distance from every voxel of the body, so every query lies about as far from every row
     // and the tree's search visits all of it (seconds instead of a tenth of one).
     let main_before = main_piece(before.touching);
@@ -128,21 +128,11 @@ pub fn rescue(
 /// Whether each voxel lies in the frame's largest piece of touching voxels (of a tie, the
 /// piece holding the lowest voxel).
 fn main_piece(touching: &[Vec<u32>]) -> Vec<bool> {
-    let mut sets = UnionFind::new(touching.len());
-    for (i, near) in touching.iter().enumerate() {
-        for &j in near {
-            sets.union(i, j as usize);
-        }
-    }
-    let roots: Vec<usize> = (0..touching.len()).map(|i| sets.find(i)).collect();
-    let mut sizes = vec![0usize; touching.len()];
-    for &r in &roots {
-        sizes[r] += 1;
-    }
-    let biggest = (0..touching.len())
+    let (piece, sizes) = components_of(touching.len(), |i| touching[i].iter().copied());
+    let biggest = (0..sizes.len())
         .max_by(|&a, &b| sizes[a].cmp(&sizes[b]).then(b.cmp(&a)))
-        .unwrap_or(0);
-    roots.iter().map(|&r| r == biggest).collect()
+        .unwrap_or(0) as u32;
+    piece.iter().map(|&p| p == biggest).collect()
 }
 
 /// The label with the most voxels (the lowest of a tie).

@@ -7,7 +7,7 @@
 //! - [`within`]: every point's neighbours within a radius (the embedding-space neighbourhoods
 //!   of branch terminations and k-wise tuples, docs/method.md 2 and 3).
 //! - [`components`]: connected components of the symmetrised k-NN graph (docs/method.md 1.6),
-//!   by the workspace's one [`UnionFind`].
+//!   by the workspace's one [`UnionFind`]; [`components_of`], the same over any graph.
 //! - [`Geometry`]: a frame's spacing, touching voxels, nearest neighbours and mean, each
 //!   computed once, on first use, and borrowed by every stage; [`label_means`], the one place
 //!   that computes clusters' means.
@@ -139,10 +139,18 @@ impl Neighbours {
 /// Connected components of the symmetrised k-NN graph: a component id per point (ids in order
 /// of first appearance) and the size of each component.
 pub fn components(nb: &Neighbours) -> (Vec<u32>, Vec<usize>) {
-    let n = nb.len();
+    components_of(nb.len(), |i| nb.of(i).iter().copied())
+}
+
+/// [`components`] of the graph over `n` points whose edges from `i` lead to `neighbours(i)`
+/// (taken both ways), such as a frame's touching voxels.
+pub fn components_of<I: Iterator<Item = u32>>(
+    n: usize,
+    neighbours: impl Fn(usize) -> I,
+) -> (Vec<u32>, Vec<usize>) {
     let mut sets = UnionFind::new(n);
     for i in 0..n {
-        for &j in nb.of(i) {
+        for j in neighbours(i) {
             sets.union(i, j as usize);
         }
     }
@@ -372,6 +380,9 @@ pub struct EdgeLengths {
     start: Vec<usize>,
     to: Vec<u32>,
     length: Vec<f64>,
+    /// The shortest and the longest edge.
+    shortest: f64,
+    longest: f64,
 }
 
 impl EdgeLengths {
@@ -384,11 +395,16 @@ impl EdgeLengths {
             start: vec![0],
             to: Vec::new(),
             length: Vec::new(),
+            shortest: f64::INFINITY,
+            longest: 0.0,
         };
         for (i, p) in points.iter().enumerate() {
             for j in neighbours(i) {
+                let length = distance2(p, &points[j as usize]).sqrt();
                 edges.to.push(j);
-                edges.length.push(distance2(p, &points[j as usize]).sqrt());
+                edges.length.push(length);
+                edges.shortest = edges.shortest.min(length);
+                edges.longest = edges.longest.max(length);
             }
             edges.start.push(edges.to.len());
         }
@@ -411,16 +427,10 @@ impl EdgeLengths {
     /// buckets replace the heap's ordering; otherwise by the heap ([`shortest_paths`]).
     pub fn shortest_paths(&self, starts: impl IntoIterator<Item = (usize, f64)>) -> Vec<f64> {
         let n = self.start.len() - 1;
-        let (shortest, longest) = self
-            .length
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(lo, hi), &l| {
-                (lo.min(l), hi.max(l))
-            });
         // A hair under the shortest edge, so that rounding never leaves an edge's far end in
         // its own bucket.
-        let width = shortest * (1.0 - 1e-9);
-        let span = longest / width;
+        let width = self.shortest * (1.0 - 1e-9);
+        let span = self.longest / width;
         if !(width > 0.0 && span < BUCKETS_AT_MOST as f64) {
             return dijkstra(n, |i| self.of(i), starts);
         }
