@@ -258,9 +258,9 @@ fn every_third_frame_above(data: &std::path::Path, name: &str, floors: [f64; 3])
 /// (`cargo xtask real --heights 64 --strides 3`: consistency 0.881, lowest frame 0.780,
 /// coarsening 0.932 measured; 0.870, 0.780, 0.935 before the geodesic landmarks kept to the
 /// body's main piece, docs/experiments/2026-12-23-slow-frames.md; 0.813, 0.617, 0.903 before a
-/// lost id went back only to a found
-/// part at most twice its size, docs/experiments/2026-12-21-restore-size.md; 0.707, 0.423,
-/// 0.849 before geodesic carrying; 0.454, 0.314, 0.779 before the thick core).
+/// lost id went back only to a found part at most twice its size,
+/// docs/experiments/2026-12-21-restore-size.md; 0.707, 0.423, 0.849 before geodesic carrying;
+/// 0.454, 0.314, 0.779 before the thick core).
 #[test]
 fn cow_every_third_frame_above_the_floor() {
     let Some(data) = shared_data("cow_every_third_frame_above_the_floor") else {

@@ -81,6 +81,8 @@ pub fn rescue(
         .filter(|&i| labels[i] == core as i32 && main_before[i])
         .collect();
     if members.is_empty() {
+        // The core lies wholly apart from the body's main piece: no landmark would reach the
+        // body, so the rigid labels stay.
         return Ok(Vec::new());
     }
     let marks = spread(before.points, &members, LANDMARKS);
