@@ -139,7 +139,7 @@ fn kabsch(from: &[[f64; 3]], to: &[[f64; 3]]) -> Option<Rigid> {
 /// Trimmed ICP of `part` onto the points of `index` from `start`, at most [`ICP_STEPS`] steps,
 /// fewer once settled (no point moves by more than [`SETTLED`] times `spacing` in a step): the
 /// motion and its residual (mean squared distance of the kept pairs).
-fn icp(
+pub fn icp(
     part: &[[f64; 3]],
     index: &NearestIndex,
     to: &[[f64; 3]],
@@ -152,7 +152,7 @@ fn icp(
 /// [`icp`] for at most `steps` steps, stopping before a step that would move no point by more
 /// than [`SETTLED`] times `spacing`; the residual is that of the last motion the pairs were
 /// found for (with one step, that of `start`).
-fn icp_steps(
+pub fn icp_steps(
     part: &[[f64; 3]],
     index: &NearestIndex,
     to: &[[f64; 3]],

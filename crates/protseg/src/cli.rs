@@ -339,8 +339,26 @@ pub struct ExportArgs {
     #[arg(value_name = "RUN")]
     pub dir: PathBuf,
     /// A folder for one `<stem>.ply` per frame (`--ply DIR`, its first spelling, also works).
-    #[arg(short, long, visible_alias = "ply", value_name = "DIR")]
-    pub out: PathBuf,
+    #[arg(short, long, visible_alias = "ply", value_name = "DIR", required_unless_present_any = ["poses", "angles", "bvh"])]
+    pub out: Option<PathBuf>,
+    /// Each part's rigid pose per frame, as CSV: frame,stem,id,qw,qx,qy,qz,tx,ty,tz,residual.
+    ///
+    /// A part's pose maps its voxels in the frame where it was first seen onto its voxels
+    /// now (trimmed ICP); the residual is the fit's root mean square distance in voxels.
+    #[arg(long, value_name = "FILE")]
+    pub poses: Option<PathBuf>,
+    /// The angle at each joint of the skeleton per frame, as CSV: frame,stem,parent,child,degrees.
+    #[arg(long, value_name = "FILE")]
+    pub angles: Option<PathBuf>,
+    /// The skeleton animated by the parts' poses, as BVH (Blender, MotionBuilder).
+    ///
+    /// Rooted at the part the others join, one joint per joint of the first frame's stick
+    /// model; parts born later are left out, a part lost for a while keeps its last pose.
+    #[arg(long, value_name = "FILE")]
+    pub bvh: Option<PathBuf>,
+    /// Frames per second of the BVH, where the input (a fixture's manifest) does not say.
+    #[arg(long, value_name = "F")]
+    pub fps: Option<f64>,
     /// The frames, if not where the run read them (summary.json's "input").
     #[arg(long)]
     pub input: Option<PathBuf>,

@@ -536,23 +536,95 @@ pub fn render(args: &RenderArgs) -> Result<(), Failure> {
 
 /// `protseg export`.
 pub fn export(args: &ExportArgs) -> Result<(), Failure> {
-    let bar = progress_bar(0, args.quiet, "export");
-    let written = protseg::export::ply(
-        &args.dir,
-        args.input.as_deref(),
-        &args.out,
-        args.force,
-        &mut |done, total| {
-            bar.set_length(total as u64);
-            bar.set_position(done as u64);
-        },
-    )?;
+    if let Some(out) = &args.out {
+        let bar = progress_bar(0, args.quiet, "export");
+        let written = protseg::export::ply(
+            &args.dir,
+            args.input.as_deref(),
+            out,
+            args.force,
+            &mut |done, total| {
+                bar.set_length(total as u64);
+                bar.set_position(done as u64);
+            },
+        )?;
+        bar.finish_and_clear();
+        if !args.quiet {
+            note!(
+                "protseg export: {} labelled PLY files -> {}",
+                written.len(),
+                out.display()
+            );
+        }
+    }
+    if args.poses.is_some() || args.angles.is_some() || args.bvh.is_some() {
+        export_motion(args)?;
+    }
+    Ok(())
+}
+
+/// `protseg export --poses / --angles / --bvh`.
+fn export_motion(args: &ExportArgs) -> Result<(), Failure> {
+    use protseg::motion::{Motion, write_text};
+    if let Some(fps) = args.fps.filter(|f| !(f.is_finite() && *f > 0.0)) {
+        return Err(Failure::usage(format!(
+            "--fps {fps} must be a positive number"
+        )));
+    }
+    // Refused before any work: a file the user has is never replaced without --force.
+    for (path, flag) in [
+        (&args.poses, "--poses"),
+        (&args.angles, "--angles"),
+        (&args.bvh, "--bvh"),
+    ] {
+        if let Some(path) = path {
+            protseg::target::file(path, args.force, flag)?;
+        }
+    }
+    let bar = progress_bar(0, args.quiet, "motion");
+    let motion = Motion::of(&args.dir, args.input.as_deref(), &mut |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })?;
     bar.finish_and_clear();
+    let fps = match (&args.bvh, args.fps.or(motion.frame_rate)) {
+        (Some(_), None) => {
+            return Err(Failure::usage(
+                "the input does not say its frame rate: give the BVH's with --fps".to_string(),
+            ));
+        }
+        (_, fps) => fps.unwrap_or(1.0),
+    };
+    let mut written = Vec::new();
+    if let Some(path) = &args.poses {
+        write_text(path, &motion.poses_csv(), args.force, "--poses")?;
+        written.push(path);
+    }
+    if let Some(path) = &args.angles {
+        write_text(path, &motion.angles_csv(), args.force, "--angles")?;
+        written.push(path);
+    }
+    if let Some(path) = &args.bvh {
+        write_text(path, &motion.bvh(fps), args.force, "--bvh")?;
+        written.push(path);
+    }
     if !args.quiet {
+        let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+        let left = &motion.skeleton.left_out;
+        let left = if left.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " ({} parts not joined to it left out of the skeleton: {left:?})",
+                left.len()
+            )
+        };
         note!(
-            "protseg export: {} labelled PLY files -> {}",
-            written.len(),
-            args.out.display()
+            "protseg export: {} frames, a skeleton of {} parts rooted at part {}{left} -> {}",
+            motion.stems.len(),
+            motion.skeleton.joints.len(),
+            motion.skeleton.joints[0].id,
+            names.join(", ")
         );
     }
     Ok(())

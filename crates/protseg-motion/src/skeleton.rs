@@ -1,0 +1,230 @@
+//! The joint tree of a segmented body and the angle at each joint.
+//!
+//! The skeleton is the first frame's stick model ([`Model`]): its joints (the broadest contacts
+//! between parts that make no cycle) form a forest; the skeleton is the tree of it that holds
+//! the root, the part with the most joints (the torso: the part the others join; ties go to
+//! the larger part, then the smaller id). Each node is a part: the root sits at its ellipsoid's
+//! centre, every other part at its joint with its parent, and ends where its stick ends
+//! farthest from that joint. Parts in another tree of the forest, or born after the first
+//! frame, are left out ([`Skeleton::left_out`]).
+//!
+//! The angle at a joint is the angle between the parent's stick, pointing towards the joint,
+//! and the child's, pointing away from it, each turned by its part's pose: 0 degrees when the
+//! child continues the parent in a straight line, 90 when it stands square to it.
+
+use crate::{Error, Rigid};
+use protseg_model::Model;
+use std::collections::{BTreeMap, VecDeque};
+
+type V3 = [f64; 3];
+
+/// A node of the skeleton: one part.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    /// The part's id.
+    pub id: u32,
+    /// The parent's index in [`Skeleton::joints`] (`None` at the root).
+    pub parent: Option<usize>,
+    /// Where the part meets its parent (the root: its centre), in the first frame.
+    pub position: V3,
+    /// Where the part's stick ends farthest from `position`, in the first frame.
+    pub end: V3,
+    /// The part's stick, unit, pointing away from `position`.
+    pub axis: V3,
+    /// The parent's stick, unit, pointing towards `position` (zero at the root).
+    pub parent_axis: V3,
+}
+
+/// A tree of parts, root first, each parent before its children.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Skeleton {
+    /// The nodes, `joints[0]` the root.
+    pub joints: Vec<Joint>,
+    /// Parts of the model not in the tree.
+    pub left_out: Vec<u32>,
+}
+
+fn sub(a: V3, b: V3) -> V3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn unit(v: V3) -> V3 {
+    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if n > 0.0 { v.map(|c| c / n) } else { [0.0; 3] }
+}
+
+fn turn(r: &[[f64; 3]; 3], v: V3) -> V3 {
+    [0, 1, 2].map(|a| r[a][0] * v[0] + r[a][1] * v[1] + r[a][2] * v[2])
+}
+
+/// The stick's two ends, nearer `to` first.
+fn ends_from(stick: &[V3; 2], to: V3) -> (V3, V3) {
+    let d = |p: &V3| protseg_graph::distance2(p, &to);
+    if d(&stick[0]) <= d(&stick[1]) {
+        (stick[0], stick[1])
+    } else {
+        (stick[1], stick[0])
+    }
+}
+
+impl Skeleton {
+    /// The skeleton of a frame's stick model.
+    ///
+    /// Errors: a model with no part.
+    pub fn of(model: &Model) -> Result<Skeleton, Error> {
+        let mut degree: BTreeMap<u32, usize> = BTreeMap::new();
+        for j in &model.joints {
+            for c in j.clusters {
+                *degree.entry(c).or_insert(0) += 1;
+            }
+        }
+        let root = model
+            .parts
+            .iter()
+            .max_by(|a, b| {
+                let (da, db) = (degree.get(&a.id), degree.get(&b.id));
+                da.cmp(&db)
+                    .then(a.voxels.cmp(&b.voxels))
+                    .then(b.id.cmp(&a.id))
+            })
+            .ok_or_else(|| {
+                Error::NoSkeleton("the frame has no part to build a skeleton from".into())
+            })?;
+        let part_of = |id: u32| model.parts.iter().find(|p| p.id == id);
+        let (_, root_far) = ends_from(&root.stick, root.stick[0]);
+        let mut joints = vec![Joint {
+            id: root.id,
+            parent: None,
+            position: root.ellipsoid.centre,
+            end: root_far,
+            axis: unit(sub(root.stick[1], root.stick[0])),
+            parent_axis: [0.0; 3],
+        }];
+        let mut queue = VecDeque::from([0usize]);
+        while let Some(at) = queue.pop_front() {
+            let parent_id = joints[at].id;
+            let Some(parent) = part_of(parent_id) else {
+                continue;
+            };
+            let mut children: Vec<(u32, V3)> = model
+                .joints
+                .iter()
+                .filter_map(|j| match j.clusters {
+                    [a, b] if a == parent_id => Some((b, j.position)),
+                    [a, b] if b == parent_id => Some((a, j.position)),
+                    _ => None,
+                })
+                .filter(|(c, _)| joints.iter().all(|n| n.id != *c))
+                .collect();
+            children.sort_by_key(|c| c.0);
+            for (child_id, position) in children {
+                let Some(child) = part_of(child_id) else {
+                    continue;
+                };
+                let (_, far) = ends_from(&child.stick, position);
+                let (near_p, far_p) = ends_from(&parent.stick, position);
+                joints.push(Joint {
+                    id: child_id,
+                    parent: Some(at),
+                    position,
+                    end: far,
+                    axis: unit(sub(far, position)),
+                    parent_axis: unit(sub(near_p, far_p)),
+                });
+                queue.push_back(joints.len() - 1);
+            }
+        }
+        let left_out = model
+            .parts
+            .iter()
+            .map(|p| p.id)
+            .filter(|id| joints.iter().all(|n| n.id != *id))
+            .collect();
+        Ok(Skeleton { joints, left_out })
+    }
+
+    /// The angle in degrees at each joint but the root's (in [`Skeleton::joints`] order, from
+    /// index 1), the parts turned by `rotations` (a part with none keeps its first frame's
+    /// orientation).
+    pub fn angles(&self, rotations: &BTreeMap<u32, Rigid>) -> Vec<f64> {
+        let rotation = |id: u32| {
+            rotations
+                .get(&id)
+                .map_or(Rigid::IDENTITY.rotation, |m| m.rotation)
+        };
+        self.joints
+            .iter()
+            .skip(1)
+            .map(|j| {
+                let parent = self.joints[j.parent.unwrap_or(0)].id;
+                let a = turn(&rotation(parent), j.parent_axis);
+                let b = turn(&rotation(j.id), j.axis);
+                let dot = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]).clamp(-1.0, 1.0);
+                dot.acos().to_degrees()
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A torso (a 6 x 3 x 3 block) with two 6-voxel arms, one along x and one along y.
+    fn body() -> (Vec<V3>, Vec<i32>) {
+        let mut points = Vec::new();
+        let mut labels = Vec::new();
+        for x in 0..6 {
+            for y in 0..3 {
+                for z in 0..3 {
+                    points.push([f64::from(x), f64::from(y), f64::from(z)]);
+                    labels.push(0);
+                }
+            }
+        }
+        for x in 6..12 {
+            points.push([f64::from(x), 1.0, 1.0]);
+            labels.push(4);
+        }
+        for y in 3..9 {
+            points.push([2.0, f64::from(y), 1.0]);
+            labels.push(7);
+        }
+        (points, labels)
+    }
+
+    #[test]
+    fn the_root_is_the_part_the_others_join_and_each_child_sits_at_its_joint() {
+        let (points, labels) = body();
+        let model = Model::recover(&points, &labels, 1.0).unwrap();
+        let s = Skeleton::of(&model).unwrap();
+        let ids: Vec<u32> = s.joints.iter().map(|j| j.id).collect();
+        assert_eq!(ids, [0, 4, 7]);
+        assert_eq!(s.joints[1].parent, Some(0));
+        assert!((s.joints[1].position[0] - 5.5).abs() < 1e-9);
+        assert!(s.left_out.is_empty());
+        // The arm along x continues the torso's main axis (x): about 0 degrees; the arm along
+        // y stands square to it.
+        let angles = s.angles(&BTreeMap::new());
+        assert!(angles[0] < 1.0, "{angles:?}");
+        assert!((angles[1] - 90.0).abs() < 1.0, "{angles:?}");
+        // Turn the first arm by 30 degrees about z: its angle follows.
+        let (c, sn) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+        let turned = Rigid {
+            rotation: [[c, -sn, 0.0], [sn, c, 0.0], [0.0, 0.0, 1.0]],
+            translation: [0.0; 3],
+        };
+        let angles = s.angles(&BTreeMap::from([(4, turned)]));
+        assert!((angles[0] - 30.0).abs() < 1.0, "{angles:?}");
+    }
+
+    #[test]
+    fn a_model_with_no_part_has_no_skeleton() {
+        let model = Model {
+            parts: Vec::new(),
+            joints: Vec::new(),
+            contacts: Vec::new(),
+        };
+        assert!(matches!(Skeleton::of(&model), Err(Error::NoSkeleton(_))));
+    }
+}
