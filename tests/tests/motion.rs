@@ -15,8 +15,8 @@ use std::path::PathBuf;
 const FIXTURES: [&str; 3] = ["walk", "jumping-jack", "quadruped"];
 
 /// The most mean absolute error in degrees of our joint angles against the truth's, per
-/// fixture: a little above what was measured (1.40, 1.25 and 1.60 degrees; docs/motion.md).
-const ANGLE_ERROR: [f64; 3] = [1.8, 1.6, 2.0];
+/// fixture: a little above what was measured (1.09, 0.90 and 1.67 degrees; docs/motion.md).
+const ANGLE_ERROR: [f64; 3] = [1.3, 1.1, 1.9];
 
 /// The largest mean pose residual in voxels (a rigid part fitted to its own voxels is within
 /// half a voxel, the grid's rounding, wherever the segmentation holds).

@@ -89,13 +89,16 @@ impl Motion {
                 "no frame has two parts: there is no joint to animate",
             ));
         };
-        Ok(Motion {
+        let mut motion = Motion {
             stems,
             poses,
             skeleton,
             rest,
             frame_rate: None,
-        })
+        };
+        let relative = motion.relative_to_rest();
+        motion.skeleton.fit_joints(&relative[rest..]);
+        Ok(motion)
     }
 
     /// `poses.csv`: `frame,stem,id,qw,qx,qy,qz,tx,ty,tz,residual`, a row per part per frame
@@ -208,4 +211,97 @@ fn frame_rate(input: &Path) -> Option<f64> {
 pub fn write_text(path: &Path, text: &str, force: bool, flag: &str) -> Result<(), Error> {
     protseg_run::target::file(path, force, flag)?;
     write_atomic(path, text.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A torso block with an arm along x: two parts, one joint.
+    fn body(turn: f64) -> (Vec<[f64; 3]>, Vec<i32>) {
+        let (c, s) = (turn.cos(), turn.sin());
+        let mut points = Vec::new();
+        let mut labels = Vec::new();
+        for x in 0..8 {
+            for y in 0..4 {
+                for z in 0..4 {
+                    points.push([f64::from(x), f64::from(y), f64::from(z)]);
+                    labels.push(0);
+                }
+            }
+        }
+        for x in 1..9 {
+            for y in 0..2 {
+                for z in 0..2 {
+                    // Turned about the joint at (8, 1.5, 1.5) in the x-y plane.
+                    let (dx, dy) = (f64::from(x) - 0.5, f64::from(y) - 0.5);
+                    points.push([
+                        8.0 + c * dx - s * dy,
+                        1.5 + s * dx + c * dy,
+                        f64::from(z) + 1.0,
+                    ]);
+                    labels.push(1);
+                }
+            }
+        }
+        (points, labels)
+    }
+
+    fn frames(
+        labelled: Vec<(Vec<[f64; 3]>, Vec<i32>)>,
+    ) -> impl Iterator<Item = Result<(String, PathBuf, Vec<[f64; 3]>, Vec<i32>), Error>> {
+        labelled
+            .into_iter()
+            .enumerate()
+            .map(|(t, (p, l))| Ok((format!("{t:04}"), PathBuf::from("x"), p, l)))
+    }
+
+    #[test]
+    fn failed_frames_and_a_lost_part_leave_valid_files() {
+        let (p0, l0) = body(0.0);
+        let failed = vec![-1; p0.len()];
+        let (p2, mut l2) = body(0.3);
+        // The first frame failed; in the third the arm is lost.
+        let lost: Vec<i32> = l2.iter().map(|&l| if l == 1 { -1 } else { l }).collect();
+        let motion = Motion::from_frames(
+            frames(vec![
+                (p0.clone(), failed),
+                (p0.clone(), l0.clone()),
+                (p2.clone(), lost),
+                (p2.clone(), std::mem::take(&mut l2)),
+            ]),
+            Path::new("run"),
+        )
+        .unwrap();
+        assert_eq!(motion.rest, 1);
+        assert_eq!(motion.poses[0].len(), 0);
+        assert_eq!(motion.poses[2].len(), 1);
+        // The BVH and the angles start at the skeleton's first frame; the lost arm keeps its
+        // last pose, then comes back turned.
+        let bvh = motion.bvh(25.0);
+        assert!(bvh.contains("Frames: 3\n"), "{bvh}");
+        let angles: Vec<f64> = motion
+            .angles_csv()
+            .lines()
+            .skip(1)
+            .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+            .collect();
+        assert_eq!(angles.len(), 3);
+        assert!((angles[0] - angles[1]).abs() < 1e-9);
+        assert!(
+            ((angles[2] - angles[0]).abs() - 0.3f64.to_degrees()).abs() < 3.0,
+            "{angles:?}"
+        );
+        assert_eq!(motion.poses_csv().lines().count(), 1 + 0 + 2 + 1 + 2);
+    }
+
+    #[test]
+    fn a_run_with_no_two_parts_has_no_skeleton() {
+        let (p0, _) = body(0.0);
+        let one = vec![0; p0.len()];
+        let e = Motion::from_frames(frames(vec![(p0, one)]), Path::new("run"))
+            .err()
+            .unwrap();
+        assert!(e.to_string().contains("no joint to animate"), "{e}");
+    }
 }
