@@ -1,4 +1,4 @@
-//! Motion capture from a segmentation (docs/method.md 9): what the tracked parts do, frame by
+//! Motion capture from a segmentation (docs/method.md 10): what the tracked parts do, frame by
 //! frame, in the forms motion-analysis tools read.
 //!
 //! - [`poses`]: each part's rigid pose in every frame, relative to the frame where it was

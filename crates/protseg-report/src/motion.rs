@@ -16,6 +16,9 @@ use std::collections::BTreeSet;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
+/// One labelled frame: its stem, the path its errors name, its points and their labels.
+pub type Labelled = (String, PathBuf, Vec<[f64; 3]>, Vec<i32>);
+
 /// A run's motion, frame by frame.
 pub struct Motion {
     /// Each frame's stem.
@@ -54,10 +57,9 @@ impl Motion {
         Ok(motion)
     }
 
-    /// The motion of labelled frames: (stem, the path errors name, points, labels); `dir`
-    /// names the whole when no frame has two parts.
+    /// The motion of labelled frames; `dir` names them when no frame has two parts.
     pub fn from_frames(
-        frames: impl Iterator<Item = Result<(String, PathBuf, Vec<[f64; 3]>, Vec<i32>), Error>>,
+        frames: impl Iterator<Item = Result<Labelled, Error>>,
         dir: &Path,
     ) -> Result<Motion, Error> {
         let mut tracker = PoseTracker::new();
@@ -249,7 +251,7 @@ mod tests {
 
     fn frames(
         labelled: Vec<(Vec<[f64; 3]>, Vec<i32>)>,
-    ) -> impl Iterator<Item = Result<(String, PathBuf, Vec<[f64; 3]>, Vec<i32>), Error>> {
+    ) -> impl Iterator<Item = Result<Labelled, Error>> {
         labelled
             .into_iter()
             .enumerate()
@@ -292,7 +294,8 @@ mod tests {
             ((angles[2] - angles[0]).abs() - 0.3f64.to_degrees()).abs() < 3.0,
             "{angles:?}"
         );
-        assert_eq!(motion.poses_csv().lines().count(), 1 + 0 + 2 + 1 + 2);
+        // The header, then no part, two, the torso alone, two.
+        assert_eq!(motion.poses_csv().lines().count(), 1 + 2 + 1 + 2);
     }
 
     #[test]
