@@ -15,7 +15,7 @@ use std::path::PathBuf;
 const FIXTURES: [&str; 3] = ["walk", "jumping-jack", "quadruped"];
 
 /// The most mean absolute error in degrees of our joint angles against the truth's, per
-/// fixture: a little above what was measured (1.09, 0.90 and 1.67 degrees; docs/motion.md).
+/// fixture: a little above what was measured (1.09, 0.90 and 1.67 degrees; docs/experiments/2026-12-23-motion.md).
 const ANGLE_ERROR: [f64; 3] = [1.3, 1.1, 1.9];
 
 /// The largest mean pose residual in voxels (a rigid part fitted to its own voxels is within
@@ -72,7 +72,7 @@ fn names(ours: &[i32], truth: &[i32]) -> BTreeMap<u32, u32> {
 /// Per joint (parent, child) of `motion`'s skeleton, its angle per frame.
 fn angles(motion: &Motion) -> BTreeMap<(u32, u32), Vec<f64>> {
     let mut out: BTreeMap<(u32, u32), Vec<f64>> = BTreeMap::new();
-    for line in motion.angles_csv().lines().skip(1) {
+    for line in motion.angles_csv().unwrap().lines().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
         let key = (f[2].parse().unwrap(), f[3].parse().unwrap());
         out.entry(key).or_default().push(f[4].parse().unwrap());

@@ -6,7 +6,7 @@
 //! and that pose shifted so that the first voxels' mean lands on the part's mean now (a part
 //! that moved far between frames). Fitted to the first voxels directly rather than composed
 //! frame to frame, so that errors do not add up along the sequence
-//! (docs/experiments/2026-12-23-poses.md). The residual is the root mean square distance of
+//! (docs/experiments/2026-12-23-motion.md). The residual is the root mean square distance of
 //! the kept pairs, in voxel pitches.
 
 use crate::{Error, Rigid};

@@ -18,15 +18,6 @@ use std::collections::{BTreeMap, VecDeque};
 
 type V3 = [f64; 3];
 
-/// [`Skeleton::fit_joints`] moves a joint along a direction only where the two parts' motions
-/// curve the disagreement by at least this: a frame where the child turns by `θ` radians
-/// against its parent curves it by about `θ²`, so some 6 degrees of turning in all.
-pub const PRIOR: f64 = 0.01;
-
-/// ... and by at least this share of the direction the motions fix best (a hinge fixes two
-/// directions, not its axis; noise gives the axis a little curvature, not this much).
-pub const FIXED: f64 = 0.1;
-
 /// A node of the skeleton: one part.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Joint {
@@ -152,49 +143,6 @@ impl Skeleton {
         Ok(Skeleton { joints, left_out })
     }
 
-    /// Moves every joint but the root to where its two parts' motions agree best over the
-    /// sequence (the functional joint centre): from `c`, the contact where the parts touch in
-    /// the first frame, the least-squares move of `p` that minimises the sum over the frames of
-    /// `|P_t p - C_t p|²` (`P_t` and `C_t` the parent's and the child's poses relative to the
-    /// skeleton's first frame), taken only along the directions the motions fix: those where
-    /// the sum's curvature is at least [`FIXED`] times its largest and [`PRIOR`] in all.
-    /// Along a hinge's axis the motions fix nothing, and the joint stays level with the
-    /// contact. A part with no pose keeps its last one.
-    pub fn fit_joints(&mut self, poses: &[BTreeMap<u32, Rigid>]) {
-        use nalgebra::{Matrix3, Vector3};
-        let ids: Vec<u32> = self.joints.iter().map(|j| j.id).collect();
-        for j in 1..self.joints.len() {
-            let joint = &self.joints[j];
-            let parent = ids[joint.parent.unwrap_or(0)];
-            let c = Vector3::from(joint.position);
-            let mut a = Matrix3::zeros();
-            let mut b = Vector3::zeros();
-            let mut held = (Rigid::IDENTITY, Rigid::IDENTITY);
-            for frame in poses {
-                held.0 = frame.get(&parent).copied().unwrap_or(held.0);
-                held.1 = frame.get(&joint.id).copied().unwrap_or(held.1);
-                let m = |r: &Rigid| Matrix3::from_fn(|i, k| r.rotation[i][k]);
-                let d = m(&held.0) - m(&held.1);
-                let e = Vector3::from(held.1.translation) - Vector3::from(held.0.translation);
-                a += d.transpose() * d;
-                b += d.transpose() * e;
-            }
-            // The step from c, in the eigenvectors of a that the motions fix.
-            let eigen = a.symmetric_eigen();
-            let largest = eigen.eigenvalues.max();
-            let gradient = b - a * c;
-            let mut p = c;
-            for i in 0..3 {
-                let (l, v) = (eigen.eigenvalues[i], eigen.eigenvectors.column(i));
-                if l >= PRIOR.max(FIXED * largest) {
-                    p += v * (v.dot(&gradient) / l);
-                }
-            }
-            let joint = &mut self.joints[j];
-            joint.position = [p[0], p[1], p[2]];
-        }
-    }
-
     /// The angle in degrees at each joint but the root's (in [`Skeleton::joints`] order, from
     /// index 1), the parts turned by `rotations` (a part with none keeps its first frame's
     /// orientation).
@@ -268,39 +216,6 @@ mod tests {
         };
         let angles = s.angles(&BTreeMap::from([(4, turned)]));
         assert!((angles[0] - 30.0).abs() < 1.0, "{angles:?}");
-    }
-
-    #[test]
-    fn a_joint_moves_to_where_both_parts_motions_agree() {
-        let (points, labels) = body();
-        let model = Model::recover(&points, &labels, 1.0).unwrap();
-        let mut s = Skeleton::of(&model).unwrap();
-        // Part 4 turns about a pivot two voxels from the contact, about z and then about y
-        // (two axes: the pivot is fixed in all three directions); the torso stays.
-        let pivot = [7.5, 1.0, 1.0];
-        let about = |angle: f64, axis: usize| {
-            let (c, sn) = (angle.cos(), angle.sin());
-            let mut r = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-            let (i, k) = if axis == 2 { (0, 1) } else { (0, 2) };
-            r[i][i] = c;
-            r[k][k] = c;
-            r[i][k] = -sn;
-            r[k][i] = sn;
-            let turned = turn(&r, pivot);
-            Rigid {
-                rotation: r,
-                translation: sub(pivot, turned),
-            }
-        };
-        let frames: Vec<BTreeMap<u32, Rigid>> = [(0.3, 2), (0.5, 1), (-0.4, 2)]
-            .into_iter()
-            .map(|(a, axis)| BTreeMap::from([(4, about(a, axis))]))
-            .collect();
-        s.fit_joints(&frames);
-        let p = s.joints[1].position;
-        // The contact's pull, PRIOR against the turns' weight of about 0.5, is a tenth of a
-        // voxel at most.
-        assert!(protseg_graph::distance2(&p, &pivot).sqrt() < 0.1, "{p:?}");
     }
 
     #[test]

@@ -10,7 +10,7 @@ use protseg::config::{Config, Plan};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// The error a Python caller sees: bad input is a `ValueError`, a file that cannot be read
 /// or written an `OSError`, anything else a `RuntimeError`; the message is the command's.
@@ -349,6 +349,59 @@ fn label_arrays<'py>(list: &Bound<'py, PyAny>) -> PyResult<Vec<PyReadonlyArray1<
         .collect()
 }
 
+/// Each part's pose per frame as `export --poses` writes it (CSV): of the run folder `run`
+/// (its frames read from where it read them), or of `frames` (a list of (N, 3) float64
+/// arrays) labelled `labels` (a list of int32 arrays).
+#[pyfunction]
+#[pyo3(signature = (run=None, frames=None, labels=None))]
+fn poses(
+    py: Python<'_>,
+    run: Option<PathBuf>,
+    frames: Option<&Bound<'_, PyAny>>,
+    labels: Option<&Bound<'_, PyAny>>,
+) -> PyResult<String> {
+    use protseg::motion::Motion;
+    let motion = match (run, frames, labels) {
+        (Some(run), None, None) => py
+            .detach(|| Motion::of(&run, None, &mut |_, _| {}))
+            .map_err(voxel_error)?,
+        (None, Some(frames), Some(labels)) => {
+            let arrays: Vec<PyReadonlyArray2<'_, f64>> = frames
+                .try_iter()?
+                .map(|a| a.and_then(|a| a.extract::<PyReadonlyArray2<'_, f64>>()))
+                .collect::<PyResult<_>>()?;
+            let labels = label_arrays(labels)?;
+            if arrays.len() != labels.len() {
+                return Err(PyValueError::new_err(format!(
+                    "{} frames and {} label arrays",
+                    arrays.len(),
+                    labels.len()
+                )));
+            }
+            let mut given = Vec::with_capacity(arrays.len());
+            for (t, (a, l)) in arrays.iter().zip(&labels).enumerate() {
+                let l = l
+                    .as_slice()
+                    .map_err(|_| PyValueError::new_err("labels must be C-contiguous"))?;
+                given.push((
+                    format!("{t}"),
+                    PathBuf::from(format!("frame {t}")),
+                    rows(a)?.to_vec(),
+                    l.to_vec(),
+                ));
+            }
+            py.detach(|| Motion::from_frames(given.into_iter().map(Ok), Path::new("the frames")))
+                .map_err(voxel_error)?
+        }
+        _ => {
+            return Err(PyValueError::new_err(
+                "give a run folder, or frames and their labels",
+            ));
+        }
+    };
+    Ok(motion.poses_csv())
+}
+
 /// The module.
 #[pymodule]
 fn _protseg(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -360,5 +413,6 @@ fn _protseg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(config_toml, m)?)?;
     m.add_function(wrap_pyfunction!(classify_train, m)?)?;
     m.add_function(wrap_pyfunction!(classify_predict, m)?)?;
+    m.add_function(wrap_pyfunction!(poses, m)?)?;
     Ok(())
 }

@@ -25,10 +25,13 @@ pub struct Motion {
     pub stems: Vec<String>,
     /// Each frame's part poses, ascending id.
     pub poses: Vec<Vec<PartPose>>,
-    /// The joint tree of the first frame with two parts or more.
-    pub skeleton: Skeleton,
-    /// The index of that frame.
+    /// The joint tree of the first frame with two parts or more (none when no frame has
+    /// two parts).
+    pub skeleton: Option<Skeleton>,
+    /// The index of that frame (0 when there is none).
     pub rest: usize,
+    /// What names the run in messages.
+    name: PathBuf,
     /// Frames per second of the input, when its manifest says.
     pub frame_rate: Option<f64>,
 }
@@ -57,7 +60,7 @@ impl Motion {
         Ok(motion)
     }
 
-    /// The motion of labelled frames; `dir` names them when no frame has two parts.
+    /// The motion of labelled frames; `dir` names them in messages.
     pub fn from_frames(
         frames: impl Iterator<Item = Result<Labelled, Error>>,
         dir: &Path,
@@ -85,22 +88,15 @@ impl Motion {
             );
             stems.push(stem);
         }
-        let Some((skeleton, rest)) = skeleton else {
-            return Err(Error::content(
-                dir,
-                "no frame has two parts: there is no joint to animate",
-            ));
-        };
-        let mut motion = Motion {
+        let rest = skeleton.as_ref().map_or(0, |s| s.1);
+        Ok(Motion {
             stems,
             poses,
-            skeleton,
+            skeleton: skeleton.map(|s| s.0),
             rest,
             frame_rate: None,
-        };
-        let relative = motion.relative_to_rest();
-        motion.skeleton.fit_joints(&relative[rest..]);
-        Ok(motion)
+            name: dir.to_path_buf(),
+        })
     }
 
     /// `poses.csv`: `frame,stem,id,qw,qx,qy,qz,tx,ty,tz,residual`, a row per part per frame
@@ -135,6 +131,16 @@ impl Motion {
             .collect()
     }
 
+    /// The skeleton, or why there is none.
+    pub fn skeleton(&self) -> Result<&Skeleton, Error> {
+        self.skeleton.as_ref().ok_or_else(|| {
+            Error::content(
+                &self.name,
+                "no frame has two parts: there is no joint to animate",
+            )
+        })
+    }
+
     /// The poses relative to the skeleton's rest frame (a part's pose there undone).
     fn relative_to_rest(&self) -> Vec<BTreeMap<u32, Rigid>> {
         let held = self.held();
@@ -154,24 +160,30 @@ impl Motion {
 
     /// `joint_angles.csv`: `frame,stem,parent,child,degrees`, a row per joint per frame from
     /// the skeleton's rest frame on.
-    pub fn angles_csv(&self) -> String {
+    pub fn angles_csv(&self) -> Result<String, Error> {
+        let skeleton = self.skeleton()?;
         let mut out = String::from("frame,stem,parent,child,degrees\n");
         let poses = self.relative_to_rest();
-        let joints = &self.skeleton.joints;
+        let joints = &skeleton.joints;
         let frames = self.stems.iter().zip(&poses).enumerate().skip(self.rest);
         for (t, (stem, poses)) in frames {
-            for (j, degrees) in joints.iter().skip(1).zip(self.skeleton.angles(poses)) {
+            for (j, degrees) in joints.iter().skip(1).zip(skeleton.angles(poses)) {
                 let parent = joints[j.parent.unwrap_or(0)].id;
                 let _ = writeln!(out, "{t},{stem},{parent},{},{degrees:.4}", j.id);
             }
         }
-        out
+        Ok(out)
     }
 
     /// The BVH text, from the skeleton's rest frame on, `fps` frames per second.
-    pub fn bvh(&self, fps: f64) -> String {
+    pub fn bvh(&self, fps: f64) -> Result<String, Error> {
+        let skeleton = self.skeleton()?;
         let poses = self.relative_to_rest();
-        protseg_motion::bvh::write(&self.skeleton, &poses[self.rest..], 1.0 / fps)
+        Ok(protseg_motion::bvh::write(
+            skeleton,
+            &poses[self.rest..],
+            1.0 / fps,
+        ))
     }
 }
 
@@ -280,10 +292,11 @@ mod tests {
         assert_eq!(motion.poses[2].len(), 1);
         // The BVH and the angles start at the skeleton's first frame; the lost arm keeps its
         // last pose, then comes back turned.
-        let bvh = motion.bvh(25.0);
+        let bvh = motion.bvh(25.0).unwrap();
         assert!(bvh.contains("Frames: 3\n"), "{bvh}");
         let angles: Vec<f64> = motion
             .angles_csv()
+            .unwrap()
             .lines()
             .skip(1)
             .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
@@ -299,12 +312,12 @@ mod tests {
     }
 
     #[test]
-    fn a_run_with_no_two_parts_has_no_skeleton() {
+    fn a_run_with_no_two_parts_has_poses_but_no_skeleton() {
         let (p0, _) = body(0.0);
         let one = vec![0; p0.len()];
-        let e = Motion::from_frames(frames(vec![(p0, one)]), Path::new("run"))
-            .err()
-            .unwrap();
+        let motion = Motion::from_frames(frames(vec![(p0, one)]), Path::new("run")).unwrap();
+        assert_eq!(motion.poses_csv().lines().count(), 2);
+        let e = motion.bvh(25.0).err().unwrap();
         assert!(e.to_string().contains("no joint to animate"), "{e}");
     }
 }

@@ -601,16 +601,19 @@ fn export_motion(args: &ExportArgs) -> Result<(), Failure> {
         written.push(path);
     }
     if let Some(path) = &args.angles {
-        write_text(path, &motion.angles_csv(), args.force, "--angles")?;
+        write_text(path, &motion.angles_csv()?, args.force, "--angles")?;
         written.push(path);
     }
     if let Some(path) = &args.bvh {
-        write_text(path, &motion.bvh(fps), args.force, "--bvh")?;
+        write_text(path, &motion.bvh(fps)?, args.force, "--bvh")?;
         written.push(path);
     }
     if !args.quiet {
         let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
-        let left = &motion.skeleton.left_out;
+        let left = motion
+            .skeleton
+            .as_ref()
+            .map_or(&[][..], |s| &s.left_out[..]);
         let left = if left.is_empty() {
             String::new()
         } else {
@@ -619,11 +622,17 @@ fn export_motion(args: &ExportArgs) -> Result<(), Failure> {
                 left.len()
             )
         };
+        let skeleton = match &motion.skeleton {
+            Some(s) => format!(
+                ", a skeleton of {} parts rooted at part {}",
+                s.joints.len(),
+                s.joints[0].id
+            ),
+            None => String::new(),
+        };
         note!(
-            "protseg export: {} frames, a skeleton of {} parts rooted at part {}{left} -> {}",
+            "protseg export: {} frames{skeleton}{left} -> {}",
             motion.stems.len(),
-            motion.skeleton.joints.len(),
-            motion.skeleton.joints[0].id,
             names.join(", ")
         );
     }

@@ -46,6 +46,15 @@ TRAJECTORY_DTYPE = np.dtype(
     [("frame", "i8"), ("cluster", "i8"), ("x", "f8"), ("y", "f8"), ("z", "f8"), ("voxels", "i8")]
 )
 
+#: The dtype of :attr:`Segmentation.poses`: one row per part and frame it is in; the rigid
+#: motion ``x -> R x + t`` (``R`` the unit quaternion ``qw, qx, qy, qz``) mapping the part's
+#: voxels in the frame where it was first seen onto its voxels in this one, and the fit's
+#: root mean square residual in voxels.
+POSE_DTYPE = np.dtype(
+    [("frame", "i8"), ("id", "i8"), ("qw", "f8"), ("qx", "f8"), ("qy", "f8"), ("qz", "f8"),
+     ("tx", "f8"), ("ty", "f8"), ("tz", "f8"), ("residual", "f8")]
+)
+
 #: The dtype of :attr:`Segmentation.events`: one row per merge or split.
 EVENT_DTYPE = np.dtype([("frame", "i8"), ("kind", "U5"), ("into", "i8"), ("clusters", "O")])
 
@@ -72,6 +81,8 @@ class Segmentation:
         summary: the run's ``summary.json`` (configuration, per-frame figures, timings).
         stems: the frames' names.
         out: the run folder, when one was asked for (``out=``); otherwise ``None``.
+        poses: each part's rigid pose per frame (``POSE_DTYPE``), as ``protseg export
+            --poses`` writes them.
     """
 
     labels: list
@@ -80,6 +91,7 @@ class Segmentation:
     summary: dict
     stems: list = field(default_factory=list)
     out: Optional[pathlib.Path] = None
+    poses: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=POSE_DTYPE))
 
     def __len__(self) -> int:
         return len(self.labels)
@@ -102,6 +114,15 @@ def _load_run(out: pathlib.Path) -> Segmentation:
     for i, e in enumerate(events_json):
         events[i] = (e["frame"], e["kind"], e["into"], list(e["clusters"]))
     return Segmentation(labels, trajectories, events, summary, stems)
+
+
+def _poses(text: str) -> np.ndarray:
+    """``export --poses``'s CSV as a ``POSE_DTYPE`` array."""
+    rows = [
+        (int(r["frame"]), int(r["id"]), *(float(r[k]) for k in POSE_DTYPE.names[2:]))
+        for r in csv.DictReader(text.splitlines())
+    ]
+    return np.array(rows, dtype=POSE_DTYPE)
 
 
 def segment(
@@ -142,14 +163,22 @@ def segment(
         source = [_points(f, f"frame {i}") for i, f in enumerate(frames)]
         if not source:
             raise ValueError("no frames given")
+    def finished(run: pathlib.Path) -> Segmentation:
+        result = _load_run(run)
+        if isinstance(source, str):
+            result.poses = _poses(_protseg.poses(run=os.fspath(run)))
+        else:
+            result.poses = _poses(_protseg.poses(frames=source, labels=result.labels))
+        return result
+
     if out is None:
         with tempfile.TemporaryDirectory(prefix="protseg-") as tmp:
             run = pathlib.Path(tmp) / "run"
             _protseg.segment(source, os.fspath(run), False, progress, threads, **config)
-            return _load_run(run)
+            return finished(run)
     run = pathlib.Path(out)
     _protseg.segment(source, os.fspath(run), force, progress, threads, **config)
-    result = _load_run(run)
+    result = finished(run)
     result.out = run
     return result
 

@@ -54,3 +54,10 @@ def classify_predict(
     up: Optional[str] = None,
 ) -> list[Tuple[str, str, float]]:
     """(run, action, score per frame) for each run."""
+
+def poses(
+    run: Optional[Union[str, "os.PathLike[str]"]] = None,
+    frames: Optional[Sequence[npt.NDArray[np.float64]]] = None,
+    labels: Optional[Sequence[npt.NDArray[np.int32]]] = None,
+) -> str:
+    """Each part's pose per frame as CSV (`protseg export --poses`), of a run or of frames."""
