@@ -73,7 +73,7 @@ def test_the_page_loads_draws_and_answers(tmp_path, cli, browser):
     assert last != first
 
     # Each overlay changes the picture.
-    for toggle in ["show-trajectories", "show-model", "show-ellipsoids"]:
+    for toggle in ["show-trajectories", "show-model", "show-ellipsoids", "show-skeleton"]:
         before = picture(browser)
         browser.find_element(By.ID, toggle).click()
         assert picture(browser) != before, toggle

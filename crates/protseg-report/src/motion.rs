@@ -175,6 +175,42 @@ impl Motion {
         Ok(out)
     }
 
+    /// Per frame, the skeleton's bones as segments (each node's joint from its parent's, and
+    /// each leaf's end), where the poses carry them: the BVH's forward kinematics. Empty before
+    /// the skeleton's first frame, and for a run with no skeleton.
+    pub fn bones(&self) -> Vec<Vec<[[f64; 3]; 2]>> {
+        let Some(skeleton) = &self.skeleton else {
+            return vec![Vec::new(); self.stems.len()];
+        };
+        let joints = &skeleton.joints;
+        let poses = self.relative_to_rest();
+        poses
+            .iter()
+            .enumerate()
+            .map(|(t, frame)| {
+                if t < self.rest {
+                    return Vec::new();
+                }
+                let pose = |id: u32| frame.get(&id).copied().unwrap_or(Rigid::IDENTITY);
+                // A node sits where its parent's pose carries it (the root: its own).
+                let at = |i: usize| {
+                    let by = joints[i].parent.map_or(joints[i].id, |p| joints[p].id);
+                    pose(by).apply(joints[i].position)
+                };
+                let mut bones = Vec::new();
+                for (i, j) in joints.iter().enumerate() {
+                    if let Some(p) = j.parent {
+                        bones.push([at(p), at(i)]);
+                    }
+                    if joints.iter().all(|c| c.parent != Some(i)) {
+                        bones.push([at(i), pose(j.id).apply(j.end)]);
+                    }
+                }
+                bones
+            })
+            .collect()
+    }
+
     /// The BVH text, from the skeleton's rest frame on, `fps` frames per second.
     pub fn bvh(&self, fps: f64) -> Result<String, Error> {
         let skeleton = self.skeleton()?;

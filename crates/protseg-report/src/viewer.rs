@@ -193,6 +193,11 @@ pub fn write_page(
     } else {
         None
     };
+    // The skeleton of `export --bvh`, drawn where its forward kinematics puts it.
+    let skeleton = crate::motion::Motion::of(dir, options.input.as_deref(), &mut |_, _| {})
+        .ok()
+        .filter(|m| m.skeleton.is_some())
+        .map(|m| m.bones());
     let name = std::fs::canonicalize(dir)
         .unwrap_or_else(|_| dir.to_path_buf())
         .file_name()
@@ -210,6 +215,7 @@ pub fn write_page(
         "events": events,
         "trajectories": trajectories,
         "model": models,
+        "skeleton": skeleton,
     });
     // Inside a <script> element: no "</" may appear, and "<" is safe as \u003c in JSON.
     let text = data.to_string().replace('<', "\\u003c");
