@@ -95,8 +95,9 @@ pub enum Command {
     ///
     /// Points coloured by id, play/pause and a frame slider, an orbit camera (drag to turn,
     /// wheel to zoom), a legend of the ids, the merge/split events marked on the timeline,
-    /// and toggles for the centroid trajectories, the skeleton of `export --bvh` and, for a run
-    /// made with --model, the stick model and the ellipsoids. The page needs no network: open it in any browser.
+    /// and toggles for the centroid trajectories, the skeleton of `export --bvh` and, for a
+    /// run made with --model, the stick model and the ellipsoids. The page needs no network:
+    /// open it in any browser.
     View(ViewArgs),
     /// Recognise actions from finished runs: train one model per action, then predict.
     ///

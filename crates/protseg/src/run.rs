@@ -587,25 +587,25 @@ fn export_motion(args: &ExportArgs) -> Result<(), Failure> {
         bar.set_position(done as u64);
     })?;
     bar.finish_and_clear();
-    let fps = match (&args.bvh, args.fps.or(motion.frame_rate)) {
-        (Some(_), None) => {
+    // Every text made before any is written: an error leaves no file behind.
+    let mut texts = Vec::new();
+    if let Some(path) = &args.poses {
+        texts.push((path, motion.poses_csv(), "--poses"));
+    }
+    if let Some(path) = &args.angles {
+        texts.push((path, motion.angles_csv()?, "--angles"));
+    }
+    if let Some(path) = &args.bvh {
+        let Some(fps) = args.fps.or(motion.frame_rate) else {
             return Err(Failure::usage(
                 "the input does not say its frame rate: give the BVH's with --fps".to_string(),
             ));
-        }
-        (_, fps) => fps.unwrap_or(1.0),
-    };
+        };
+        texts.push((path, motion.bvh(fps)?, "--bvh"));
+    }
     let mut written = Vec::new();
-    if let Some(path) = &args.poses {
-        write_text(path, &motion.poses_csv(), args.force, "--poses")?;
-        written.push(path);
-    }
-    if let Some(path) = &args.angles {
-        write_text(path, &motion.angles_csv()?, args.force, "--angles")?;
-        written.push(path);
-    }
-    if let Some(path) = &args.bvh {
-        write_text(path, &motion.bvh(fps)?, args.force, "--bvh")?;
+    for (path, text, flag) in texts {
+        write_text(path, &text, args.force, flag)?;
         written.push(path);
     }
     if !args.quiet {

@@ -420,3 +420,41 @@ fn view_writes_one_page_with_everything_inlined() {
     assert!(stderr(&o).contains("thinned"), "{}", stderr(&o));
     assert!(std::fs::metadata(&small).unwrap().len() < std::fs::metadata(&page).unwrap().len());
 }
+
+#[test]
+fn export_of_the_motion_refuses_bad_requests_before_writing_anything() {
+    let dir = scratch("export-motion");
+    let (_, run) = walk_run(3, &dir);
+    // Nothing asked for.
+    let o = protseg(&["export", s(&run)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // No frame rate: the frames are a plain folder.
+    let bvh = dir.join("walk.bvh");
+    let poses = dir.join("poses.csv");
+    let o = protseg(&["export", s(&run), "--bvh", s(&bvh), "--poses", s(&poses)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--fps"), "{}", stderr(&o));
+    assert!(!bvh.exists() && !poses.exists(), "nothing written");
+    let o = protseg(&["export", s(&run), "--bvh", s(&bvh), "--fps", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    // Given one, every file is written; an existing one is kept without --force.
+    let o = protseg(&[
+        "export",
+        s(&run),
+        "--bvh",
+        s(&bvh),
+        "--poses",
+        s(&poses),
+        "--fps",
+        "25",
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&bvh).unwrap();
+    assert!(text.starts_with("HIERARCHY\nROOT part_"));
+    assert!(text.contains("Frames: 3\nFrame Time: 0.040000\n"));
+    let before = std::fs::read(&poses).unwrap();
+    let o = protseg(&["export", s(&run), "--poses", s(&poses)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read(&poses).unwrap(), before);
+}
