@@ -4,7 +4,8 @@
 //! was first seen onto its voxels in frame `t`: trimmed ICP of those first voxels (a sample of
 //! at most [`ICP_POINTS`]) onto the part's voxels now, started from the better of its last pose
 //! and that pose shifted so that the first voxels' mean lands on the part's mean now (a part
-//! that moved far between frames). Fitted to the first voxels directly rather than composed
+//! that moved far between frames), and replaced by a fit started from the part's principal
+//! axes turned onto the frame's (by at most [`MAX_TURN`]) when that is [`CLEARLY`] better. Fitted to the first voxels directly rather than composed
 //! frame to frame, so that errors do not add up along the sequence
 //! (docs/experiments/2026-12-23-motion.md). The residual is the root mean square distance of
 //! the kept pairs, in voxel pitches.
