@@ -211,6 +211,31 @@ impl Motion {
             .collect()
     }
 
+    /// Draws `angles_csv`'s angles over the frames to a PNG at `path`, a line per joint
+    /// (`parent-child`).
+    pub fn plot_angles(&self, path: &Path) -> Result<(), Error> {
+        let skeleton = self.skeleton()?;
+        let poses = self.relative_to_rest();
+        let joints = &skeleton.joints;
+        let mut series: Vec<(String, Vec<Option<f64>>)> = joints
+            .iter()
+            .skip(1)
+            .map(|j| {
+                (
+                    format!("{}-{}", joints[j.parent.unwrap_or(0)].id, j.id),
+                    Vec::new(),
+                )
+            })
+            .collect();
+        for (t, frame) in poses.iter().enumerate() {
+            let angles = skeleton.angles(frame);
+            for (line, angle) in series.iter_mut().zip(angles) {
+                line.1.push((t >= self.rest).then_some(angle));
+            }
+        }
+        crate::report::plot_angles(&series, path).map_err(|e| Error::content(path, e.to_string()))
+    }
+
     /// The BVH text, from the skeleton's rest frame on, `fps` frames per second.
     pub fn bvh(&self, fps: f64) -> Result<String, Error> {
         let skeleton = self.skeleton()?;

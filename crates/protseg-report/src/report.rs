@@ -249,29 +249,44 @@ fn panel<DB: DrawingBackend>(
     title: &str,
     series: &[Series],
 ) -> Result<(), Error> {
+    let lowest = series
+        .iter()
+        .flat_map(|(_, v)| v.iter().flatten())
+        .fold(1.0f64, |a, &b| a.min(b));
+    panel_in(
+        area,
+        title,
+        series,
+        (lowest - 0.05).clamp(0.0, 0.9)..1.0,
+        "",
+    )
+}
+
+/// [`panel`] with the value axis over `values`, labelled `unit`.
+fn panel_in<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    series: &[Series],
+    values: std::ops::Range<f64>,
+    unit: &str,
+) -> Result<(), Error> {
     let frames = series
         .iter()
         .map(|(_, v)| v.len())
         .max()
         .unwrap_or(1)
         .max(2);
-    let lowest = series
-        .iter()
-        .flat_map(|(_, v)| v.iter().flatten())
-        .fold(1.0f64, |a, &b| a.min(b));
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 22))
         .margin(12)
         .x_label_area_size(36)
         .y_label_area_size(48)
-        .build_cartesian_2d(
-            0f64..(frames - 1) as f64,
-            (lowest - 0.05).clamp(0.0, 0.9)..1.0,
-        )
+        .build_cartesian_2d(0f64..(frames - 1) as f64, values)
         .map_err(failure)?;
     chart
         .configure_mesh()
         .x_desc("frame")
+        .y_desc(unit)
         .x_labels(frames.min(11))
         .x_label_formatter(&frame_tick)
         .label_style(("sans-serif", 14))
@@ -348,6 +363,25 @@ pub fn plot_scores(runs: &[(String, Vec<FrameScores>)], path: &Path) -> Result<(
 /// undefined) to a PNG at `path`, titled `title`.
 pub fn plot_series(title: &str, series: &[Series], path: &Path) -> Result<(), Error> {
     picture(900, 500, path, |root| panel(root, title, series))
+}
+
+/// Draws the angle at each joint over the frames (`series`: a joint's name and its angle in
+/// degrees per frame, `None` before the skeleton's first frame) to a PNG at `path`.
+pub fn plot_angles(series: &[Series], path: &Path) -> Result<(), Error> {
+    let (lo, hi) = series
+        .iter()
+        .flat_map(|(_, v)| v.iter().flatten())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let values = if lo <= hi {
+        (lo - 5.0).max(0.0)..(hi + 5.0).min(180.0)
+    } else {
+        0.0..180.0
+    };
+    picture(900, 500, path, |root| {
+        panel_in(root, "angle at each joint", series, values, "degrees")
+    })
 }
 
 /// Draws confusion matrices (`panels`: a title and counts, rows the true class and columns the

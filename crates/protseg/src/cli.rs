@@ -340,7 +340,7 @@ pub struct ExportArgs {
     #[arg(value_name = "RUN")]
     pub dir: PathBuf,
     /// A folder for one `<stem>.ply` per frame (`--ply DIR`, its first spelling, also works).
-    #[arg(short, long, visible_alias = "ply", value_name = "DIR", required_unless_present_any = ["poses", "angles", "bvh"])]
+    #[arg(short, long, visible_alias = "ply", value_name = "DIR", required_unless_present_any = ["poses", "angles", "angles_plot", "bvh"])]
     pub out: Option<PathBuf>,
     /// Each part's rigid pose per frame, as CSV: frame,stem,id,qw,qx,qy,qz,tx,ty,tz,residual.
     ///
@@ -351,6 +351,9 @@ pub struct ExportArgs {
     /// The angle at each joint of the skeleton per frame, as CSV: frame,stem,parent,child,degrees.
     #[arg(long, value_name = "FILE")]
     pub angles: Option<PathBuf>,
+    /// The angles of --angles drawn over the frames, a line per joint, as PNG.
+    #[arg(long, value_name = "FILE.png")]
+    pub angles_plot: Option<PathBuf>,
     /// The skeleton animated by the parts' poses, as BVH (Blender, MotionBuilder).
     ///
     /// Rooted at the part the others join, one joint per joint of the first frame's stick

@@ -557,7 +557,11 @@ pub fn export(args: &ExportArgs) -> Result<(), Failure> {
             );
         }
     }
-    if args.poses.is_some() || args.angles.is_some() || args.bvh.is_some() {
+    if args.poses.is_some()
+        || args.angles.is_some()
+        || args.angles_plot.is_some()
+        || args.bvh.is_some()
+    {
         export_motion(args)?;
     }
     Ok(())
@@ -575,6 +579,7 @@ fn export_motion(args: &ExportArgs) -> Result<(), Failure> {
     for (path, flag) in [
         (&args.poses, "--poses"),
         (&args.angles, "--angles"),
+        (&args.angles_plot, "--angles-plot"),
         (&args.bvh, "--bvh"),
     ] {
         if let Some(path) = path {
@@ -603,9 +608,16 @@ fn export_motion(args: &ExportArgs) -> Result<(), Failure> {
         };
         texts.push((path, motion.bvh(fps)?, "--bvh"));
     }
+    if args.angles_plot.is_some() {
+        motion.skeleton()?;
+    }
     let mut written = Vec::new();
     for (path, text, flag) in texts {
         write_text(path, &text, args.force, flag)?;
+        written.push(path);
+    }
+    if let Some(path) = &args.angles_plot {
+        motion.plot_angles(path)?;
         written.push(path);
     }
     if !args.quiet {

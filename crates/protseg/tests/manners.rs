@@ -453,6 +453,10 @@ fn export_of_the_motion_refuses_bad_requests_before_writing_anything() {
     let text = std::fs::read_to_string(&bvh).unwrap();
     assert!(text.starts_with("HIERARCHY\nROOT part_"));
     assert!(text.contains("Frames: 3\nFrame Time: 0.040000\n"));
+    let plot = dir.join("angles.png");
+    let o = protseg(&["export", s(&run), "--angles-plot", s(&plot), "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::read(&plot).unwrap().starts_with(b"\x89PNG"));
     let before = std::fs::read(&poses).unwrap();
     let o = protseg(&["export", s(&run), "--poses", s(&poses)]);
     assert_eq!(o.status.code(), Some(2));
