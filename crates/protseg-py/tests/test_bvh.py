@@ -56,19 +56,29 @@ def test_the_bvh_skeleton_moves_with_the_parts_and_near_the_true_joints(tmp_path
     for (o, limb), _ in count.most_common():
         limb_of.setdefault(o, limb)
 
+    def pose_of(row):
+        r = rotation([float(row[k]) for k in ("qw", "qx", "qy", "qz")])
+        return r, np.array([float(row[k]) for k in ("tx", "ty", "tz")])
+
     held, off_truth = {}, []
     for t in range(frames):
         held.update(poses[t])
         root.loadPose(t)
+        # Our poses' chain, parents first: the root where its pose carries it, every other
+        # node its rest offset from its parent turned by the parent's rotation.
+        expected = {}
+        for n in nodes:
+            r, shift = pose_of(held[int(n.Name.split("_")[1])])
+            if n.Parent is None:
+                expected[n.Name] = r @ rest[n.Name] + shift
+            else:
+                pr, _ = pose_of(held[int(n.Parent.Name.split("_")[1])])
+                offset = rest[n.Name] - rest[n.Parent.Name]
+                expected[n.Name] = expected[n.Parent.Name] + pr @ offset
         for n in nodes[1:]:
-            parent = int(n.Parent.Name.split("_")[1])
-            pose = held[parent]
-            r = rotation([float(pose[k]) for k in ("qw", "qx", "qy", "qz")])
-            shift = np.array([float(pose[k]) for k in ("tx", "ty", "tz")])
             at = np.array(list(n.PositionWorld))
-            # bvhio's forward kinematics put every joint where its parent's pose carries it
-            # (the file holds six decimals).
-            np.testing.assert_allclose(at, r @ rest[n.Name] + shift, atol=1e-4)
+            # bvhio's forward kinematics agree (the file holds six decimals).
+            np.testing.assert_allclose(at, expected[n.Name], atol=1e-4)
             limb = limb_of[int(n.Name.split("_")[1])]
             base = manifest["protrusions"][limb][0]
             true_joint = manifest["joint_positions"][t][manifest["joints"].index(base)]

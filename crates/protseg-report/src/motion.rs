@@ -176,15 +176,22 @@ impl Motion {
     }
 
     /// Per frame, the skeleton's bones as segments (each node's joint from its parent's, and
-    /// each leaf's end), where the poses carry them: the BVH's forward kinematics. Empty before
-    /// the skeleton's first frame, and for a run with no skeleton.
+    /// each leaf's end) where the BVH's forward kinematics puts them: the root where its pose
+    /// carries it, every other node its rest offset from its parent's node turned by the
+    /// parent's rotation. Empty before the skeleton's first frame, and for a run with no
+    /// skeleton.
     pub fn bones(&self) -> Vec<Vec<[[f64; 3]; 2]>> {
         let Some(skeleton) = &self.skeleton else {
             return vec![Vec::new(); self.stems.len()];
         };
         let joints = &skeleton.joints;
-        let poses = self.relative_to_rest();
-        poses
+        let turn = |m: &Rigid, v: [f64; 3]| {
+            let r = &m.rotation;
+            [0, 1, 2].map(|a| r[a][0] * v[0] + r[a][1] * v[1] + r[a][2] * v[2])
+        };
+        let offset = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+        let plus = |a: [f64; 3], b: [f64; 3]| [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
+        self.relative_to_rest()
             .iter()
             .enumerate()
             .map(|(t, frame)| {
@@ -192,18 +199,28 @@ impl Motion {
                     return Vec::new();
                 }
                 let pose = |id: u32| frame.get(&id).copied().unwrap_or(Rigid::IDENTITY);
-                // A node sits where its parent's pose carries it (the root: its own).
-                let at = |i: usize| {
-                    let by = joints[i].parent.map_or(joints[i].id, |p| joints[p].id);
-                    pose(by).apply(joints[i].position)
-                };
+                // Parents come before their children.
+                let mut at: Vec<[f64; 3]> = Vec::with_capacity(joints.len());
+                for j in joints {
+                    at.push(match j.parent {
+                        None => pose(j.id).apply(j.position),
+                        Some(p) => {
+                            let parent = &joints[p];
+                            plus(
+                                at[p],
+                                turn(&pose(parent.id), offset(j.position, parent.position)),
+                            )
+                        }
+                    });
+                }
                 let mut bones = Vec::new();
                 for (i, j) in joints.iter().enumerate() {
                     if let Some(p) = j.parent {
-                        bones.push([at(p), at(i)]);
+                        bones.push([at[p], at[i]]);
                     }
                     if joints.iter().all(|c| c.parent != Some(i)) {
-                        bones.push([at(i), pose(j.id).apply(j.end)]);
+                        let end = turn(&pose(j.id), offset(j.end, j.position));
+                        bones.push([at[i], plus(at[i], end)]);
                     }
                 }
                 bones
