@@ -259,7 +259,9 @@ impl Model {
         Model::of(frame.points(), labels, pitch, frame.touching()?)
     }
 
-    fn check(points: &[V3], labels: &[i32], pitch: f64) -> Result<(), Error> {
+    /// Checks that `points` and `labels` pair up and that `pitch` is a positive number (what
+    /// [`Model::recover`] asks, and other per-part fits of a labelled frame with it).
+    pub fn check(points: &[V3], labels: &[i32], pitch: f64) -> Result<(), Error> {
         if points.len() != labels.len() {
             return Err(Error::Mismatch {
                 points: points.len(),

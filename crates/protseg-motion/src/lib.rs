@@ -21,21 +21,11 @@ pub use skeleton::{Joint, Skeleton};
 /// What can go wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Error {
-    /// Points and labels differ in number.
-    #[error("{labels} labels for {points} points")]
-    Mismatch {
-        /// Points given.
-        points: usize,
-        /// Labels given.
-        labels: usize,
-    },
-    /// The voxel pitch must be a positive number.
-    #[error("voxel pitch {0} must be a positive number")]
-    BadPitch(f64),
     /// The neighbourhood search refused the points (a non-finite coordinate).
     #[error(transparent)]
     Graph(#[from] protseg_graph::Error),
-    /// The stick model could not be recovered.
+    /// The stick model could not be recovered, or the frame is not one (points and labels
+    /// that differ in number, a pitch that is not a positive number).
     #[error(transparent)]
     Model(#[from] protseg_model::Error),
     /// Nothing to build a skeleton from.

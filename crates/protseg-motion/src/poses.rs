@@ -73,15 +73,7 @@ impl PoseTracker {
         labels: &[i32],
         pitch: f64,
     ) -> Result<Vec<PartPose>, Error> {
-        if points.len() != labels.len() {
-            return Err(Error::Mismatch {
-                points: points.len(),
-                labels: labels.len(),
-            });
-        }
-        if !(pitch.is_finite() && pitch > 0.0) {
-            return Err(Error::BadPitch(pitch));
-        }
+        protseg_model::Model::check(points, labels, pitch)?;
         let mut members: BTreeMap<u32, Vec<[f64; 3]>> = BTreeMap::new();
         for (p, &l) in points.iter().zip(labels) {
             if let Ok(l) = u32::try_from(l) {
@@ -299,11 +291,11 @@ mod tests {
         let mut tracker = PoseTracker::new();
         assert!(matches!(
             tracker.step(&[[0.0; 3]], &[0, 1], 1.0),
-            Err(Error::Mismatch { .. })
+            Err(Error::Model(protseg_model::Error::Mismatch { .. }))
         ));
         assert!(matches!(
             tracker.step(&[], &[], 0.0),
-            Err(Error::BadPitch(_))
+            Err(Error::Model(protseg_model::Error::BadPitch(_)))
         ));
         let nan = vec![[f64::NAN, 0.0, 0.0]; 5];
         let mut tracker = PoseTracker::new();
