@@ -45,7 +45,8 @@ fn the_classifier_holds_its_floor_on_unseen_bodies() {
                 &mut |_, _, _| {},
             )
             .unwrap_or_else(|e| panic!("{}: {e}", s.name));
-            let features = protseg::actions::run_features(&run, Some(2)).unwrap();
+            let kind = protseg::action::features::Kind::Positions;
+            let features = protseg::actions::run_features(&run, Some(2), kind).unwrap();
             (s.body, s.action.to_string(), features)
         })
         .collect();

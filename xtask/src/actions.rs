@@ -6,7 +6,7 @@
 
 use anyhow::{Context, Result, bail};
 use protseg::action::classify::{Classifier, Options, nearest_neighbour};
-use protseg::action::features::{Observation, features};
+use protseg::action::features::{DIM, Kind, Observation, features_of};
 use protseg_body::actions::HEIGHT;
 use protseg_body::{ActionSpec, Generated, Set, action_set, generate};
 use rayon::prelude::*;
@@ -42,18 +42,22 @@ pub fn scratch() -> PathBuf {
 struct Sequence {
     action: usize,
     body: usize,
-    /// The features of the segmented, tracked parts.
-    features: Vec<Vec<f64>>,
-    /// The features of the true parts ([`truth_features`]).
-    truth: Vec<Vec<f64>>,
+    /// The features of the segmented, tracked parts, of each [`Kind`] (in [`Kind::ALL`]'s
+    /// order).
+    features: Vec<Vec<Vec<f64>>>,
+    /// The features of the true parts ([`truth_features`]), of each kind.
+    truth: Vec<Vec<Vec<f64>>>,
     segment_seconds: Option<f64>,
-    feature_seconds: f64,
+    /// Seconds to make the run's features, of each kind.
+    feature_seconds: Vec<f64>,
 }
 
-/// The features of a generated sequence's true parts: each protrusion of its ground truth (the
-/// head, each arm, each leg) and the rest as the torso, by their centroids in every frame: what
-/// the classifiers reach with a perfect segmentation and ids that never change.
-fn truth_features(g: &Generated) -> Result<Vec<Vec<f64>>> {
+/// The features of each [`Kind`] of a generated sequence's true parts: each protrusion of its
+/// ground truth (the head, each arm, each leg) and the rest as the torso, by their centroids
+/// in every frame and, for the angles, their motion ([`protseg::motion::Motion`]) from the
+/// true labels: what the classifiers reach with a perfect segmentation and ids that never
+/// change.
+fn truth_features(g: &Generated, name: &Path) -> Result<Vec<Vec<Vec<f64>>>> {
     let m = &g.manifest;
     // Part 0 is the torso, part i + 1 the i-th protrusion.
     let mut part = vec![0u32; m.links.len()];
@@ -65,15 +69,20 @@ fn truth_features(g: &Generated) -> Result<Vec<Vec<f64>>> {
         }
     }
     let mut rows = Vec::new();
+    let mut labelled = Vec::new();
     for (f, frame) in g.frames.iter().enumerate() {
         let mut sums = std::collections::BTreeMap::<u32, ([f64; 3], usize)>::new();
-        for (p, &link) in frame.points.iter().zip(&frame.truth) {
+        let points: Vec<[f64; 3]> = frame.points.iter().map(|p| p.map(f64::from)).collect();
+        let mut labels = Vec::with_capacity(points.len());
+        for (p, &link) in points.iter().zip(&frame.truth) {
             let Some(&id) = usize::try_from(link).ok().and_then(|l| part.get(l)) else {
+                labels.push(-1);
                 continue;
             };
+            labels.push(id as i32);
             let entry = sums.entry(id).or_insert(([0.0; 3], 0));
             for (sum, &c) in entry.0.iter_mut().zip(p) {
-                *sum += f64::from(c);
+                *sum += c;
             }
             entry.1 += 1;
         }
@@ -85,8 +94,13 @@ fn truth_features(g: &Generated) -> Result<Vec<Vec<f64>>> {
                 voxels,
             });
         }
+        labelled.push(Ok((format!("{f:04}"), name.to_path_buf(), points, labels)));
     }
-    Ok(features(&rows, g.frames.len(), 2)?)
+    let angles = protseg::motion::Motion::from_frames(labelled.into_iter(), name)?.joint_angles();
+    Kind::ALL
+        .iter()
+        .map(|&kind| Ok(features_of(kind, &rows, g.frames.len(), 2, &angles)?))
+        .collect()
 }
 
 /// Generates, writes and segments one sequence (or, with `reuse`, reads its earlier run).
@@ -108,44 +122,59 @@ fn make(job: &ActionSpec, action: usize, dir: &Path, reuse: bool) -> Result<Sequ
         .with_context(|| job.name.clone())?;
         segment_seconds = Some(clock.elapsed().as_secs_f64());
     }
-    let clock = Instant::now();
-    let features = protseg::actions::run_features(&run, Some(2))
-        .with_context(|| format!("{} (run `cargo xtask actions` without --reuse)", job.name))?;
-    let feature_seconds = clock.elapsed().as_secs_f64();
+    // Positions, then both (one motion per run); the angles are both's last columns.
+    let mut features = Vec::new();
+    let mut feature_seconds = Vec::new();
+    for kind in [Kind::Positions, Kind::Both] {
+        let clock = Instant::now();
+        features.push(
+            protseg::actions::run_features(&run, Some(2), kind).with_context(|| {
+                format!("{} (run `cargo xtask actions` without --reuse)", job.name)
+            })?,
+        );
+        feature_seconds.push(clock.elapsed().as_secs_f64());
+    }
+    let angles = features[1].iter().map(|f| f[DIM..].to_vec()).collect();
+    features.insert(1, angles);
+    feature_seconds.insert(1, feature_seconds[1]);
+    debug_assert_eq!(Kind::ALL, [Kind::Positions, Kind::Angles, Kind::Both]);
     Ok(Sequence {
         action,
         body: job.body,
         features,
-        truth: truth_features(&generated).with_context(|| job.name.clone())?,
+        truth: truth_features(&generated, &input).with_context(|| job.name.clone())?,
         segment_seconds,
         feature_seconds,
     })
 }
 
-/// One set's cross-validation: confusion matrices (rows: true action) of the HMMs and of the
-/// DTW baseline, and the seconds to classify each test sequence.
+/// Confusion matrices (rows: true action) of the HMMs and of the DTW baseline, and the
+/// seconds to classify each test sequence.
 struct Scores {
     hmm: Vec<Vec<usize>>,
     dtw: Vec<Vec<usize>>,
     classify_seconds: Vec<f64>,
 }
 
-fn cross_validate(
-    data: &[Sequence],
-    names: &[String],
-    options: &Options,
-    pick: fn(&Sequence) -> &Vec<Vec<f64>>,
-) -> Result<Scores> {
-    let n = names.len();
-    let mut out = Scores {
-        hmm: vec![vec![0; n]; n],
-        dtw: vec![vec![0; n]; n],
-        classify_seconds: Vec::new(),
-    };
-    let bodies = data.iter().map(|s| s.body + 1).max().unwrap_or(0);
-    for held in 0..bodies {
-        let (train, test): (Vec<&Sequence>, Vec<&Sequence>) =
-            data.iter().partition(|s| s.body != held);
+impl Scores {
+    fn new(actions: usize) -> Scores {
+        Scores {
+            hmm: vec![vec![0; actions]; actions],
+            dtw: vec![vec![0; actions]; actions],
+            classify_seconds: Vec::new(),
+        }
+    }
+
+    /// Trains on `train`, tests on `test`: the features `pick` gives, of the runs or of the
+    /// true parts, of the kind at `kind` in [`Kind::ALL`].
+    fn add(
+        &mut self,
+        train: &[&Sequence],
+        test: &[&Sequence],
+        names: &[String],
+        options: &Options,
+        (kind, pick): Pick,
+    ) -> Result<()> {
         let x: Vec<Vec<Vec<f64>>> = train.iter().map(|s| pick(s).clone()).collect();
         let y: Vec<String> = train.iter().map(|s| names[s.action].clone()).collect();
         let classifier = Classifier::train(&x, &y, options)?;
@@ -154,15 +183,52 @@ fn cross_validate(
         for s in test {
             let clock = Instant::now();
             let p = classifier.predict(pick(s))?;
-            out.classify_seconds
-                .push(clock.elapsed().as_secs_f64() + s.feature_seconds);
+            self.classify_seconds
+                .push(clock.elapsed().as_secs_f64() + s.feature_seconds[kind]);
             let index = |action: &str| names.iter().position(|a| a == action).unwrap_or(0);
-            out.hmm[s.action][index(&p.action)] += 1;
+            self.hmm[s.action][index(&p.action)] += 1;
             let nn = nearest_neighbour(&classifier, &views, &y, pick(s))
                 .context("no training sequence")?;
-            out.dtw[s.action][index(&nn.action)] += 1;
+            self.dtw[s.action][index(&nn.action)] += 1;
         }
+        Ok(())
     }
+}
+
+/// Which features a classifier reads: the kind's index in [`Kind::ALL`], and where its
+/// features are.
+type Pick<'a> = (usize, &'a dyn Fn(&Sequence) -> &Vec<Vec<f64>>);
+
+/// One set's cross-validation, folds leaving one body out.
+fn cross_validate(
+    data: &[Sequence],
+    names: &[String],
+    options: &Options,
+    pick: Pick,
+) -> Result<Scores> {
+    let mut out = Scores::new(names.len());
+    let bodies = data.iter().map(|s| s.body + 1).max().unwrap_or(0);
+    for held in 0..bodies {
+        let (train, test): (Vec<&Sequence>, Vec<&Sequence>) =
+            data.iter().partition(|s| s.body != held);
+        out.add(&train, &test, names, options, pick)?;
+    }
+    Ok(out)
+}
+
+/// Trained on the whole of one set, tested on the whole of the other (other bodies, seeds
+/// and styles).
+fn across_sets(
+    train: &[Sequence],
+    test: &[Sequence],
+    names: &[String],
+    options: &Options,
+    pick: Pick,
+) -> Result<Scores> {
+    let mut out = Scores::new(names.len());
+    let train: Vec<&Sequence> = train.iter().collect();
+    let test: Vec<&Sequence> = test.iter().collect();
+    out.add(&train, &test, names, options, pick)?;
     Ok(out)
 }
 
@@ -217,7 +283,7 @@ pub fn section(
     if let Some(s) = states {
         options.states = s;
     }
-    let mut results = Vec::new();
+    let mut sets = Vec::new();
     for set in [Set::Tuning, Set::Validation] {
         let dir = out.join(set.name());
         let jobs = action_set(set, height);
@@ -239,17 +305,44 @@ pub fn section(
             data.len(),
             started.elapsed().as_secs_f64()
         );
-        let scores = cross_validate(&data, &names, &options, |s| &s.features)?;
-        let truth = cross_validate(&data, &names, &options, |s| &s.truth)?;
-        results.push((set, data, scores, truth));
+        sets.push((set, data));
+    }
+    // Per kind of features: each set's cross-validation on the runs and on the true parts,
+    // and the runs trained on one set and tested on the other.
+    struct Results {
+        kind: Kind,
+        runs: Vec<Scores>,
+        truth: Vec<Scores>,
+        across: Vec<Scores>,
+    }
+    let mut results = Vec::new();
+    for (k, kind) in Kind::ALL.into_iter().enumerate() {
+        let runs: Pick = (k, &|s| &s.features[k]);
+        let truth: Pick = (k, &|s| &s.truth[k]);
+        let (tuning, validation) = (&sets[0].1, &sets[1].1);
+        results.push(Results {
+            kind,
+            runs: vec![
+                cross_validate(tuning, &names, &options, runs)?,
+                cross_validate(validation, &names, &options, runs)?,
+            ],
+            truth: vec![
+                cross_validate(tuning, &names, &options, truth)?,
+                cross_validate(validation, &names, &options, truth)?,
+            ],
+            across: vec![
+                across_sets(tuning, validation, &names, &options, runs)?,
+                across_sets(validation, tuning, &names, &options, runs)?,
+            ],
+        });
     }
 
     writeln!(md, "## Action recognition\n")?;
-    let (_, tuning, _, _) = &results[0];
-    let frames: Vec<f64> = tuning.iter().map(|s| s.features.len() as f64).collect();
+    let tuning = &sets[0].1;
+    let frames: Vec<f64> = tuning.iter().map(|s| s.features[0].len() as f64).collect();
     writeln!(
         md,
-        "Beyond the paper (its section 5 proposes the parts' trajectories as features): the action a body performs, told from the tracked parts alone. The dataset (`cargo xtask actions`, under `target/actions/h{height}/`, with a `labels.csv` per set for `protseg classify train`): {n} actions of the human model ({}), each by six bodies at two speeds (every frame, every second frame), twice, each time with its own seed (boundary noise 0.1), heading about the vertical and style (the movement 0.75 to 1.05 times as large, 0.8 to 1.25 times as long, every key's time and angles jittered by up to 10 degrees, left and right swapped half the time, a cycle started anywhere); {height} voxels of height, {:.1} frames on average. Two sets of {} sequences: the tuning set (bodies {}), on which the classifier's options were chosen, and the validation set (bodies {}, other seeds), which nobody tunes on. Each sequence is segmented by protseg's defaults; its features are the tracked parts' positions relative to the torso by body size, and their velocities (`protseg-action`). Folds leave one body out: no test body, and no test seed, is seen in training.\n",
+        "Beyond the paper (its section 5 proposes the parts' trajectories as features): the action a body performs, told from the tracked parts alone. The dataset (`cargo xtask actions`, under `target/actions/h{height}/`, with a `labels.csv` per set for `protseg classify train`): {n} actions of the human model ({}), each by six bodies at two speeds (every frame, every second frame), twice, each time with its own seed (boundary noise 0.1), heading about the vertical and style (the movement 0.75 to 1.05 times as large, 0.8 to 1.25 times as long, every key's time and angles jittered by up to 10 degrees, left and right swapped half the time, a cycle started anywhere); {height} voxels of height, {:.1} frames on average. Two sets of {} sequences: the tuning set (bodies {}), on which the classifier's options were chosen, and the validation set (bodies {}, other seeds), which nobody tunes on. Each sequence is segmented by protseg's defaults. Its features (`protseg-action`) are the tracked parts' positions relative to the torso by body size and their velocities (positions), or the angle at each part's joint with the part it joins and its velocity (angles: the joint angles of `protseg export --angles`), or both. Cross-validation folds leave one body out: no test body, and no test seed, is seen in training; across the sets, the classifier is trained on the whole of one set and tested on the whole of the other.\n",
         actions.join(", "),
         mean(&frames),
         tuning.len(),
@@ -259,38 +352,53 @@ pub fn section(
     )?;
     writeln!(
         md,
-        "| classifier | tuning set | validation set | tuning set, true parts | validation set, true parts |"
+        "| features | classifier | tuning set | validation set | trained on tuning, tested on validation | trained on validation, tested on tuning | tuning set, true parts | validation set, true parts |"
     )?;
-    writeln!(md, "| --- | --- | --- | --- | --- |")?;
-    let row = |pick: fn(&Scores) -> &Vec<Vec<usize>>| -> Vec<String> {
-        let tracked = results.iter().map(|(_, _, s, _)| accuracy(pick(s)));
-        let truth = results.iter().map(|(_, _, _, t)| accuracy(pick(t)));
-        tracked.chain(truth).map(|a| format!("{a:.3}")).collect()
+    writeln!(md, "| --- | --- | --- | --- | --- | --- | --- | --- |")?;
+    let row = |r: &Results, pick: fn(&Scores) -> &Vec<Vec<usize>>| -> Vec<String> {
+        let all = r.runs.iter().chain(&r.across).chain(&r.truth);
+        all.map(|s| format!("{:.3}", accuracy(pick(s)))).collect()
     };
-    let hmm = row(|s| &s.hmm);
-    let dtw = row(|s| &s.dtw);
+    let mut summary = Vec::new();
+    for r in &results {
+        let hmm = row(r, |s| &s.hmm);
+        let dtw = row(r, |s| &s.dtw);
+        writeln!(
+            md,
+            "| {} | a Gaussian HMM per action ({} states, Baum-Welch) | {} |",
+            r.kind.name(),
+            options.states,
+            hmm.join(" | ")
+        )?;
+        writeln!(
+            md,
+            "| {} | nearest neighbour by dynamic time warping (baseline) | {} |",
+            r.kind.name(),
+            dtw.join(" | ")
+        )?;
+        summary.push(format!(
+            "{}: HMM {}, DTW {}",
+            r.kind.name(),
+            hmm.join(" / "),
+            dtw.join(" / ")
+        ));
+    }
     writeln!(
         md,
-        "| a Gaussian HMM per action ({} states, Baum-Welch) | {} |",
-        options.states,
-        hmm.join(" | ")
+        "\nThe true parts are the generator's: its head, arms and legs, and the rest as the torso, by their centroids and their poses fitted to the true labels (a perfect segmentation whose ids never change); the other columns are protseg's runs. The classifier (`protseg classify`) reads positions, the features that generalise best here; the rest of this section is theirs.\n"
     )?;
-    writeln!(
-        md,
-        "| nearest neighbour by dynamic time warping (baseline) | {} |\n",
-        dtw.join(" | ")
-    )?;
-    writeln!(
-        md,
-        "The true parts are the generator's: its head, arms and legs, and the rest as the torso, by their centroids (a perfect segmentation whose ids never change); the other columns are protseg's runs.\n"
-    )?;
-    let segment: Vec<f64> = results
+    let chosen = results
         .iter()
-        .flat_map(|(_, d, _, _)| d.iter().filter_map(|s| s.segment_seconds))
+        .find(|r| r.kind == Kind::Positions)
+        .context("the positions' scores")?;
+    let segment: Vec<f64> = sets
+        .iter()
+        .flat_map(|(_, d)| d.iter().filter_map(|s| s.segment_seconds))
         .collect();
-    let classify: Vec<f64> = results
+    let classify: Vec<f64> = chosen
+        .runs
         .iter()
-        .flat_map(|(_, _, s, _)| s.classify_seconds.iter().copied())
+        .flat_map(|s| s.classify_seconds.iter().copied())
         .collect();
     if segment.is_empty() {
         writeln!(
@@ -309,7 +417,7 @@ pub fn section(
             100.0 * mean(&classify) / mean(&segment)
         )?;
     }
-    for (set, _, s, _) in &results {
+    for ((set, _), s) in sets.iter().zip(&chosen.runs) {
         writeln!(
             md,
             "Confused more than once, {} set: HMM {}; DTW {}.\n",
@@ -318,9 +426,10 @@ pub fn section(
             confusions(&s.dtw, &names)
         )?;
     }
-    let panels: Vec<(String, &Vec<Vec<usize>>)> = results
+    let panels: Vec<(String, &Vec<Vec<usize>>)> = sets
         .iter()
-        .flat_map(|(set, _, s, _)| {
+        .zip(&chosen.runs)
+        .flat_map(|((set, _), s)| {
             [
                 (format!("HMM, {} set", set.name()), &s.hmm),
                 (format!("DTW, {} set", set.name()), &s.dtw),
@@ -340,8 +449,8 @@ pub fn section(
         if reuse { " (runs reused)" } else { "" }
     )?;
     eprintln!(
-        "actions: HMM {} / {}, DTW {} / {} (tuning / validation; true parts: HMM {} / {}, DTW {} / {})",
-        hmm[0], hmm[1], dtw[0], dtw[1], hmm[2], hmm[3], dtw[2], dtw[3]
+        "actions (tuning / validation / tuning to validation / validation to tuning / true parts tuning / validation):\n  {}",
+        summary.join("\n  ")
     );
     Ok(())
 }
@@ -376,27 +485,30 @@ pub fn run(args: &Args) -> Result<()> {
         args.reuse,
         args.height,
     )?;
-    let new = spliced(&old, &section_md)?;
+    let new = spliced(&old, HEADING, &section_md)?;
     protseg_voxel::write_atomic(&report, new.as_bytes())?;
     eprintln!("actions: wrote {}", report.display());
     Ok(())
 }
 
-/// `report` with its action section replaced by `section` (or, if it has none, inserted
-/// before its pictures).
-fn spliced(report: &str, section: &str) -> Result<String> {
-    let (before, after) = match report.find(HEADING) {
+/// `report` with its section under `heading` replaced by `section` (or, if it has none,
+/// inserted before its pictures).
+pub fn spliced(report: &str, heading: &str, section: &str) -> Result<String> {
+    let (before, after) = match report.find(heading) {
         Some(start) => {
-            let rest = &report[start + HEADING.len()..];
+            let rest = &report[start + heading.len()..];
             let end = rest
                 .find("\n## ")
-                .map_or(report.len(), |e| start + HEADING.len() + e + 1);
+                .map_or(report.len(), |e| start + heading.len() + e + 1);
             (&report[..start], &report[end..])
         }
         None => match report.find("\n## Pictures") {
             Some(at) => (&report[..at + 1], &report[at + 1..]),
             None => {
-                bail!("the report has no action section and no pictures section to put it before")
+                bail!(
+                    "the report has no `{}` section and no pictures section to put it before",
+                    heading.trim()
+                )
             }
         },
     };
@@ -410,14 +522,14 @@ mod tests {
     #[test]
     fn a_section_replaces_the_previous_one_and_nothing_else() {
         let report = "# R\n\n## A\n\na\n\n## Action recognition\n\nold\n\n## Pictures\n\np\n";
-        let new = spliced(report, "## Action recognition\n\nnew\n\n").unwrap();
+        let new = spliced(report, HEADING, "## Action recognition\n\nnew\n\n").unwrap();
         assert_eq!(
             new,
             "# R\n\n## A\n\na\n\n## Action recognition\n\nnew\n\n## Pictures\n\np\n"
         );
         let without = "# R\n\n## A\n\na\n\n## Pictures\n\np\n";
         assert_eq!(
-            spliced(without, "## Action recognition\n\nnew\n\n").unwrap(),
+            spliced(without, HEADING, "## Action recognition\n\nnew\n\n").unwrap(),
             new
         );
     }

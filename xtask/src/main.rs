@@ -6,6 +6,7 @@ mod bench;
 mod experiments;
 mod fixtures;
 mod fuzz;
+mod motion;
 mod real;
 mod samples;
 mod soak;
@@ -57,6 +58,9 @@ enum Task {
     /// sequences each), segmented, and the action classifiers cross-validated on unseen
     /// bodies: the "Action recognition" section of docs/results.md.
     Actions(actions::Args),
+    /// The motion outputs (poses, joint angles, the skeleton's joints) on the committed
+    /// fixtures against their ground truth: the "Motion capture" section of docs/results.md.
+    Motion(motion::Args),
     /// The real sequences of ../shared/data at several heights and frame strides, the default
     /// beside EM and the transfer alone, tuning and validation sets apart: docs/real.md.
     Real(real::Args),
@@ -138,6 +142,7 @@ fn main() -> ExitCode {
         Task::Fuzz { minutes } => fuzz::run(minutes),
         Task::Man { out } => man(&out).map(|()| ExitCode::SUCCESS),
         Task::Actions(args) => actions::run(&args).map(|()| ExitCode::SUCCESS),
+        Task::Motion(args) => motion::run(&args).map(|()| ExitCode::SUCCESS),
         Task::Real(args) => real::run(&args).map(|()| ExitCode::SUCCESS),
         Task::Wheel { out } => wheel::run(&out).map(|()| ExitCode::SUCCESS),
     };

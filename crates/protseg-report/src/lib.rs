@@ -8,6 +8,7 @@
 
 pub mod export;
 pub mod motion;
+pub mod motion_scores;
 pub mod pictures;
 pub mod report;
 pub mod viewer;

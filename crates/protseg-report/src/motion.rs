@@ -163,16 +163,65 @@ impl Motion {
     pub fn angles_csv(&self) -> Result<String, Error> {
         let skeleton = self.skeleton()?;
         let mut out = String::from("frame,stem,parent,child,degrees\n");
-        let poses = self.relative_to_rest();
         let joints = &skeleton.joints;
-        let frames = self.stems.iter().zip(&poses).enumerate().skip(self.rest);
-        for (t, (stem, poses)) in frames {
-            for (j, degrees) in joints.iter().skip(1).zip(skeleton.angles(poses)) {
+        for (t, angles) in self.angles(skeleton) {
+            for (j, degrees) in joints.iter().skip(1).zip(angles) {
                 let parent = joints[j.parent.unwrap_or(0)].id;
+                let stem = &self.stems[t];
                 let _ = writeln!(out, "{t},{stem},{parent},{},{degrees:.4}", j.id);
             }
         }
         Ok(out)
+    }
+
+    /// Per frame from the skeleton's rest frame on, its index and the angle in degrees at
+    /// each joint but the root's ([`Skeleton::angles`]).
+    fn angles(&self, skeleton: &Skeleton) -> Vec<(usize, Vec<f64>)> {
+        let poses = self.relative_to_rest();
+        let frames = poses.iter().enumerate().skip(self.rest);
+        frames
+            .map(|(t, poses)| (t, skeleton.angles(poses)))
+            .collect()
+    }
+
+    /// Per part with a parent in the skeleton, its joint's angle in degrees in every frame:
+    /// `None` before the skeleton's rest frame and where the part has no pose (the angle is
+    /// not held). Empty for a run with no skeleton.
+    pub fn joint_angles(&self) -> BTreeMap<u32, Vec<Option<f64>>> {
+        let Some(skeleton) = &self.skeleton else {
+            return BTreeMap::new();
+        };
+        let children = &skeleton.joints[1..];
+        let mut out: BTreeMap<u32, Vec<Option<f64>>> = children
+            .iter()
+            .map(|j| (j.id, vec![None; self.stems.len()]))
+            .collect();
+        for (t, angles) in self.angles(skeleton) {
+            let posed: BTreeSet<u32> = self.poses[t].iter().map(|p| p.id).collect();
+            for (j, degrees) in children.iter().zip(angles) {
+                if let Some(track) = out.get_mut(&j.id).filter(|_| posed.contains(&j.id)) {
+                    track[t] = Some(degrees);
+                }
+            }
+        }
+        out
+    }
+
+    /// [`Motion::joint_angles`] keyed by each joint's (parent, child) ids.
+    pub fn joint_angles_by_pair(&self) -> BTreeMap<(u32, u32), Vec<Option<f64>>> {
+        let Some(skeleton) = &self.skeleton else {
+            return BTreeMap::new();
+        };
+        let joints = &skeleton.joints;
+        let mut by_part = self.joint_angles();
+        joints
+            .iter()
+            .skip(1)
+            .filter_map(|j| {
+                let parent = joints[j.parent.unwrap_or(0)].id;
+                Some(((parent, j.id), by_part.remove(&j.id)?))
+            })
+            .collect()
     }
 
     /// Per frame, the skeleton's bones as segments (each node's joint from its parent's, and
@@ -185,12 +234,39 @@ impl Motion {
             return vec![Vec::new(); self.stems.len()];
         };
         let joints = &skeleton.joints;
-        let turn = |m: &Rigid, v: [f64; 3]| {
-            let r = &m.rotation;
-            [0, 1, 2].map(|a| r[a][0] * v[0] + r[a][1] * v[1] + r[a][2] * v[2])
+        let poses = self.relative_to_rest();
+        self.joint_positions()
+            .iter()
+            .zip(&poses)
+            .map(|(at, frame)| {
+                let mut bones = Vec::new();
+                if at.is_empty() {
+                    return bones;
+                }
+                let pose = |id: u32| frame.get(&id).copied().unwrap_or(Rigid::IDENTITY);
+                for (i, j) in joints.iter().enumerate() {
+                    if let Some(p) = j.parent {
+                        bones.push([at[p], at[i]]);
+                    }
+                    if joints.iter().all(|c| c.parent != Some(i)) {
+                        let end = turn(&pose(j.id), sub(j.end, j.position));
+                        bones.push([at[i], add(at[i], end)]);
+                    }
+                }
+                bones
+            })
+            .collect()
+    }
+
+    /// Per frame, where the BVH's forward kinematics puts each node of the skeleton (in
+    /// [`Skeleton::joints`] order): the root where its pose carries it, every other node its
+    /// rest offset from its parent's node turned by the parent's rotation. Empty before the
+    /// skeleton's first frame, and for a run with no skeleton.
+    pub fn joint_positions(&self) -> Vec<Vec<[f64; 3]>> {
+        let Some(skeleton) = &self.skeleton else {
+            return vec![Vec::new(); self.stems.len()];
         };
-        let offset = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-        let plus = |a: [f64; 3], b: [f64; 3]| [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
+        let joints = &skeleton.joints;
         self.relative_to_rest()
             .iter()
             .enumerate()
@@ -206,24 +282,14 @@ impl Motion {
                         None => pose(j.id).apply(j.position),
                         Some(p) => {
                             let parent = &joints[p];
-                            plus(
+                            add(
                                 at[p],
-                                turn(&pose(parent.id), offset(j.position, parent.position)),
+                                turn(&pose(parent.id), sub(j.position, parent.position)),
                             )
                         }
                     });
                 }
-                let mut bones = Vec::new();
-                for (i, j) in joints.iter().enumerate() {
-                    if let Some(p) = j.parent {
-                        bones.push([at[p], at[i]]);
-                    }
-                    if joints.iter().all(|c| c.parent != Some(i)) {
-                        let end = turn(&pose(j.id), offset(j.end, j.position));
-                        bones.push([at[i], plus(at[i], end)]);
-                    }
-                }
-                bones
+                at
             })
             .collect()
     }
@@ -263,6 +329,19 @@ impl Motion {
             1.0 / fps,
         ))
     }
+}
+
+fn turn(m: &Rigid, v: [f64; 3]) -> [f64; 3] {
+    let r = &m.rotation;
+    [0, 1, 2].map(|a| r[a][0] * v[0] + r[a][1] * v[1] + r[a][2] * v[2])
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
 /// `m` after undoing `first`: `m ∘ first⁻¹`.

@@ -1,10 +1,12 @@
 //! `protseg classify`: actions recognised from finished runs, with [`protseg_action`]'s
 //! features and hidden Markov models. A run's features come from its `trajectories.csv`,
 //! its frame count from `summary.json`, and its up axis from its frames (as `render` finds
-//! it) unless given.
+//! it) unless given. The classifier reads the parts' positions ([`Kind::Positions`]); joint
+//! angles, from the run's motion ([`crate::motion::Motion`]), generalised worse
+//! (docs/results.md, "Action recognition") and are only measured.
 
 use protseg_action::classify::{Classifier, Options, Prediction};
-use protseg_action::features::{DIM, Observation, features};
+use protseg_action::features::{Angles, DIM, Kind, Observation, features_of};
 use protseg_voxel::{Error, read_file, write_atomic};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -26,9 +28,9 @@ fn action_error(path: &Path, e: protseg_action::Error) -> Error {
     Error::content(path, e.to_string())
 }
 
-/// The features of the finished run in `dir`; `up` the vertical axis, or `None` to find it
-/// from the run's first frame.
-pub fn run_features(dir: &Path, up: Option<usize>) -> Result<Vec<Vec<f64>>, Error> {
+/// The features of `kind` of the finished run in `dir`; `up` the vertical axis, or `None` to
+/// find it from the run's first frame.
+pub fn run_features(dir: &Path, up: Option<usize>, kind: Kind) -> Result<Vec<Vec<f64>>, Error> {
     let run = crate::run_dir::Summary::read(dir)?;
     let up = match up {
         Some(a) => a,
@@ -50,7 +52,12 @@ pub fn run_features(dir: &Path, up: Option<usize>) -> Result<Vec<Vec<f64>>, Erro
             voxels: r.voxels,
         })
         .collect();
-    features(&rows, run.frames.len(), up).map_err(|e| action_error(&path, e))
+    let angles: Angles = if kind.needs_angles() {
+        crate::motion::Motion::of(dir, None, &mut |_, _| {})?.joint_angles()
+    } else {
+        Angles::new()
+    };
+    features_of(kind, &rows, run.frames.len(), up, &angles).map_err(|e| action_error(&path, e))
 }
 
 /// Reads `labels.csv` (`run,action`, run folders relative to the file's folder).
@@ -101,7 +108,7 @@ pub fn train(
     }
     let mut sequences = Vec::with_capacity(labels.len());
     for (run, _) in labels {
-        sequences.push(run_features(run, up)?);
+        sequences.push(run_features(run, up, Kind::Positions)?);
     }
     let actions: Vec<String> = labels.iter().map(|(_, a)| a.clone()).collect();
     let classifier =
@@ -141,7 +148,7 @@ pub fn read_model(path: &Path) -> Result<ModelFile, Error> {
 
 /// `classify predict`: the likeliest action of the run in `dir`.
 pub fn predict(model: &ModelFile, dir: &Path, up: Option<usize>) -> Result<Prediction, Error> {
-    let x = run_features(dir, up)?;
+    let x = run_features(dir, up, Kind::Positions)?;
     model
         .classifier
         .predict(&x)

@@ -41,5 +41,5 @@ pub mod cli;
 pub mod method;
 pub mod segment;
 
-pub use protseg_report::{export, motion, pictures, report, viewer};
+pub use protseg_report::{export, motion, motion_scores, pictures, report, viewer};
 pub use protseg_run::{VERSION, config, run_dir, target};

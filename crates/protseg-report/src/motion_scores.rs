@@ -1,0 +1,143 @@
+//! How good a run's motion is: its joint angles against the same angles on a fixture's
+//! ground-truth parts ([`angle_error`]), and where the skeleton's forward kinematics puts
+//! each joint against where each frame's own stick model finds it ([`joint_drift`]).
+
+use crate::motion::{Labelled, Motion};
+use protseg_eval::Apriori;
+use protseg_voxel::Error;
+use protseg_voxel::fixture::FixtureDir;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The motion of a fixture's ground truth, its links grouped into limbs (the fixture's
+/// `limbs` grouping), and those labels frame by frame.
+pub fn truth_motion(root: &Path) -> Result<(Motion, Vec<Vec<i32>>), Error> {
+    let fx = FixtureDir::open(root)?;
+    let m = &fx.manifest;
+    let limbs = Apriori::all(&m.links, &m.apriori)
+        .into_iter()
+        .find(|a| a.name == "limbs")
+        .ok_or_else(|| Error::content(root, "the fixture has no `limbs` grouping"))?;
+    let mut labels_of = Vec::new();
+    let mut frames: Vec<Result<Labelled, Error>> = Vec::new();
+    for t in 0..m.frames.len() {
+        let frame = fx.read_frame(t)?;
+        let points: Vec<[f64; 3]> = frame.points.iter().map(|p| p.map(f64::from)).collect();
+        let labels = limbs.groups(&frame.truth);
+        labels_of.push(labels.clone());
+        frames.push(Ok((
+            m.frames[t].clone(),
+            root.to_path_buf(),
+            points,
+            labels,
+        )));
+    }
+    Ok((Motion::from_frames(frames.into_iter(), root)?, labels_of))
+}
+
+/// Each of our part ids named by the truth label it overlaps most.
+fn names(ours: &[i32], truth: &[i32]) -> BTreeMap<u32, u32> {
+    let mut count: BTreeMap<(u32, u32), usize> = BTreeMap::new();
+    for (&o, &t) in ours.iter().zip(truth) {
+        if let (Ok(o), Ok(t)) = (u32::try_from(o), u32::try_from(t)) {
+            *count.entry((o, t)).or_insert(0) += 1;
+        }
+    }
+    let mut best: BTreeMap<u32, (usize, u32)> = BTreeMap::new();
+    for ((o, t), n) in count {
+        let e = best.entry(o).or_insert((0, t));
+        if n > e.0 {
+            *e = (n, t);
+        }
+    }
+    best.into_iter().map(|(o, (_, t))| (o, t)).collect()
+}
+
+/// Our joint angles against the truth's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AngleError {
+    /// Our joints (but the root) whose two parts name a joint of the truth's skeleton.
+    pub matched: usize,
+    /// Our joints but the root.
+    pub joints: usize,
+    /// The mean absolute difference in degrees over the matched joints and every frame both
+    /// have an angle in.
+    pub degrees: f64,
+}
+
+/// Compares `ours` with `truth` joint by joint: each of our parts is named by the truth part
+/// it overlaps most in the first frame (`our_labels` and `truth_labels`, the first frame's),
+/// and a joint of ours is matched when its two parts name the two parts of one of the
+/// truth's joints (in either order).
+pub fn angle_error(
+    ours: &Motion,
+    our_labels: &[i32],
+    truth: &Motion,
+    truth_labels: &[i32],
+) -> AngleError {
+    let named = names(our_labels, truth_labels);
+    let ours_by_joint = ours.joint_angles_by_pair();
+    let truth_by_joint = truth.joint_angles_by_pair();
+    let mut errors = Vec::new();
+    let mut matched = 0;
+    for ((p, c), series) in &ours_by_joint {
+        let (Some(lp), Some(lc)) = (named.get(p), named.get(c)) else {
+            continue;
+        };
+        let Some(expected) = truth_by_joint
+            .get(&(*lp, *lc))
+            .or_else(|| truth_by_joint.get(&(*lc, *lp)))
+        else {
+            continue;
+        };
+        matched += 1;
+        let both = series.iter().zip(expected);
+        errors.extend(both.filter_map(|(a, b)| Some((a.as_ref()? - b.as_ref()?).abs())));
+    }
+    AngleError {
+        matched,
+        joints: ours_by_joint.len(),
+        degrees: errors.iter().sum::<f64>() / errors.len().max(1) as f64,
+    }
+}
+
+/// Per frame from the skeleton's rest frame, the distance in voxels (the frame's voxel
+/// pitch) from each joint of the skeleton's forward kinematics ([`Motion::joint_positions`])
+/// to the same joint of that frame's own stick model (the contact centre between the two
+/// parts), for the joints that frame's model has. `frames` are the motion's labelled frames
+/// again.
+pub fn joint_drift(
+    motion: &Motion,
+    frames: impl Iterator<Item = Result<Labelled, Error>>,
+) -> Result<Vec<f64>, Error> {
+    let Some(skeleton) = &motion.skeleton else {
+        return Ok(Vec::new());
+    };
+    let joints = &skeleton.joints;
+    let fk = motion.joint_positions();
+    let mut out = Vec::new();
+    for (t, frame) in frames.enumerate() {
+        let (_, path, points, labels) = frame?;
+        let Some(at) = fk.get(t).filter(|at| !at.is_empty()) else {
+            continue;
+        };
+        if points.len() < 2 {
+            continue;
+        }
+        let pitch =
+            protseg_model::pitch(&points).map_err(|e| Error::content(&path, e.to_string()))?;
+        let model = protseg_model::Model::recover(&points, &labels, pitch)
+            .map_err(|e| Error::content(&path, e.to_string()))?;
+        for (i, j) in joints.iter().enumerate().skip(1) {
+            let parent = joints[j.parent.unwrap_or(0)].id;
+            let found = model
+                .joints
+                .iter()
+                .find(|c| c.clusters == [parent, j.id] || c.clusters == [j.id, parent]);
+            if let Some(c) = found {
+                out.push(protseg_graph::distance2(&at[i], &c.position).sqrt() / pitch);
+            }
+        }
+    }
+    Ok(out)
+}
