@@ -1,8 +1,9 @@
 //! `cargo xtask actions`: the action datasets ([`protseg_body::action_set`]: a tuning and a
 //! validation set of 216 sequences each), segmented by protseg's defaults, and the action
-//! classifiers cross-validated on each, folds leaving one body out (so the test bodies, and
-//! every test seed, are never seen in training): the "Action recognition" section of
-//! docs/results.md, which `cargo xtask experiments` writes too.
+//! classifiers on each kind of features (positions, joint angles, both): cross-validated on
+//! each set, folds leaving one body out (so the test bodies, and every test seed, are never
+//! seen in training), and trained on one set and tested on the other. The "Action
+//! recognition" section of docs/results.md, which `cargo xtask experiments` writes too.
 
 use anyhow::{Context, Result, bail};
 use protseg::action::classify::{Classifier, Options, nearest_neighbour};
@@ -471,23 +472,30 @@ pub fn run(args: &Args) -> Result<()> {
     let report = crate::workspace_root().join(&args.report);
     let plots = report.parent().unwrap_or(Path::new(".")).join("results");
     std::fs::create_dir_all(&plots)?;
-    let old = std::fs::read_to_string(&report).with_context(|| {
+    rewrite_section(&report, HEADING, |md| {
+        section(md, &plots, args.states, args.reuse, args.height)
+    })?;
+    eprintln!("actions: wrote {}", report.display());
+    Ok(())
+}
+
+/// Replaces the section under `heading` of the report at `path` by what `make` writes (the
+/// report read first, so that a missing one fails before the experiment runs).
+pub fn rewrite_section(
+    path: &Path,
+    heading: &str,
+    make: impl FnOnce(&mut String) -> Result<()>,
+) -> Result<()> {
+    let old = std::fs::read_to_string(path).with_context(|| {
         format!(
             "reading {} (`cargo xtask experiments` writes it)",
-            report.display()
+            path.display()
         )
     })?;
-    let mut section_md = String::new();
-    section(
-        &mut section_md,
-        &plots,
-        args.states,
-        args.reuse,
-        args.height,
-    )?;
-    let new = spliced(&old, HEADING, &section_md)?;
-    protseg_voxel::write_atomic(&report, new.as_bytes())?;
-    eprintln!("actions: wrote {}", report.display());
+    let mut md = String::new();
+    make(&mut md)?;
+    let new = spliced(&old, heading, &md)?;
+    protseg_voxel::write_atomic(path, new.as_bytes())?;
     Ok(())
 }
 

@@ -103,16 +103,7 @@ pub fn section(md: &mut String) -> Result<()> {
 /// Runs the measurement and puts its section into the report, in place of the previous one.
 pub fn run(args: &Args) -> Result<()> {
     let report = crate::workspace_root().join(&args.report);
-    let old = std::fs::read_to_string(&report).with_context(|| {
-        format!(
-            "reading {} (`cargo xtask experiments` writes it)",
-            report.display()
-        )
-    })?;
-    let mut md = String::new();
-    section(&mut md)?;
-    let new = crate::actions::spliced(&old, HEADING, &md)?;
-    protseg_voxel::write_atomic(&report, new.as_bytes())?;
+    crate::actions::rewrite_section(&report, HEADING, section)?;
     eprintln!("motion: wrote {}", report.display());
     Ok(())
 }
