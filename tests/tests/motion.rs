@@ -56,6 +56,12 @@ fn joint_angles_follow_the_ground_truth() {
         )
         .unwrap();
         let error = angle_error(&ours, &first, &truth, &truth_labels[0]);
+        // The truth against itself: every joint matched, no error.
+        let itself = angle_error(&truth, &truth_labels[0], &truth, &truth_labels[0]);
+        assert!(
+            itself.matched == itself.joints && itself.degrees == 0.0,
+            "{name}"
+        );
         // The angles the classifier reads are the CSV's, where the part has a pose.
         let csv = ours.angles_csv().unwrap();
         let by_part = ours.joint_angles();
