@@ -32,8 +32,6 @@ pub struct Motion {
     pub rest: usize,
     /// What names the run in messages.
     name: PathBuf,
-    /// Frames per second of the input, when its manifest says.
-    pub frame_rate: Option<f64>,
 }
 
 fn motion_error(path: &Path, e: protseg_motion::Error) -> Error {
@@ -55,9 +53,7 @@ impl Motion {
             let labels_path = dir.join("labels").join(format!("{}.npy", run.stem(t)));
             Ok((run.stem(t).to_string(), labels_path, frame.points, labels))
         });
-        let mut motion = Motion::from_frames(frames, dir)?;
-        motion.frame_rate = frame_rate(&run.input);
-        Ok(motion)
+        Motion::from_frames(frames, dir)
     }
 
     /// The motion of labelled frames; `dir` names them in messages.
@@ -94,7 +90,6 @@ impl Motion {
             poses,
             skeleton: skeleton.map(|s| s.0),
             rest,
-            frame_rate: None,
             name: dir.to_path_buf(),
         })
     }
@@ -362,7 +357,7 @@ fn after_inverse(m: Rigid, first: Rigid) -> Rigid {
 }
 
 /// The frame rate a fixture folder's (or a manifest's) `frame_rate` says.
-fn frame_rate(input: &Path) -> Option<f64> {
+pub fn frame_rate(input: &Path) -> Option<f64> {
     let root = if input.file_name().is_some_and(|n| n == "manifest.json") {
         input.parent()?.to_path_buf()
     } else {

@@ -536,6 +536,16 @@ pub fn render(args: &RenderArgs) -> Result<(), Failure> {
 
 /// `protseg export`.
 pub fn export(args: &ExportArgs) -> Result<(), Failure> {
+    let motion = args.poses.is_some()
+        || args.angles.is_some()
+        || args.angles_plot.is_some()
+        || args.bvh.is_some();
+    // Every motion request checked before anything is written or computed.
+    let bvh_fps = if motion {
+        check_motion_request(args)?
+    } else {
+        None
+    };
     if let Some(out) = &args.out {
         let bar = progress_bar(0, args.quiet, "export");
         let written = protseg::export::ply(
@@ -557,25 +567,21 @@ pub fn export(args: &ExportArgs) -> Result<(), Failure> {
             );
         }
     }
-    if args.poses.is_some()
-        || args.angles.is_some()
-        || args.angles_plot.is_some()
-        || args.bvh.is_some()
-    {
-        export_motion(args)?;
+    if motion {
+        export_motion(args, bvh_fps)?;
     }
     Ok(())
 }
 
-/// `protseg export --poses / --angles / --bvh`.
-fn export_motion(args: &ExportArgs) -> Result<(), Failure> {
-    use protseg::motion::{Motion, write_text};
+/// Refuses a motion request before any work: a bad --fps, a file the user has (never
+/// replaced without --force), a BVH whose frame rate neither the input nor --fps gives.
+/// Returns the BVH's frames per second when --bvh is asked.
+fn check_motion_request(args: &ExportArgs) -> Result<Option<f64>, Failure> {
     if let Some(fps) = args.fps.filter(|f| !(f.is_finite() && *f > 0.0)) {
         return Err(Failure::usage(format!(
             "--fps {fps} must be a positive number"
         )));
     }
-    // Refused before any work: a file the user has is never replaced without --force.
     for (path, flag) in [
         (&args.poses, "--poses"),
         (&args.angles, "--angles"),
@@ -586,6 +592,22 @@ fn export_motion(args: &ExportArgs) -> Result<(), Failure> {
             protseg::target::file(path, args.force, flag)?;
         }
     }
+    if args.bvh.is_none() {
+        return Ok(None);
+    }
+    let input = protseg::export::RunFrames::open(&args.dir, args.input.as_deref())?.input;
+    match args.fps.or_else(|| protseg::motion::frame_rate(&input)) {
+        Some(fps) => Ok(Some(fps)),
+        None => Err(Failure::usage(
+            "the input does not say its frame rate: give the BVH's with --fps".to_string(),
+        )),
+    }
+}
+
+/// `protseg export --poses / --angles / --bvh`, the requests checked
+/// ([`check_motion_request`]); `bvh_fps` the BVH's frames per second.
+fn export_motion(args: &ExportArgs, bvh_fps: Option<f64>) -> Result<(), Failure> {
+    use protseg::motion::{Motion, write_text};
     let bar = progress_bar(0, args.quiet, "motion");
     let motion = Motion::of(&args.dir, args.input.as_deref(), &mut |done, total| {
         bar.set_length(total as u64);
@@ -600,12 +622,7 @@ fn export_motion(args: &ExportArgs) -> Result<(), Failure> {
     if let Some(path) = &args.angles {
         texts.push((path, motion.angles_csv()?, "--angles"));
     }
-    if let Some(path) = &args.bvh {
-        let Some(fps) = args.fps.or(motion.frame_rate) else {
-            return Err(Failure::usage(
-                "the input does not say its frame rate: give the BVH's with --fps".to_string(),
-            ));
-        };
+    if let (Some(path), Some(fps)) = (&args.bvh, bvh_fps) {
         texts.push((path, motion.bvh(fps)?, "--bvh"));
     }
     if args.angles_plot.is_some() {

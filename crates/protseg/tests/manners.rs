@@ -461,4 +461,20 @@ fn export_of_the_motion_refuses_bad_requests_before_writing_anything() {
     let o = protseg(&["export", s(&run), "--poses", s(&poses)]);
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(std::fs::read(&poses).unwrap(), before);
+    // The motion's requests are checked before the PLY files are written, too.
+    let ply = dir.join("ply");
+    let o = protseg(&["export", s(&run), "-o", s(&ply), "--poses", s(&poses)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!ply.exists(), "no PLY folder for a refused request");
+    let o = protseg(&[
+        "export",
+        s(&run),
+        "-o",
+        s(&ply),
+        "--bvh",
+        s(&bvh),
+        "--force",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "no frame rate");
+    assert!(!ply.exists(), "no PLY folder for a refused request");
 }
