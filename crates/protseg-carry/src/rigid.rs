@@ -102,6 +102,36 @@ impl Rigid {
         let r = &self.rotation;
         [0, 1, 2].map(|a| r[a][0] * p[0] + r[a][1] * p[1] + r[a][2] * p[2] + self.translation[a])
     }
+
+    /// The direction `v` turned by the rotation alone.
+    pub fn turn(&self, v: [f64; 3]) -> [f64; 3] {
+        let r = &self.rotation;
+        [0, 1, 2].map(|a| r[a][0] * v[0] + r[a][1] * v[1] + r[a][2] * v[2])
+    }
+
+    /// This motion, then `second`.
+    pub fn then(&self, second: &Rigid) -> Rigid {
+        let (a, b) = (&self.rotation, &second.rotation);
+        Rigid {
+            rotation: [0, 1, 2].map(|i| [0, 1, 2].map(|j| (0..3).map(|k| b[i][k] * a[k][j]).sum())),
+            translation: second.apply(self.translation),
+        }
+    }
+
+    /// The motion that undoes this one.
+    pub fn inverse(&self) -> Rigid {
+        let r = &self.rotation;
+        let rotation = [0, 1, 2].map(|i| [0, 1, 2].map(|j| r[j][i]));
+        let back = Rigid {
+            rotation,
+            translation: [0.0; 3],
+        }
+        .apply(self.translation);
+        Rigid {
+            rotation,
+            translation: back.map(|c| -c),
+        }
+    }
 }
 
 /// The rigid motion that best maps `from` onto `to` in least squares (Kabsch), or `None` when
@@ -413,6 +443,25 @@ impl RigidCarry {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn motions_compose_in_order_and_invert() {
+        let (c, s) = (0.6f64, 0.8f64);
+        let a = Rigid {
+            rotation: [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],
+            translation: [1.0, -2.0, 3.0],
+        };
+        let b = Rigid {
+            rotation: [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]],
+            translation: [0.5, 0.0, -1.0],
+        };
+        let p = [0.3, -1.7, 2.2];
+        let close = |x: [f64; 3], y: [f64; 3]| (0..3).all(|k| (x[k] - y[k]).abs() < 1e-12);
+        assert!(close(a.then(&b).apply(p), b.apply(a.apply(p))));
+        assert!(close(a.then(&a.inverse()).apply(p), p));
+        assert!(close(a.inverse().then(&a).apply(p), p));
+        assert!(close(a.turn(p), [c * 0.3 + s * 1.7, s * 0.3 - c * 1.7, 2.2]));
+    }
 
     fn rod(n: usize, at: [f64; 3], along: [f64; 3]) -> Vec<[f64; 3]> {
         (0..n)

@@ -121,7 +121,7 @@ impl PoseTracker {
                 let mut turned = (best.0, f64::INFINITY);
                 let turns = axis_turns(&moved, &voxels).into_iter();
                 for turn in turns.filter(|t| turn_degrees(&t.rotation) <= MAX_TURN) {
-                    turned = better(turned, fit(then(part.last, turn)));
+                    turned = better(turned, fit(part.last.then(&turn)));
                 }
                 if turned.1 < CLEARLY * best.1 {
                     best = turned;
@@ -154,16 +154,6 @@ fn turn_degrees(r: &[[f64; 3]; 3]) -> f64 {
         .clamp(-1.0, 1.0)
         .acos()
         .to_degrees()
-}
-
-/// `first`, then `second`.
-fn then(first: Rigid, second: Rigid) -> Rigid {
-    let (a, b) = (&first.rotation, &second.rotation);
-    let rotation = [0, 1, 2].map(|i| [0, 1, 2].map(|j| (0..3).map(|k| b[i][k] * a[k][j]).sum()));
-    Rigid {
-        rotation,
-        translation: second.apply(first.translation),
-    }
 }
 
 /// The principal axes of `points`, as the columns of a matrix, and their mean.

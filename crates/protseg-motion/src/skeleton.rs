@@ -53,10 +53,6 @@ fn unit(v: V3) -> V3 {
     if n > 0.0 { v.map(|c| c / n) } else { [0.0; 3] }
 }
 
-fn turn(r: &[[f64; 3]; 3], v: V3) -> V3 {
-    [0, 1, 2].map(|a| r[a][0] * v[0] + r[a][1] * v[1] + r[a][2] * v[2])
-}
-
 /// The stick's two ends, nearer `to` first.
 fn ends_from(stick: &[V3; 2], to: V3) -> (V3, V3) {
     let d = |p: &V3| protseg_graph::distance2(p, &to);
@@ -147,18 +143,14 @@ impl Skeleton {
     /// index 1), the parts turned by `rotations` (a part with none keeps its first frame's
     /// orientation).
     pub fn angles(&self, rotations: &BTreeMap<u32, Rigid>) -> Vec<f64> {
-        let rotation = |id: u32| {
-            rotations
-                .get(&id)
-                .map_or(Rigid::IDENTITY.rotation, |m| m.rotation)
-        };
+        let pose = |id: u32| rotations.get(&id).copied().unwrap_or(Rigid::IDENTITY);
         self.joints
             .iter()
             .skip(1)
             .map(|j| {
                 let parent = self.joints[j.parent.unwrap_or(0)].id;
-                let a = turn(&rotation(parent), j.parent_axis);
-                let b = turn(&rotation(j.id), j.axis);
+                let a = pose(parent).turn(j.parent_axis);
+                let b = pose(j.id).turn(j.axis);
                 let dot = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]).clamp(-1.0, 1.0);
                 dot.acos().to_degrees()
             })

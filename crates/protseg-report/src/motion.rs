@@ -146,7 +146,7 @@ impl Motion {
                     .iter()
                     .map(|(id, m)| {
                         let at_rest = rest.get(id).copied().unwrap_or(Rigid::IDENTITY);
-                        (*id, after_inverse(*m, at_rest))
+                        (*id, at_rest.inverse().then(m))
                     })
                     .collect()
             })
@@ -244,7 +244,7 @@ impl Motion {
                         bones.push([at[p], at[i]]);
                     }
                     if joints.iter().all(|c| c.parent != Some(i)) {
-                        let end = turn(&pose(j.id), sub(j.end, j.position));
+                        let end = pose(j.id).turn(sub(j.end, j.position));
                         bones.push([at[i], add(at[i], end)]);
                     }
                 }
@@ -279,7 +279,7 @@ impl Motion {
                             let parent = &joints[p];
                             add(
                                 at[p],
-                                turn(&pose(parent.id), sub(j.position, parent.position)),
+                                pose(parent.id).turn(sub(j.position, parent.position)),
                             )
                         }
                     });
@@ -326,34 +326,12 @@ impl Motion {
     }
 }
 
-fn turn(m: &Rigid, v: [f64; 3]) -> [f64; 3] {
-    let r = &m.rotation;
-    [0, 1, 2].map(|a| r[a][0] * v[0] + r[a][1] * v[1] + r[a][2] * v[2])
-}
-
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
 fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-
-/// `m` after undoing `first`: `m ∘ first⁻¹`.
-fn after_inverse(m: Rigid, first: Rigid) -> Rigid {
-    let r = first.rotation;
-    let rt = [0, 1, 2].map(|i| [0, 1, 2].map(|j| r[j][i]));
-    let back = [0, 1, 2].map(|i| -(0..3).map(|k| rt[i][k] * first.translation[k]).sum::<f64>());
-    let inverse = Rigid {
-        rotation: rt,
-        translation: back,
-    };
-    let a = inverse.rotation;
-    let b = m.rotation;
-    Rigid {
-        rotation: [0, 1, 2].map(|i| [0, 1, 2].map(|j| (0..3).map(|k| b[i][k] * a[k][j]).sum())),
-        translation: m.apply(inverse.translation),
-    }
 }
 
 /// The frame rate a fixture folder's (or a manifest's) `frame_rate` says.
