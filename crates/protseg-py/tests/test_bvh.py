@@ -5,6 +5,7 @@ joints."""
 import collections
 import csv
 import json
+import pathlib
 
 import bvhio
 import numpy as np
@@ -117,10 +118,15 @@ def test_the_packages_poses_are_the_commands(tmp_path, cli):
     arrays = [np.load(p).astype(np.float64) for p in sorted(frames.glob("*.npy"))]
     from_arrays = protseg.segment(arrays)
     from_folder = protseg.segment(frames, out=tmp_path / "run")
+    # Without out=, the temporary run is kept until the poses are fitted, then removed.
+    from_files = protseg.segment(frames)
+    kept = pathlib.Path(from_files._keep.name)
+    assert kept.exists()
     cli("export", tmp_path / "run", "--poses", tmp_path / "poses.csv", "-q")
     with open(tmp_path / "poses.csv") as f:
         rows = list(csv.DictReader(f))
-    for result in (from_arrays, from_folder):
+    assert len(from_files.poses) == len(rows) and not kept.exists()
+    for result in (from_arrays, from_folder, from_files):
         poses = result.poses
         assert len(poses) == len(rows)
         assert set(poses["frame"]) == set(range(5))

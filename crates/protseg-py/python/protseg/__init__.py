@@ -82,7 +82,8 @@ class Segmentation:
         stems: the frames' names.
         out: the run folder, when one was asked for (``out=``); otherwise ``None``.
         poses: each part's rigid pose per frame (``POSE_DTYPE``), as ``protseg export
-            --poses`` writes them.
+            --poses`` writes them; fitted on first use (about a tenth of the segmentation's
+            time), from the frames and labels.
     """
 
     labels: list
@@ -91,10 +92,24 @@ class Segmentation:
     summary: dict
     stems: list = field(default_factory=list)
     out: Optional[pathlib.Path] = None
-    poses: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=POSE_DTYPE))
+    # What fits the poses (export --poses's CSV), and what holds the run it reads until then.
+    _poses_of: Optional[Callable[[], str]] = field(default=None, repr=False, compare=False)
+    _keep: Any = field(default=None, repr=False, compare=False)
+    _poses: Optional[np.ndarray] = field(default=None, repr=False, compare=False)
 
     def __len__(self) -> int:
         return len(self.labels)
+
+    @property
+    def poses(self) -> np.ndarray:
+        if self._poses is None:
+            text = self._poses_of() if self._poses_of is not None else ""
+            self._poses = _poses(text) if text else np.empty(0, dtype=POSE_DTYPE)
+            self._poses_of = None
+            if self._keep is not None:
+                self._keep.cleanup()
+                self._keep = None
+        return self._poses
 
 
 def _load_run(out: pathlib.Path) -> Segmentation:
@@ -141,7 +156,9 @@ def segment(
             or a list of (N_i, 3) arrays, one per frame. Arrays that are C-contiguous float64
             are read in place; others are converted once.
         out: a folder to keep the run in (the command's files: labels, trajectories.csv,
-            events.json, summary.json); by default a temporary one, removed afterwards. A run
+            events.json, summary.json); by default a temporary one, removed afterwards (for
+            frame files, once the result's ``poses`` are fitted or the result is gone; with
+            ``out=``, the poses are fitted from that folder, which must still be there). A run
             of arrays records no frame files: ``protseg view`` and ``protseg export`` of it
             need the frames as files (``--input``).
         force: write into a non-empty ``out`` (a previous run there is replaced).
@@ -163,19 +180,30 @@ def segment(
         source = [_points(f, f"frame {i}") for i, f in enumerate(frames)]
         if not source:
             raise ValueError("no frames given")
-    def finished(run: pathlib.Path) -> Segmentation:
+    def finished(run: pathlib.Path, keep: Any = None) -> Segmentation:
         result = _load_run(run)
         if isinstance(source, str):
-            result.poses = _poses(_protseg.poses(run=os.fspath(run)))
+            result._poses_of = lambda: _protseg.poses(run=os.fspath(run))
         else:
-            result.poses = _poses(_protseg.poses(frames=source, labels=result.labels))
+            labels = result.labels
+            result._poses_of = lambda: _protseg.poses(frames=source, labels=labels)
+        result._keep = keep
         return result
 
     if out is None:
-        with tempfile.TemporaryDirectory(prefix="protseg-") as tmp:
-            run = pathlib.Path(tmp) / "run"
+        # A run of arrays is read back and removed; a run of files is kept (in a temporary
+        # folder, removed with the result or once its poses are fitted) for the poses.
+        tmp = tempfile.TemporaryDirectory(prefix="protseg-")
+        try:
+            run = pathlib.Path(tmp.name) / "run"
             _protseg.segment(source, os.fspath(run), False, progress, threads, **config)
-            return finished(run)
+            result = finished(run, keep=tmp if isinstance(source, str) else None)
+        except BaseException:
+            tmp.cleanup()
+            raise
+        if result._keep is None:
+            tmp.cleanup()
+        return result
     run = pathlib.Path(out)
     _protseg.segment(source, os.fspath(run), force, progress, threads, **config)
     result = finished(run)
