@@ -84,11 +84,19 @@ def test_the_page_loads_draws_and_answers(tmp_path, cli, browser):
     ActionChains(browser).move_to_element(canvas).click_and_hold().move_by_offset(120, 30).release().perform()
     assert picture(browser) != before
 
-    # Play runs through the frames; pause stops.
+    # Play runs through the frames (seen at other frames than the last while it plays: a
+    # fixed sleep could land on it again after a whole loop); pause stops.
+    frame = lambda: browser.execute_script("return window.protsegViewer.frame")
     browser.find_element(By.ID, "play").click()
-    time.sleep(0.6)
+    seen = set()
+    for _ in range(12):
+        time.sleep(0.05)
+        seen.add(frame())
     browser.find_element(By.ID, "play").click()
-    assert browser.execute_script("return window.protsegViewer.frame") != 7
+    assert seen - {7}, seen
+    paused = frame()
+    time.sleep(0.3)
+    assert frame() == paused
 
     shot = os.environ.get("PROTSEG_VIEWER_SCREENSHOT")
     if shot:
