@@ -460,7 +460,10 @@ mod tests {
         assert!(close(a.then(&b).apply(p), b.apply(a.apply(p))));
         assert!(close(a.then(&a.inverse()).apply(p), p));
         assert!(close(a.inverse().then(&a).apply(p), p));
-        assert!(close(a.turn(p), [c * 0.3 + s * 1.7, s * 0.3 - c * 1.7, 2.2]));
+        assert!(close(
+            a.turn(p),
+            [c * 0.3 + s * 1.7, s * 0.3 - c * 1.7, 2.2]
+        ));
     }
 
     fn rod(n: usize, at: [f64; 3], along: [f64; 3]) -> Vec<[f64; 3]> {
