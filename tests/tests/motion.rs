@@ -5,7 +5,9 @@
 
 use protseg::config::Config;
 use protseg::motion::Motion;
-use protseg::motion_scores::{angle_error, joint_drift, truth_motion};
+use protseg::motion_scores::{
+    angle_error, contact_wander, joint_drift, true_joint_error, truth_motion,
+};
 use std::path::PathBuf;
 
 /// The fixtures measured: a walk, a jumping-jack (limbs swung far from the body) and a
@@ -20,10 +22,14 @@ const ANGLE_ERROR: [f64; 3] = [1.3, 1.1, 1.9];
 /// half a voxel, the grid's rounding, wherever the segmentation holds).
 const RESIDUAL: f64 = 0.5;
 
-/// The most mean distance in voxels from the skeleton's joints to each frame's stick model,
-/// per fixture: a little above what was measured (0.82, 1.30 and 1.92;
-/// docs/experiments/2026-12-23-motion.md).
-const DRIFT: [f64; 3] = [1.0, 1.5, 2.2];
+/// The most mean distance in voxels from the skeleton's joints (fitted to every frame) to each
+/// frame's stick model, per fixture: a little above what was measured (0.61, 0.93 and 1.29;
+/// docs/experiments/2026-12-23-fitted-joints.md).
+const DRIFT: [f64; 3] = [0.7, 1.0, 1.4];
+
+/// The most mean distance in voxels from the skeleton's joints to the generator's true joints:
+/// a little above what was measured (2.01, 1.89 and 1.52).
+const TRUE_JOINTS: [f64; 3] = [2.2, 2.1, 1.7];
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("protseg-motion-{}-{name}", std::process::id()));
@@ -34,10 +40,14 @@ fn scratch(name: &str) -> PathBuf {
 /// Our joint angles follow the truth's: on each fixture, every joint of our skeleton whose two
 /// parts name a joint of the truth's skeleton is compared frame by frame
 /// ([`angle_error`]), and the mean absolute difference stays under its floor; most of our
-/// joints are matched. The skeleton's joints stay near each frame's stick model.
+/// joints are matched. The skeleton's joints stay near each frame's stick model, as near as
+/// rigid bones can (the contacts' own wander in their parent part, which a least-squares fit
+/// reaches up to how the chain's errors add), nearer than the first frame's joints, and near
+/// the generator's true joints.
 #[test]
 fn joint_angles_follow_the_ground_truth() {
-    for ((name, floor), drift_floor) in FIXTURES.iter().zip(ANGLE_ERROR).zip(DRIFT) {
+    let floors = ANGLE_ERROR.iter().zip(DRIFT).zip(TRUE_JOINTS);
+    for (name, ((&floor, drift_floor), true_floor)) in FIXTURES.iter().zip(floors) {
         let root = protseg_tests::fixtures_dir().join(name);
         let out = scratch(name);
         protseg::segment::segment(
@@ -76,17 +86,15 @@ fn joint_angles_follow_the_ground_truth() {
                 );
             }
         }
-        let run = protseg::export::RunFrames::open(&out, None).unwrap();
-        let frames = (0..run.len()).map(|t| {
-            let (frame, labels) = run.labelled(t)?;
-            Ok((run.stem(t).to_string(), out.clone(), frame.points, labels))
-        });
-        let drift = joint_drift(&ours, frames).unwrap();
-        let mean_drift = drift.iter().sum::<f64>() / drift.len().max(1) as f64;
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        let mean_drift = mean(&joint_drift(&ours));
+        let wander = mean(&contact_wander(&ours));
+        let first_frame = mean(&joint_drift(&ours.clone().first_frame_joints()));
+        let off_truth = mean(&true_joint_error(&ours, &first, &root).unwrap());
         let residuals: Vec<f64> = ours.poses.iter().flatten().map(|p| p.residual).collect();
         let residual = residuals.iter().sum::<f64>() / residuals.len() as f64;
         println!(
-            "motion: {name:<14} {} of {} joints matched, angle error {:.2} degrees (floor {floor}), mean pose residual {residual:.3} voxels, joints {mean_drift:.2} voxels from each frame's stick model",
+            "motion: {name:<14} {} of {} joints matched, angle error {:.2} degrees (floor {floor}), mean pose residual {residual:.3} voxels, joints {mean_drift:.2} voxels from each frame's stick model (contacts wander {wander:.2}), {off_truth:.2} from the true joints",
             error.matched, error.joints, error.degrees
         );
         assert!(
@@ -107,6 +115,14 @@ fn joint_angles_follow_the_ground_truth() {
         assert!(
             mean_drift <= drift_floor,
             "{name}: joints {mean_drift:.2} voxels from the stick model"
+        );
+        assert!(
+            mean_drift <= 1.05 * wander + 0.02 && mean_drift < first_frame,
+            "{name}: joints {mean_drift:.2} voxels from the stick model, whose contacts wander {wander:.2}; the first frame's joints {first_frame:.2}"
+        );
+        assert!(
+            off_truth <= true_floor,
+            "{name}: joints {off_truth:.2} voxels from the true joints"
         );
         let _ = std::fs::remove_dir_all(&out);
     }

@@ -390,7 +390,13 @@ pub fn run_all(args: &Args) -> Result<()> {
         sensitivity(&mut md, &fixtures)?;
         resolution(&mut md)?;
         crate::actions::section(&mut md, &plots, None, false, protseg_body::actions::HEIGHT)?;
-        crate::motion::section(&mut md)?;
+        crate::motion::section(
+            &mut md,
+            crate::motion::Scope {
+                fixtures_only: false,
+                reuse: false,
+            },
+        )?;
     }
     figures(&mut md, &plots, &fixtures, !args.quick)?;
     finish(md, started, &report_path)

@@ -101,22 +101,11 @@ fn runs(set: &'static str, dir: &Path, height: u32, stride: usize) -> Result<Vec
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let mut meshes: Vec<PathBuf> = std::fs::read_dir(dir)?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "obj"))
-        .collect();
-    meshes.sort();
+    let meshes = meshes(dir)?;
     let pitch = pitch_for(&meshes[0], height)?;
     let scratch = crate::workspace_root().join("target").join("real");
     let frames = scratch.join("frames").join(format!("{name}-every{stride}"));
-    if frames.exists() {
-        std::fs::remove_dir_all(&frames)?;
-    }
-    std::fs::create_dir_all(&frames)?;
-    for mesh in meshes.iter().step_by(stride) {
-        let file = mesh.file_name().context("a mesh without a name")?;
-        std::os::unix::fs::symlink(mesh, frames.join(file))?;
-    }
+    link_frames(&meshes, stride, &frames)?;
     let bones = Some(dir.join("ssd-10-bones.txt")).filter(|b| b.is_file());
     let mut rows = Vec::new();
     for method in METHODS {
@@ -163,6 +152,33 @@ fn runs(set: &'static str, dir: &Path, height: u32, stride: usize) -> Result<Vec
     Ok(rows)
 }
 
+/// The meshes of a real sequence's folder, in order.
+pub fn meshes(dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut meshes: Vec<PathBuf> = std::fs::read_dir(dir)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "obj"))
+        .collect();
+    meshes.sort();
+    if meshes.is_empty() {
+        bail!("{}: no meshes", dir.display());
+    }
+    Ok(meshes)
+}
+
+/// A folder `into` (made afresh) of links to every `stride`-th of `meshes`: a sequence of
+/// frames `protseg segment` reads.
+pub fn link_frames(meshes: &[PathBuf], stride: usize, into: &Path) -> Result<()> {
+    if into.exists() {
+        std::fs::remove_dir_all(into)?;
+    }
+    std::fs::create_dir_all(into)?;
+    for mesh in meshes.iter().step_by(stride) {
+        let file = mesh.file_name().context("a mesh without a name")?;
+        std::os::unix::fs::symlink(mesh, into.join(file))?;
+    }
+    Ok(())
+}
+
 /// The first frame's coarsening against the bones.
 fn first_coarsening(scores: &[MeshFrameScores]) -> Option<f64> {
     scores.first()?.bones.as_ref()?.coarsening
@@ -171,7 +187,7 @@ fn first_coarsening(scores: &[MeshFrameScores]) -> Option<f64> {
 /// The voxel size that gives `height` voxels along the longest extent of the mesh at `path`
 /// (the body's height for a standing person, its length for a quadruped): the same rule for
 /// any body and any up axis.
-fn pitch_for(path: &Path, height: u32) -> Result<f64> {
+pub fn pitch_for(path: &Path, height: u32) -> Result<f64> {
     let Contents::Mesh(mesh, _) = read_contents(path, &ReadOptions::default())? else {
         bail!("{}: not a mesh", path.display());
     };

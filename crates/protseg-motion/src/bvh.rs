@@ -1,7 +1,8 @@
 //! A [`Skeleton`] animated by its parts' poses, as BVH (Biovision hierarchy) text.
 //!
-//! The rest pose is the first frame: the root at its part's centre, every other node at its
-//! joint, offsets in the input's units. Channels: the root's position and every node's
+//! The rest pose is the skeleton's first frame: the root at its part's centre, every other
+//! node at its joint ([`Skeleton::fit`] moves them to fit every frame), offsets in the input's
+//! units. Channels: the root's position and every node's
 //! rotation as `Zrotation Yrotation Xrotation` in degrees (the local rotation `Rz Ry Rx`), so
 //! that forward kinematics, `G(node) = G(parent) T(offset) R(local)`, gives each node the
 //! rotation of its part's pose and places it where its parent's pose carries the joint. A part

@@ -5,7 +5,8 @@
 //!   first seen (trimmed ICP of those first voxels onto the part's voxels now), with the fit's
 //!   residual in voxels.
 //! - [`skeleton`]: the joint tree of the first frame's stick model ([`protseg_model::Model`]),
-//!   rooted at the part most others join, and the angle at each joint over time.
+//!   rooted at the part most others join, its joints fitted to every frame's contacts, and the
+//!   angle at each joint over time.
 //! - [`bvh`]: that skeleton animated by the poses, as a BVH file.
 //!
 //! Knows nothing of files or runs: points, labels and poses in, rows and text out.

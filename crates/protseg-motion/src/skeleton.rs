@@ -6,17 +6,24 @@
 //! the larger part, then the smaller id). Each node is a part: the root sits at its ellipsoid's
 //! centre, every other part at its joint with its parent, and ends where its stick ends
 //! farthest from that joint. Parts in another tree of the forest, or born after the first
-//! frame, are left out ([`Skeleton::left_out`]).
+//! frame, are left out ([`Skeleton::left_out`]). [`Skeleton::fit`] then moves the joints to
+//! where they best fit every frame's contacts.
 //!
 //! The angle at a joint is the angle between the parent's stick, pointing towards the joint,
 //! and the child's, pointing away from it, each turned by its part's pose: 0 degrees when the
 //! child continues the parent in a straight line, 90 when it stands square to it.
 
 use crate::{Error, Rigid};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use protseg_model::Model;
 use std::collections::{BTreeMap, VecDeque};
+use std::ops::AddAssign;
 
 type V3 = [f64; 3];
+
+/// How strongly [`Skeleton::fit`] holds each bone to its first frame's offset, against one
+/// frame's contact: weak, so that the frames decide wherever they see the joint.
+const PULL: f64 = 0.01;
 
 /// A node of the skeleton: one part.
 #[derive(Debug, Clone, PartialEq)]
@@ -139,6 +146,84 @@ impl Skeleton {
         Ok(Skeleton { joints, left_out })
     }
 
+    /// Moves the joints to where they fit every frame, not the first alone: the root's
+    /// position and each node's offset from its parent (the bones, rigid as a BVH's are) that
+    /// bring the forward kinematics closest to each frame's contact between the two parts
+    /// (`contacts[t]`, keyed by the pair's ids, smaller first), the parts moved by
+    /// `frames[t]` (each part's pose from the skeleton's frame; a part with none keeps its
+    /// first orientation). The root is held near its centre, and every offset is pulled
+    /// weakly towards the first frame's (what a joint no frame sees keeps). Frames of
+    /// `frames` and `contacts` pair up; the longer's tail is ignored.
+    ///
+    /// Forward kinematics puts node `i` at `P_root(x_root) + sum over the chain of
+    /// R_parent d_k`, linear in the unknowns: one linear least-squares solve finds them
+    /// (docs/experiments/2026-12-23-fitted-joints.md: reweighting it robustly did not help).
+    pub fn fit(&mut self, frames: &[BTreeMap<u32, Rigid>], contacts: &[BTreeMap<[u32; 2], V3>]) {
+        let n = self.joints.len();
+        let identity = Matrix3::identity();
+        let v = |p: V3| Vector3::new(p[0], p[1], p[2]);
+        let rotation = |frame: &BTreeMap<u32, Rigid>, id: u32| {
+            let r = frame.get(&id).copied().unwrap_or(Rigid::IDENTITY).rotation;
+            Matrix3::from_fn(|i, j| r[i][j])
+        };
+        let rest_offset = |i: usize| match self.joints[i].parent {
+            None => v(self.joints[i].position),
+            Some(p) => v(sub(self.joints[i].position, self.joints[p].position)),
+        };
+        // The normal equations of the terms `sum_k blocks_k z_k = b`, each weighted.
+        let mut normal = DMatrix::<f64>::zeros(3 * n, 3 * n);
+        let mut rhs = DVector::<f64>::zeros(3 * n);
+        let mut add = |blocks: &[(usize, Matrix3<f64>)], b: Vector3<f64>, weight: f64| {
+            for (k, a) in blocks {
+                rhs.fixed_rows_mut::<3>(3 * k)
+                    .add_assign(a.transpose() * b * weight);
+                for (l, c) in blocks {
+                    normal
+                        .fixed_view_mut::<3, 3>(3 * k, 3 * l)
+                        .add_assign(a.transpose() * c * weight);
+                }
+            }
+        };
+        let count = frames.len().min(contacts.len()).max(1) as f64;
+        add(&[(0, identity)], rest_offset(0), count);
+        for i in 1..n {
+            add(&[(i, identity)], rest_offset(i), count * PULL);
+        }
+        for (frame, seen) in frames.iter().zip(contacts) {
+            let root = frame
+                .get(&self.joints[0].id)
+                .copied()
+                .unwrap_or(Rigid::IDENTITY);
+            for (i, j) in self.joints.iter().enumerate().skip(1) {
+                let parent = self.joints[j.parent.unwrap_or(0)].id;
+                let Some(c) = seen.get(&[parent.min(j.id), parent.max(j.id)]) else {
+                    continue;
+                };
+                // The root's rotation on its position, each bone's parent's on the bone.
+                let mut blocks = vec![(0, rotation(frame, self.joints[0].id))];
+                let mut at = i;
+                while let Some(p) = self.joints[at].parent {
+                    blocks.push((at, rotation(frame, self.joints[p].id)));
+                    at = p;
+                }
+                add(&blocks, v(sub(*c, root.translation)), 1.0);
+            }
+        }
+        let Some(z) = normal.cholesky().map(|c| c.solve(&rhs)) else {
+            return;
+        };
+        for i in 0..n {
+            let d = [z[3 * i], z[3 * i + 1], z[3 * i + 2]];
+            self.joints[i].position = match self.joints[i].parent {
+                None => d,
+                Some(p) => {
+                    let q = self.joints[p].position;
+                    [q[0] + d[0], q[1] + d[1], q[2] + d[2]]
+                }
+            };
+        }
+    }
+
     /// The angle in degrees at each joint but the root's (in [`Skeleton::joints`] order, from
     /// index 1), the parts turned by `rotations` (a part with none keeps its first frame's
     /// orientation).
@@ -208,6 +293,71 @@ mod tests {
         };
         let angles = s.angles(&BTreeMap::from([(4, turned)]));
         assert!((angles[0] - 30.0).abs() < 1.0, "{angles:?}");
+    }
+
+    #[test]
+    fn fitted_joints_find_the_point_both_parts_turn_about() {
+        // A root part and a child turning about the point (4, 0, 0) while the root turns and
+        // moves; the first frame's contact is a voxel off, the others are on the point.
+        let pivot = [4.0, 0.0, 0.0];
+        let mut skeleton = Skeleton {
+            joints: vec![
+                Joint {
+                    id: 1,
+                    parent: None,
+                    position: [0.0; 3],
+                    end: [4.0, 0.0, 0.0],
+                    axis: [1.0, 0.0, 0.0],
+                    parent_axis: [0.0; 3],
+                },
+                Joint {
+                    id: 2,
+                    parent: Some(0),
+                    position: [5.0, 0.0, 0.0],
+                    end: [9.0, 0.0, 0.0],
+                    axis: [1.0, 0.0, 0.0],
+                    parent_axis: [1.0, 0.0, 0.0],
+                },
+            ],
+            left_out: Vec::new(),
+        };
+        let turn = |degrees: f64, about: V3, shift: V3| {
+            let (c, s) = (degrees.to_radians().cos(), degrees.to_radians().sin());
+            let r = Rigid {
+                rotation: [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],
+                translation: [0.0; 3],
+            };
+            // About `about`, then shifted.
+            let back = Rigid::shift(about.map(|x| -x));
+            let there = Rigid::shift([about[0] + shift[0], about[1] + shift[1], about[2]]);
+            back.then(&r).then(&there)
+        };
+        let (mut frames, mut contacts) = (Vec::new(), Vec::new());
+        for t in 0..12 {
+            let t = f64::from(t);
+            let root = turn(5.0 * t, [0.0; 3], [0.3 * t, 0.0, 0.0]);
+            let child = turn(12.0 * t, pivot, [0.0; 3]).then(&root);
+            let contact = if t == 0.0 {
+                [5.0, 0.0, 0.0]
+            } else {
+                root.apply(pivot)
+            };
+            frames.push(BTreeMap::from([(1, root), (2, child)]));
+            contacts.push(BTreeMap::from([([1, 2], contact)]));
+        }
+        skeleton.fit(&frames, &contacts);
+        let at = skeleton.joints[1].position;
+        assert!(
+            protseg_graph::distance2(&at, &pivot).sqrt() < 0.15,
+            "{at:?}"
+        );
+        // The root stays at its centre (held there as strongly as all the contacts pull):
+        // what the fit moves is the joint.
+        let root = skeleton.joints[0].position;
+        assert!(
+            protseg_graph::distance2(&root, &[0.0; 3]).sqrt() < 0.05,
+            "{root:?}"
+        );
     }
 
     #[test]

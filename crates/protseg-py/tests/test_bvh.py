@@ -84,11 +84,11 @@ def test_the_bvh_skeleton_moves_with_the_parts_and_near_the_true_joints(tmp_path
             base = manifest["protrusions"][limb][0]
             true_joint = manifest["joint_positions"][t][manifest["joints"].index(base)]
             off_truth.append(np.linalg.norm(at - np.array(true_joint)))
-    # Measured 2.18 voxels on average, 3.58 at worst (docs/experiments/2026-12-23-motion.md):
-    # a joint sits where the two parts' voxels meet, which is where the segmentation cuts, a
-    # voxel or two off the generator's bone ends.
-    assert np.mean(off_truth) < 2.4, np.mean(off_truth)
-    assert np.max(off_truth) < 3.8, np.max(off_truth)
+    # Measured 2.01 voxels on average, 2.97 at worst (docs/experiments/2026-12-23-fitted-joints.md):
+    # a joint is fitted to where the two parts' voxels meet in every frame, which is where the
+    # segmentation cuts, a voxel or two off the generator's bone ends.
+    assert np.mean(off_truth) < 2.2, np.mean(off_truth)
+    assert np.max(off_truth) < 3.2, np.max(off_truth)
 
     with open(angles_csv) as f:
         rows = list(csv.DictReader(f))

@@ -2,7 +2,8 @@
 //! frame, the angle at each joint, the skeleton animated), from its frames and labels through
 //! [`protseg_motion`].
 //!
-//! The skeleton is that of the first frame with two parts or more; frames before it, and
+//! The skeleton is that of the first frame with two parts or more, its joints fitted to every
+//! frame's stick model from then on ([`Skeleton::fit`]); frames before it, and
 //! frames where a part is absent (a failed frame is labelled `-1` throughout), give that part
 //! no pose row, and in the BVH it keeps its last pose.
 
@@ -20,6 +21,7 @@ use std::path::{Path, PathBuf};
 pub type Labelled = (String, PathBuf, Vec<[f64; 3]>, Vec<i32>);
 
 /// A run's motion, frame by frame.
+#[derive(Debug, Clone)]
 pub struct Motion {
     /// Each frame's stem.
     pub stems: Vec<String>,
@@ -30,6 +32,14 @@ pub struct Motion {
     pub skeleton: Option<Skeleton>,
     /// The index of that frame (0 when there is none).
     pub rest: usize,
+    /// Each frame's stick-model joints: where each two touching parts meet (the contact
+    /// centre), keyed by their ids, smaller first. Empty for a frame of fewer than two parts.
+    pub contacts: Vec<BTreeMap<[u32; 2], [f64; 3]>>,
+    /// Each frame's voxel pitch.
+    pub pitches: Vec<f64>,
+    /// The skeleton as the rest frame's stick model has it, before its joints were fitted to
+    /// every frame ([`Skeleton::fit`]).
+    first: Option<Skeleton>,
     /// What names the run in messages.
     name: PathBuf,
 }
@@ -64,6 +74,7 @@ impl Motion {
         let mut tracker = PoseTracker::new();
         let (mut stems, mut poses) = (Vec::new(), Vec::new());
         let mut skeleton = None;
+        let (mut contacts, mut pitches) = (Vec::new(), Vec::new());
         for (t, frame) in frames.enumerate() {
             let (stem, path, points, labels) = frame?;
             let parts: BTreeSet<i32> = labels.iter().copied().filter(|&l| l >= 0).collect();
@@ -72,11 +83,21 @@ impl Motion {
             } else {
                 1.0
             };
-            if skeleton.is_none() && parts.len() >= 2 {
+            let mut joints = BTreeMap::new();
+            if parts.len() >= 2 {
                 let model = protseg_model::Model::recover(&points, &labels, pitch)
                     .map_err(|e| Error::content(&path, e.to_string()))?;
-                skeleton = Some((Skeleton::of(&model).map_err(|e| motion_error(&path, e))?, t));
+                if skeleton.is_none() {
+                    let first = Skeleton::of(&model).map_err(|e| motion_error(&path, e))?;
+                    skeleton = Some((first, t));
+                }
+                for j in &model.joints {
+                    let [a, b] = j.clusters;
+                    joints.insert([a.min(b), a.max(b)], j.position);
+                }
             }
+            contacts.push(joints);
+            pitches.push(pitch);
             poses.push(
                 tracker
                     .step(&points, &labels, pitch)
@@ -85,13 +106,29 @@ impl Motion {
             stems.push(stem);
         }
         let rest = skeleton.as_ref().map_or(0, |s| s.1);
-        Ok(Motion {
+        let first = skeleton.map(|s| s.0);
+        let mut motion = Motion {
             stems,
             poses,
-            skeleton: skeleton.map(|s| s.0),
+            skeleton: first.clone(),
             rest,
+            contacts,
+            pitches,
+            first,
             name: dir.to_path_buf(),
-        })
+        };
+        let poses = motion.relative_to_rest();
+        if let Some(s) = &mut motion.skeleton {
+            s.fit(&poses[rest..], &motion.contacts[rest..]);
+        }
+        Ok(motion)
+    }
+
+    /// The same motion with the skeleton's joints where the rest frame's stick model has
+    /// them, not fitted to every frame: what the fit is measured against.
+    pub fn first_frame_joints(mut self) -> Motion {
+        self.skeleton = self.first.clone();
+        self
     }
 
     /// `poses.csv`: `frame,stem,id,qw,qx,qy,qz,tx,ty,tz,residual`, a row per part per frame
@@ -136,8 +173,9 @@ impl Motion {
         })
     }
 
-    /// The poses relative to the skeleton's rest frame (a part's pose there undone).
-    fn relative_to_rest(&self) -> Vec<BTreeMap<u32, Rigid>> {
+    /// Each frame's poses relative to the skeleton's rest frame (a part's pose there undone), a
+    /// part absent from a frame holding its last pose.
+    pub fn relative_to_rest(&self) -> Vec<BTreeMap<u32, Rigid>> {
         let held = self.held();
         let rest = held[self.rest].clone();
         held.iter()

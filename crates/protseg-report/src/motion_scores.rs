@@ -4,6 +4,7 @@
 
 use crate::motion::{Labelled, Motion};
 use protseg_eval::Apriori;
+use protseg_motion::Rigid;
 use protseg_voxel::Error;
 use protseg_voxel::fixture::FixtureDir;
 use std::collections::BTreeMap;
@@ -104,38 +105,109 @@ pub fn angle_error(
 /// Per frame from the skeleton's rest frame, the distance in voxels (the frame's voxel
 /// pitch) from each joint of the skeleton's forward kinematics ([`Motion::joint_positions`])
 /// to the same joint of that frame's own stick model (the contact centre between the two
-/// parts), for the joints that frame's model has. `frames` are the motion's labelled frames
-/// again.
-pub fn joint_drift(
+/// parts, [`Motion::contacts`]), for the joints that frame's model has.
+pub fn joint_drift(motion: &Motion) -> Vec<f64> {
+    let Some(skeleton) = &motion.skeleton else {
+        return Vec::new();
+    };
+    let joints = &skeleton.joints;
+    let mut out = Vec::new();
+    for (t, at) in motion.joint_positions().iter().enumerate() {
+        if at.is_empty() {
+            continue;
+        }
+        for (i, j) in joints.iter().enumerate().skip(1) {
+            let parent = joints[j.parent.unwrap_or(0)].id;
+            let pair = [parent.min(j.id), parent.max(j.id)];
+            if let Some(c) = motion.contacts[t].get(&pair) {
+                out.push(protseg_graph::distance2(&at[i], c).sqrt() / motion.pitches[t]);
+            }
+        }
+    }
+    out
+}
+
+/// How far each frame's contact between two joined parts wanders within the parent part:
+/// per joint of the skeleton and frame that sees it, the distance in voxels from the contact,
+/// carried back to the rest frame by the parent's pose, to the mean of those points. A joint
+/// whose bones are rigid and fixed in the parent (a BVH's) can follow the contacts no more
+/// closely than this.
+pub fn contact_wander(motion: &Motion) -> Vec<f64> {
+    let Some(skeleton) = &motion.skeleton else {
+        return Vec::new();
+    };
+    let poses = motion.relative_to_rest();
+    let joints = &skeleton.joints;
+    let mut out = Vec::new();
+    for j in joints.iter().skip(1) {
+        let parent = joints[j.parent.unwrap_or(0)].id;
+        let pair = [parent.min(j.id), parent.max(j.id)];
+        let back: Vec<([f64; 3], f64)> = (motion.rest..poses.len())
+            .filter_map(|t| {
+                let c = motion.contacts[t].get(&pair)?;
+                let pose = poses[t].get(&parent).copied().unwrap_or(Rigid::IDENTITY);
+                Some((pose.inverse().apply(*c), motion.pitches[t]))
+            })
+            .collect();
+        let n = back.len().max(1) as f64;
+        let centre = [0, 1, 2].map(|a| back.iter().map(|(q, _)| q[a]).sum::<f64>() / n);
+        out.extend(
+            back.iter()
+                .map(|(q, pitch)| protseg_graph::distance2(q, &centre).sqrt() / pitch),
+        );
+    }
+    out
+}
+
+/// Per frame from the skeleton's rest frame, the distance in voxels from each joint of the
+/// skeleton's forward kinematics to the generator's true joint: our part named by the limb
+/// (the fixture's `limbs` grouping) it overlaps most in the first frame (`our_labels`, the
+/// first frame's), the true joint at the base of that limb's first link. Our joints whose
+/// part names no limb with a joint (the torso, say) are left out. A fixture's points are on
+/// the voxel grid, so its units are voxels.
+pub fn true_joint_error(
     motion: &Motion,
-    frames: impl Iterator<Item = Result<Labelled, Error>>,
+    our_labels: &[i32],
+    root: &Path,
 ) -> Result<Vec<f64>, Error> {
     let Some(skeleton) = &motion.skeleton else {
         return Ok(Vec::new());
     };
-    let joints = &skeleton.joints;
-    let fk = motion.joint_positions();
+    let fx = FixtureDir::open(root)?;
+    let m = &fx.manifest;
+    let first = fx.read_frame(0)?;
+    let limbs = m.apriori.get("limbs");
+    let limb_of_link = |link: i32| -> Option<&String> {
+        let name = m.links.get(usize::try_from(link).ok()?)?;
+        limbs?.get(name)
+    };
+    // Our ids named by the truth's limbs.
+    let mut count: BTreeMap<(u32, &String), usize> = BTreeMap::new();
+    for (&o, &t) in our_labels.iter().zip(&first.truth) {
+        if let (Ok(o), Some(limb)) = (u32::try_from(o), limb_of_link(t)) {
+            *count.entry((o, limb)).or_insert(0) += 1;
+        }
+    }
+    let mut best: BTreeMap<u32, (usize, &String)> = BTreeMap::new();
+    for ((o, limb), n) in count {
+        let e = best.entry(o).or_insert((0, limb));
+        if n > e.0 {
+            *e = (n, limb);
+        }
+    }
+    let joint_of = |id: u32| -> Option<usize> {
+        let (_, limb) = best.get(&id)?;
+        let base = m.protrusions.get(*limb)?.first()?;
+        m.joints.iter().position(|j| j == base)
+    };
     let mut out = Vec::new();
-    for (t, frame) in frames.enumerate() {
-        let (_, path, points, labels) = frame?;
-        let Some(at) = fk.get(t).filter(|at| !at.is_empty()) else {
+    for (t, at) in motion.joint_positions().iter().enumerate() {
+        let Some(truth) = m.joint_positions.get(t).filter(|_| !at.is_empty()) else {
             continue;
         };
-        if points.len() < 2 {
-            continue;
-        }
-        let pitch =
-            protseg_model::pitch(&points).map_err(|e| Error::content(&path, e.to_string()))?;
-        let model = protseg_model::Model::recover(&points, &labels, pitch)
-            .map_err(|e| Error::content(&path, e.to_string()))?;
-        for (i, j) in joints.iter().enumerate().skip(1) {
-            let parent = joints[j.parent.unwrap_or(0)].id;
-            let found = model
-                .joints
-                .iter()
-                .find(|c| c.clusters == [parent, j.id] || c.clusters == [j.id, parent]);
-            if let Some(c) = found {
-                out.push(protseg_graph::distance2(&at[i], &c.position).sqrt() / pitch);
+        for (i, j) in skeleton.joints.iter().enumerate().skip(1) {
+            if let Some(p) = joint_of(j.id).and_then(|k| truth.get(k)) {
+                out.push(protseg_graph::distance2(&at[i], p).sqrt());
             }
         }
     }
