@@ -1,6 +1,8 @@
 //! How good a run's motion is: its joint angles against the same angles on a fixture's
 //! ground-truth parts ([`angle_error`]), and where the skeleton's forward kinematics puts
-//! each joint against where each frame's own stick model finds it ([`joint_drift`]).
+//! each joint against where each frame's own stick model finds it ([`joint_drift`]; how
+//! near rigid bones can come: [`contact_wander`]) and against the generator's true joints
+//! ([`true_joint_error`]).
 
 use crate::motion::{Labelled, Motion};
 use protseg_eval::Apriori;
@@ -163,8 +165,9 @@ pub fn contact_wander(motion: &Motion) -> Vec<f64> {
 /// skeleton's forward kinematics to the generator's true joint: our part named by the limb
 /// (the fixture's `limbs` grouping) it overlaps most in the first frame (`our_labels`, the
 /// first frame's), the true joint at the base of that limb's first link. Our joints whose
-/// part names no limb with a joint (the torso, say) are left out. A fixture's points are on
-/// the voxel grid, so its units are voxels.
+/// part names no limb with a joint (the torso, say) are left out; a fixture without a
+/// `limbs` grouping gives none. A fixture's points are on the voxel grid, so its units are
+/// voxels.
 pub fn true_joint_error(
     motion: &Motion,
     our_labels: &[i32],
@@ -175,29 +178,18 @@ pub fn true_joint_error(
     };
     let fx = FixtureDir::open(root)?;
     let m = &fx.manifest;
-    let first = fx.read_frame(0)?;
-    let limbs = m.apriori.get("limbs");
-    let limb_of_link = |link: i32| -> Option<&String> {
-        let name = m.links.get(usize::try_from(link).ok()?)?;
-        limbs?.get(name)
+    let Some(limbs) = Apriori::all(&m.links, &m.apriori)
+        .into_iter()
+        .find(|a| a.name == "limbs")
+    else {
+        return Ok(Vec::new());
     };
-    // Our ids named by the truth's limbs.
-    let mut count: BTreeMap<(u32, &String), usize> = BTreeMap::new();
-    for (&o, &t) in our_labels.iter().zip(&first.truth) {
-        if let (Ok(o), Some(limb)) = (u32::try_from(o), limb_of_link(t)) {
-            *count.entry((o, limb)).or_insert(0) += 1;
-        }
-    }
-    let mut best: BTreeMap<u32, (usize, &String)> = BTreeMap::new();
-    for ((o, limb), n) in count {
-        let e = best.entry(o).or_insert((0, limb));
-        if n > e.0 {
-            *e = (n, limb);
-        }
-    }
+    let named = names(our_labels, &limbs.groups(&fx.read_frame(0)?.truth));
     let joint_of = |id: u32| -> Option<usize> {
-        let (_, limb) = best.get(&id)?;
-        let base = m.protrusions.get(*limb)?.first()?;
+        let limb = limbs
+            .segments
+            .get(usize::try_from(*named.get(&id)?).ok()?)?;
+        let base = m.protrusions.get(limb)?.first()?;
         m.joints.iter().position(|j| j == base)
     };
     let mut out = Vec::new();
