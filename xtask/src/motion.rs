@@ -32,7 +32,7 @@ pub struct Args {
 
 /// The fixtures measured: a walk, a jumping-jack (limbs swung far from the body) and a
 /// quadruped (another body).
-pub const FIXTURES: [&str; 3] = ["walk", "jumping-jack", "quadruped"];
+const FIXTURES: [&str; 3] = ["walk", "jumping-jack", "quadruped"];
 
 /// The voxels along a real body's longest extent.
 const REAL_HEIGHT: u32 = 64;
@@ -82,23 +82,13 @@ fn segmented(frames: &Path, out: &Path, pitch: Option<f64>, reuse: bool) -> Resu
             voxel_size: pitch,
             ..Config::default()
         };
-        segment_quietly(frames, out, &config)?;
+        let plan = config.check()?;
+        protseg::segment::segment(frames, out, &plan, false, &mut |_, _, _| {})
+            .with_context(|| frames.display().to_string())?;
     }
     let clock = Instant::now();
     let motion = Motion::of(out, None, &mut |_, _| {})?;
     Ok((motion, clock.elapsed().as_secs_f64()))
-}
-
-fn segment_quietly(frames: &Path, out: &Path, config: &Config) -> Result<()> {
-    protseg::segment::segment(
-        frames,
-        out,
-        &config.clone().check()?,
-        false,
-        &mut |_, _, _| {},
-    )
-    .with_context(|| frames.display().to_string())?;
-    Ok(())
 }
 
 /// One row of the section: a sequence's motion, and where its fixture's truth is (synthetic).

@@ -209,7 +209,13 @@ impl Skeleton {
                 add(&blocks, v(sub(*c, root.translation)), 1.0);
             }
         }
-        let Some(z) = normal.cholesky().map(|c| c.solve(&rhs)) else {
+        // The priors make the system positive definite; a solve that still fails, or gives a
+        // non-finite point, leaves the first frame's joints.
+        let Some(z) = normal
+            .cholesky()
+            .map(|c| c.solve(&rhs))
+            .filter(|z| z.iter().all(|x| x.is_finite()))
+        else {
             return;
         };
         for i in 0..n {
