@@ -146,6 +146,14 @@ impl Skeleton {
         Ok(Skeleton { joints, left_out })
     }
 
+    /// The ids of node `i`'s part and its parent's, smaller first: how a frame's contacts are
+    /// keyed (the root's own id twice).
+    pub fn pair(&self, i: usize) -> [u32; 2] {
+        let j = &self.joints[i];
+        let parent = self.joints[j.parent.unwrap_or(i)].id;
+        [parent.min(j.id), parent.max(j.id)]
+    }
+
     /// Moves the joints to where they fit every frame, not the first alone: the root's
     /// position and each node's offset from its parent (the bones, rigid as a BVH's are) that
     /// bring the forward kinematics closest to each frame's contact between the two parts
@@ -194,9 +202,8 @@ impl Skeleton {
                 .get(&self.joints[0].id)
                 .copied()
                 .unwrap_or(Rigid::IDENTITY);
-            for (i, j) in self.joints.iter().enumerate().skip(1) {
-                let parent = self.joints[j.parent.unwrap_or(0)].id;
-                let Some(c) = seen.get(&[parent.min(j.id), parent.max(j.id)]) else {
+            for i in 1..n {
+                let Some(c) = seen.get(&self.pair(i)) else {
                     continue;
                 };
                 // The root's rotation on its position, each bone's parent's on the bone.

@@ -112,17 +112,14 @@ pub fn joint_drift(motion: &Motion) -> Vec<f64> {
     let Some(skeleton) = &motion.skeleton else {
         return Vec::new();
     };
-    let joints = &skeleton.joints;
     let mut out = Vec::new();
     for (t, at) in motion.joint_positions().iter().enumerate() {
         if at.is_empty() {
             continue;
         }
-        for (i, j) in joints.iter().enumerate().skip(1) {
-            let parent = joints[j.parent.unwrap_or(0)].id;
-            let pair = [parent.min(j.id), parent.max(j.id)];
-            if let Some(c) = motion.contacts[t].get(&pair) {
-                out.push(protseg_graph::distance2(&at[i], c).sqrt() / motion.pitches[t]);
+        for (i, fk) in at.iter().enumerate().skip(1) {
+            if let Some(c) = motion.contacts[t].get(&skeleton.pair(i)) {
+                out.push(protseg_graph::distance2(fk, c).sqrt() / motion.pitches[t]);
             }
         }
     }
@@ -141,9 +138,9 @@ pub fn contact_wander(motion: &Motion) -> Vec<f64> {
     let poses = motion.relative_to_rest();
     let joints = &skeleton.joints;
     let mut out = Vec::new();
-    for j in joints.iter().skip(1) {
+    for (i, j) in joints.iter().enumerate().skip(1) {
         let parent = joints[j.parent.unwrap_or(0)].id;
-        let pair = [parent.min(j.id), parent.max(j.id)];
+        let pair = skeleton.pair(i);
         let back: Vec<([f64; 3], f64)> = (motion.rest..poses.len())
             .filter_map(|t| {
                 let c = motion.contacts[t].get(&pair)?;

@@ -82,8 +82,7 @@ class Segmentation:
         stems: the frames' names.
         out: the run folder, when one was asked for (``out=``); otherwise ``None``.
         poses: each part's rigid pose per frame (``POSE_DTYPE``), as ``protseg export
-            --poses`` writes them; fitted on first use (about a tenth of the segmentation's
-            time), from the frames and labels.
+            --poses`` writes them; fitted on first use, from the frames and labels.
     """
 
     labels: list
